@@ -1,0 +1,169 @@
+"""Training samples: a window of a scene around a current step, with the ego in row 0."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from surround_aug.datatypes.enums import AgentType
+from surround_aug.datatypes.map import MapData
+from surround_aug.datatypes.scene import Scene
+from surround_aug.datatypes.tracks import AgentTracks
+from surround_aug.route import match_route
+
+
+@dataclass(frozen=True)
+class SampleWindow:
+    """History and future lengths in steps. PLUTO's default: 21 (2 s incl. current) + 80 (8 s)."""
+
+    history_steps: int = 21
+    future_steps: int = 80
+    stride: int = 1  # steps between consecutive current steps of one scene
+
+    def __post_init__(self) -> None:
+        if self.history_steps < 2 or self.future_steps < 1 or self.stride < 1:
+            raise ValueError(f"invalid window {self}: history >= 2, future >= 1 and stride >= 1 are needed")
+
+    @property
+    def num_steps(self) -> int:
+        return self.history_steps + self.future_steps
+
+    @property
+    def current(self) -> int:
+        """Index of the current step inside the window."""
+        return self.history_steps - 1
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where a sample comes from. ``probability`` is the selection probability of the ego (1 for experts)."""
+
+    scene_id: str
+    current_step: int
+    expert_track_id: str
+    ego_track_id: str
+    probability: float = 1.0
+    augmented: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class Sample:
+    """A window of a scene with the ego in row 0.
+
+    Attributes:
+        tracks: ``(A, T_w)`` tracks in the sample frame; row 0 is the ego.
+        map: the map in the sample frame.
+        traffic_lights: ``(L, T_w)`` int8.
+        route_lanes: ``(R,)`` int64 lane indices of the ego's route.
+        dt: s.
+        window: the :class:`SampleWindow`.
+        scene_from_sample: ``(3,)`` pose of the sample frame in the scene frame
+            (zeros until the sample is reframed).
+        expert_row: row of the scene's expert (0 unless the sample is augmented).
+        provenance: :class:`Provenance`.
+        source: adapter name of the scene.
+        tags: scenario tags of the scene.
+    """
+
+    tracks: AgentTracks
+    map: MapData
+    traffic_lights: np.ndarray
+    route_lanes: np.ndarray
+    dt: float
+    window: SampleWindow
+    provenance: Provenance
+    scene_from_sample: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    expert_row: int = 0
+    source: str = ""
+    tags: tuple[str, ...] = ()
+
+    @property
+    def current(self) -> int:
+        return self.window.current
+
+    def replace(self, **changes) -> Sample:
+        return replace(self, **changes)
+
+
+def fully_observed(valid: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """``(A,)`` bool: valid at every step of ``[start, stop)``."""
+    return valid[:, start:stop].all(axis=1)
+
+
+def designate_expert(scene: Scene, current_step: int, window: SampleWindow) -> int:
+    """The expert row of a sample window, or -1 if there is none.
+
+    Rule: the scene's recorded expert if it has one and it is observed over the
+    whole window. Otherwise (CommonRoad NGSIM, where the logging vehicle was
+    removed) the vehicle observed over the whole window that is nearest the
+    scene origin at the current step: the scenes are centred on where the
+    removed ego started, so this is the vehicle closest to the logging
+    vehicle's viewpoint.
+    """
+    start, stop = current_step - window.current, current_step + window.future_steps + 1
+    if start < 0 or stop > scene.num_steps:
+        return -1
+    observed = fully_observed(scene.tracks.valid, start, stop)
+    if scene.expert_index >= 0:
+        return scene.expert_index if observed[scene.expert_index] else -1
+    candidates = observed & (scene.tracks.agent_type == AgentType.VEHICLE)
+    if not candidates.any():
+        return -1
+    dist = np.linalg.norm(scene.tracks.position[:, current_step], axis=-1)
+    return int(np.argmin(np.where(candidates, dist, np.inf)))
+
+
+def sample_steps(scene: Scene, window: SampleWindow) -> np.ndarray:
+    """Current steps ``(K,)`` of the scene that give a valid sample (window fits, expert observed)."""
+    first = window.current
+    last = scene.num_steps - window.future_steps - 1
+    steps = np.arange(first, last + 1, window.stride)
+    return np.asarray([s for s in steps if designate_expert(scene, int(s), window) >= 0], np.int64)
+
+
+def make_sample(scene: Scene, current_step: int, window: SampleWindow, ego: int | None = None) -> Sample:
+    """Crop ``scene`` to the window around ``current_step``, with ``ego`` (default: the expert) in row 0.
+
+    Agents never observed inside the window are dropped. The route is the
+    scene's recorded route when the ego is the recorded expert, otherwise it is
+    map-matched from the ego's logged path (:func:`surround_aug.route.match_route`).
+    """
+    expert = designate_expert(scene, current_step, window)
+    if expert < 0:
+        raise ValueError(
+            f"scene '{scene.scene_id}': no expert is observed over the window around step {current_step}"
+        )
+    ego = expert if ego is None else ego
+    start, stop = current_step - window.current, current_step + window.future_steps + 1
+    present = scene.tracks.valid[:, start:stop].any(axis=1)
+    present[ego] = True
+    others = np.flatnonzero(present)
+    others = others[others != ego]
+    order = np.concatenate([[ego], others])
+    tracks = scene.tracks.take(order, slice(start, stop))
+    expert_row = int(np.flatnonzero(order == expert)[0]) if expert in order else -1
+    if ego == scene.expert_index and len(scene.route_lanes):
+        route = scene.route_lanes
+    else:
+        route = match_route(scene.map, tracks.position[0], tracks.heading[0])
+    return Sample(
+        tracks=tracks,
+        map=scene.map,
+        traffic_lights=scene.traffic_lights[:, start:stop],
+        route_lanes=route,
+        dt=scene.dt,
+        window=window,
+        provenance=Provenance(
+            scene_id=scene.scene_id,
+            current_step=int(current_step),
+            expert_track_id=str(scene.tracks.track_id[expert]),
+            ego_track_id=str(scene.tracks.track_id[ego]),
+            augmented=ego != expert,
+        ),
+        expert_row=expert_row,
+        source=scene.source,
+        tags=scene.tags,
+    )
+
+
