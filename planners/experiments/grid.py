@@ -1,0 +1,91 @@
+"""Experiment grids in YAML: defaults x axes x variants -> cells.
+
+A grid file::
+
+    name: table1
+    defaults: {source: procedural, preset: cpu, max_epochs: 10}
+    axes: {size: [1000, 10000], seed: [0, 1, 2]}
+    variants:
+      - {name: baseline}
+      - {name: per_scene, augment: true, n_s: 1, tau: 0.5}
+    baseline: baseline        # the variant others are compared with (default "baseline")
+
+Every cell is ``defaults | axis values | variant``; its id names the variant and
+the axis values, so a rerun finds finished cells by id.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One fit + closed-loop test. ``params`` holds every setting, JSON-serialisable."""
+
+    cell_id: str
+    variant: str
+    axes: dict[str, Any]
+    params: dict[str, Any]
+
+    def to_json(self) -> str:
+        return json.dumps({"cell_id": self.cell_id, "variant": self.variant, "axes": self.axes, "params": self.params})
+
+
+@dataclass(frozen=True)
+class Grid:
+    name: str
+    cells: tuple[Cell, ...]
+    baseline: str
+    path: str = ""
+
+
+def _format(value: Any) -> str:
+    if isinstance(value, float) and value == float("inf"):
+        return "inf"
+    return str(value).replace("/", "-").replace(" ", "")
+
+
+def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
+    """Cells of a grid spec (the parsed YAML). Raises ``ValueError`` naming the file and key on bad input."""
+    for key in ("name", "variants"):
+        if key not in spec:
+            raise ValueError(f"grid '{path}': missing key '{key}'")
+    defaults = dict(spec.get("defaults") or {})
+    axes = dict(spec.get("axes") or {})
+    for key, values in axes.items():
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"grid '{path}': axis '{key}' must be a non-empty list")
+    variants = spec["variants"]
+    names = [v.get("name") for v in variants]
+    if any(n is None for n in names) or len(set(names)) != len(names):
+        raise ValueError(f"grid '{path}': every variant needs a unique 'name'")
+    baseline = spec.get("baseline", "baseline")
+    cells = []
+    keys = list(axes)
+    for combo in itertools.product(*(axes[k] for k in keys)):
+        axis_values = dict(zip(keys, combo, strict=True))
+        for variant in variants:
+            params = {**defaults, **axis_values, **{k: v for k, v in variant.items() if k != "name"}}
+            params["variant"] = variant["name"]
+            params = {k: (float("inf") if v == "inf" else v) for k, v in params.items()}
+            cell_id = "__".join([variant["name"]] + [f"{k}{_format(v)}" for k, v in axis_values.items()])
+            cells.append(Cell(cell_id, variant["name"], axis_values, params))
+    return Grid(name=str(spec["name"]), cells=tuple(cells), baseline=baseline, path=path)
+
+
+def load_grid(path: str | Path) -> Grid:
+    path = Path(path)
+    try:
+        spec = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"grid '{path}': cannot read it: {err}") from err
+    if not isinstance(spec, dict):
+        raise ValueError(f"grid '{path}': expected a mapping at the top level")
+    return expand_grid(spec, str(path))
