@@ -1,0 +1,1 @@
+"""Subcommands of `surround-aug` that need the planners package."""

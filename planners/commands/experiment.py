@@ -1,0 +1,33 @@
+"""`surround-aug experiment CONFIG --out DIR`: a resumable grid of fit + closed-loop test cells."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", type=Path, help="grid YAML (see examples/experiments/)")
+    parser.add_argument("--out", type=Path, required=True, help="experiment folder; finished cells are skipped")
+    parser.add_argument("--jobs", type=int, default=1, help="cells run at once, each in its own process")
+    parser.add_argument("--only", nargs="*", default=None, help="run only these cell ids")
+    parser.add_argument("--list", action="store_true", help="list the cells and their state, run nothing")
+
+
+def run(args: argparse.Namespace) -> int:
+    from planners.experiments.grid import load_grid
+    from planners.experiments.runner import is_done, run_grid
+
+    grid = load_grid(args.config)
+    if args.list:
+        for cell in grid.cells:
+            state = "done" if is_done(args.out / "cells" / cell.cell_id) else "todo"
+            print(f"{state:5s} {cell.cell_id}")
+        return 0
+    status = run_grid(grid, args.out, jobs=args.jobs, only=args.only)
+    failed = {k: v for k, v in status.items() if v.startswith("failed")}
+    print(f"{grid.name}: {sum(v == 'done' for v in status.values())} run, "
+          f"{sum(v == 'skipped' for v in status.values())} skipped, {len(failed)} failed")
+    for k, v in failed.items():
+        print(f"  {k}: {v}")
+    return 1 if failed else 0

@@ -1,0 +1,143 @@
+"""Tables and figures from an experiment folder, built from what was run and nothing else."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planners.experiments.statistics import mean_std, paired_bootstrap
+
+#: Table I columns: result.json summary key -> column title.
+TABLE_COLUMNS = {
+    "score": "Score",
+    "collisions": "Collisions",
+    "ttc": "TTC",
+    "drivable": "Drivable",
+    "comfort": "Comfort",
+    "progress": "Progress",
+}
+
+
+def load_cells(folder: Path) -> list[dict[str, Any]]:
+    """Every finished cell's ``result.json`` plus its per-scenario scores (``scenario_id -> score``)."""
+    cells = []
+    for result in sorted(Path(folder).glob("cells/*/result.json")):
+        data = json.loads(result.read_text())
+        scores: dict[str, float] = {}
+        csv_path = result.parent / "scenarios.csv"
+        if csv_path.is_file():
+            with csv_path.open() as fh:
+                for row in csv.DictReader(fh):
+                    scores[row["scenario_id"]] = float(row["score"])
+        data["scenario_scores"] = scores
+        cells.append(data)
+    return cells
+
+
+def _group_key(cell: dict[str, Any]) -> tuple:
+    axes = {k: v for k, v in cell["axes"].items() if k != "seed"}
+    return (cell["variant"], tuple(sorted(axes.items())))
+
+
+def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int = 0) -> list[dict[str, Any]]:
+    """One row per (variant, axes without seed): mean ± std over seeds of every Table I column,
+    and the paired bootstrap 95 % CI of the score difference from the baseline at the same axes."""
+    groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
+    for cell in cells:
+        groups[_group_key(cell)].append(cell)
+    rows = []
+    rng = np.random.default_rng(seed)
+    for (variant, axes), members in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0] != baseline, kv[0][0])):
+        row: dict[str, Any] = {"variant": variant, **dict(axes), "seeds": len(members)}
+        for key in TABLE_COLUMNS:
+            vals = np.asarray([m["summary"][key] for m in members if key in m["summary"]], float) * 100.0
+            row[key], row[f"{key}_std"] = mean_std(vals)
+        row["wall_s"] = float(sum(m.get("timing", {}).get("total_s", 0.0) for m in members))
+        base = groups.get((baseline, axes))
+        if variant != baseline and base:
+            by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
+            by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
+            try:
+                diff = paired_bootstrap(by_seed_v, by_seed_b, rng=rng)
+            except ValueError:
+                diff = None
+            if diff is not None:
+                row.update(
+                    delta=diff.mean * 100, delta_low=diff.low * 100, delta_high=diff.high * 100, verdict=diff.verdict
+                )
+        rows.append(row)
+    return rows
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI."""
+    axis_keys = sorted({k for r in rows for k in r} - set(TABLE_COLUMNS) - {f"{k}_std" for k in TABLE_COLUMNS}
+                       - {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"})
+    head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values()) + ["Δ score (95 % CI)", "wall (s)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], str(r["seeds"])]
+        cells += [f"{r[k]:.2f} ± {r[f'{k}_std']:.2f}" for k in TABLE_COLUMNS]
+        if "delta" in r:
+            cells.append(f"{r['delta']:+.2f} [{r['delta_low']:+.2f}, {r['delta_high']:+.2f}] {r['verdict']}")
+        else:
+            cells.append("")
+        cells.append(f"{r['wall_s']:.0f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) -> Path | None:
+    """Score (mean ± std) against a numeric axis, one line per variant; None if the axis does not vary."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    series: dict[str, list[tuple[float, float, float]]] = defaultdict(list)
+    for r in rows:
+        if axis in r:
+            series[r["variant"]].append((float(r[axis]), r["score"], r["score_std"]))
+    if not series or len({x for s in series.values() for x, _, _ in s}) < 2:
+        return None
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for name, pts in sorted(series.items()):
+        pts.sort()
+        x, y, e = zip(*pts, strict=True)
+        ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=name)
+    if axis == "size":
+        ax.set_xscale("log")
+    ax.set_xlabel(axis)
+    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def build_report(folder: Path, baseline: str = "baseline") -> Path:
+    """Write ``report.md``, ``summary.json`` and figures into ``folder``; returns the Markdown path."""
+    folder = Path(folder)
+    cells = load_cells(folder)
+    if not cells:
+        raise FileNotFoundError(f"no finished cell under {folder / 'cells'}")
+    rows = summarize(cells, baseline)
+    (folder / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
+    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells.", "", markdown_table(rows), ""]
+    for axis in ("size", "n_s", "tau"):
+        fig = plot_against(rows, axis, folder / f"score_vs_{axis}.png", f"score vs {axis}")
+        if fig is not None:
+            parts.append(f"![score vs {axis}]({fig.name})")
+    total = sum(c.get("timing", {}).get("total_s", 0.0) for c in cells)
+    hardware = cells[0].get("hardware", {})
+    parts += ["", f"Total wall time {total / 3600:.2f} h on {hardware}."]
+    out = folder / "report.md"
+    out.write_text("\n".join(parts) + "\n")
+    return out

@@ -1,0 +1,49 @@
+import json
+from pathlib import Path
+
+import pytest
+
+from planners.experiments.report import build_report, load_cells, summarize
+
+
+def _write_cell(root: Path, variant: str, size: int, seed: int, scores: dict[str, float]):
+    cell_id = f"{variant}__size{size}__seed{seed}"
+    d = root / "cells" / cell_id
+    d.mkdir(parents=True)
+    mean = sum(scores.values()) / len(scores)
+    summary = {"score": mean, "collisions": 0.9, "ttc": 0.8, "drivable": 1.0, "comfort": 0.7, "progress": 0.6}
+    (d / "result.json").write_text(json.dumps({
+        "cell_id": cell_id, "variant": variant, "axes": {"size": size, "seed": seed}, "summary": summary,
+        "timing": {"total_s": 10.0}, "hardware": {"cpu": "test"},
+    }))
+    with (d / "scenarios.csv").open("w") as fh:
+        fh.write("scenario_id,score\n" + "".join(f"{k},{v}\n" for k, v in scores.items()))
+
+
+def test_summary_means_and_paired_delta(tmp_path: Path):
+    for seed, shift in ((0, 0.0), (1, 0.1)):
+        _write_cell(tmp_path, "baseline", 100, seed, {"a": 0.2 + shift, "b": 0.4 + shift})
+        _write_cell(tmp_path, "aug", 100, seed, {"a": 0.3 + shift, "b": 0.5 + shift})
+    rows = summarize(load_cells(tmp_path))
+    base = next(r for r in rows if r["variant"] == "baseline")
+    aug = next(r for r in rows if r["variant"] == "aug")
+    # baseline seed means: 0.3, 0.4 -> 35.0 ± 7.07 (x100)
+    assert base["score"] == pytest.approx(35.0) and base["score_std"] == pytest.approx(7.0710678, rel=1e-6)
+    assert aug["delta"] == pytest.approx(10.0) and aug["verdict"] == "better"
+    assert aug["delta_low"] == pytest.approx(10.0) and aug["seeds"] == 2
+    assert "delta" not in base
+
+
+def test_build_report_writes_markdown_and_figure(tmp_path: Path):
+    for size in (100, 1000):
+        _write_cell(tmp_path, "baseline", size, 0, {"a": 0.5, "b": 0.6})
+        _write_cell(tmp_path, "aug", size, 0, {"a": 0.6, "b": 0.6})
+    md = build_report(tmp_path).read_text()
+    assert "| size | variant | seeds | Score |" in md
+    assert "+5.00" in md
+    assert (tmp_path / "score_vs_size.png").is_file()
+
+
+def test_empty_folder_is_an_error(tmp_path: Path):
+    with pytest.raises(FileNotFoundError, match="no finished cell"):
+        build_report(tmp_path)
