@@ -1,0 +1,1 @@
+"""Planners, features, simulator and Lightning glue built on :mod:`surround_aug`."""

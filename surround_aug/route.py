@@ -31,18 +31,28 @@ def nearest_lanes(
     points: np.ndarray,
     headings: np.ndarray | None = None,
     max_heading_difference: float = MAX_HEADING_DIFFERENCE,
+    max_distance: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Nearest lane of each point ``(M, 2)`` (m), optionally heading-compatible.
 
     Returns ``(lane, distance)``: ``(M,)`` int64 lane index (-1 where no lane
     qualifies) and ``(M,)`` float64 distance (m) to that lane's centerline.
-    Vectorized over points and segments.
+    Vectorized over points and segments. With ``max_distance`` (m), only lanes
+    within it qualify, and segments farther than it from the points' bounding
+    box are skipped up front (the speed-up for long paths on big maps).
     """
     points = np.asarray(points, float).reshape(-1, 2)
     m = len(points)
     if map_data.num_lanes == 0 or m == 0:
         return np.full(m, -1, np.int64), np.full(m, np.inf)
     starts, vectors, lanes = _segments(map_data)
+    if max_distance is not None:
+        lo, hi = points.min(0) - max_distance, points.max(0) + max_distance
+        ends = starts + vectors
+        near = ((np.minimum(starts, ends) <= hi) & (np.maximum(starts, ends) >= lo)).all(-1)
+        starts, vectors, lanes = starts[near], vectors[near], lanes[near]
+        if len(starts) == 0:
+            return np.full(m, -1, np.int64), np.full(m, np.inf)
     len2 = np.maximum((vectors**2).sum(-1), 1e-12)
     rel = points[:, None, :] - starts[None]
     u = np.clip((rel * vectors[None]).sum(-1) / len2, 0.0, 1.0)
@@ -51,6 +61,8 @@ def nearest_lanes(
         seg_heading = np.arctan2(vectors[:, 1], vectors[:, 0])
         diff = np.abs(wrap_angle(np.asarray(headings, float).reshape(-1, 1) - seg_heading[None]))
         d2 = np.where(diff <= max_heading_difference, d2, np.inf)
+    if max_distance is not None:
+        d2 = np.where(d2 <= max_distance**2, d2, np.inf)
     k = d2.argmin(-1)
     best = d2[np.arange(m), k]
     lane = np.where(np.isfinite(best), lanes[k], -1)
@@ -70,7 +82,7 @@ def match_route(
     The path's last lane is extended along the first successors so the route
     reaches past the end of the log (as a mission route does).
     """
-    lane, dist = nearest_lanes(map_data, positions, headings)
+    lane, dist = nearest_lanes(map_data, positions, headings, max_distance=max_distance)
     lane = lane[(lane >= 0) & (dist <= max_distance)]
     if len(lane) == 0:
         return np.zeros(0, np.int64)

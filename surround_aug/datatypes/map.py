@@ -212,7 +212,10 @@ class MapData:
             if bad.any():
                 row = int(np.argwhere(bad.any(1))[0, 0])
                 raise SceneValidationError(
-                    scene_id, f"map.{name}", f"edge {tuple(edges[row])} refers to a lane that does not exist (L={n})", file
+                    scene_id,
+                    f"map.{name}",
+                    f"edge {tuple(edges[row].tolist())} refers to a lane that does not exist (L={n})",
+                    file,
                 )
         for name, shape in (("is_connector", (n,)), ("speed_limit", (n,))):
             if getattr(self, name).shape != shape:

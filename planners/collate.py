@@ -1,0 +1,179 @@
+"""The one place that pads and masks: ``list[PlutoFeatures] -> PlutoBatch`` (torch, leading batch axis B).
+
+Every variable axis is zero-padded (False for bool) to the batch maximum. Key-padding masks say which rows
+are real: ``agent_mask (B, N)``, ``map_mask (B, M)``, ``static_mask (B, S)``, ``reference_mask (B, R)``
+(True = real). ``None`` items (samples the featurizer rejected, see
+:class:`~planners.features.pluto.SkipInvalid`) are dropped and counted in ``num_skipped``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+
+import numpy as np
+import torch
+
+from planners.features.types import ARRAY_FIELDS, FIELD_GROUP, ContrastiveFeatures, PlutoFeatures
+
+_GROUPS = ("agent", "map", "static", "reference")
+
+
+@dataclass(frozen=True, eq=False)
+class PlutoBatch:
+    """A padded batch of :class:`~planners.features.types.PlutoFeatures`; tensors with a leading axis B.
+
+    Each array field has the shape, dtype and meaning of the feature field of the same name with a leading
+    ``B`` (float32, int64 or bool). Padded rows are zero; ``*_mask`` says which rows are real.
+    ``num_skipped`` counts the items of this batch dropped as invalid (no reference line).
+    """
+
+    ego_state: torch.Tensor
+    agent_history: torch.Tensor
+    agent_position: torch.Tensor
+    agent_heading: torch.Tensor
+    agent_velocity: torch.Tensor
+    agent_shape: torch.Tensor
+    agent_type: torch.Tensor
+    agent_valid: torch.Tensor
+    agent_target: torch.Tensor
+    agent_target_valid: torch.Tensor
+    ego_target: torch.Tensor
+    ego_target_valid: torch.Tensor
+    map_point_position: torch.Tensor
+    map_point_vector: torch.Tensor
+    map_point_orientation: torch.Tensor
+    map_polygon_center: torch.Tensor
+    map_polygon_position: torch.Tensor
+    map_polygon_orientation: torch.Tensor
+    map_polygon_type: torch.Tensor
+    map_polygon_on_route: torch.Tensor
+    map_polygon_tl_status: torch.Tensor
+    map_polygon_speed_limit: torch.Tensor
+    map_polygon_has_speed_limit: torch.Tensor
+    map_valid: torch.Tensor
+    static_position: torch.Tensor
+    static_heading: torch.Tensor
+    static_shape: torch.Tensor
+    static_type: torch.Tensor
+    static_valid: torch.Tensor
+    reference_position: torch.Tensor
+    reference_vector: torch.Tensor
+    reference_orientation: torch.Tensor
+    reference_valid: torch.Tensor
+    reference_future_projection: torch.Tensor
+    agent_mask: torch.Tensor
+    map_mask: torch.Tensor
+    static_mask: torch.Tensor
+    reference_mask: torch.Tensor
+    augmented: torch.Tensor
+    scene_id: list[str]
+    num_skipped: int = 0
+
+    @property
+    def batch_size(self) -> int:
+        return int(self.ego_state.shape[0])
+
+    def tensors(self) -> dict[str, torch.Tensor]:
+        """Every tensor field by name."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if isinstance(getattr(self, f.name), torch.Tensor)}
+
+    def to(self, device: torch.device | str, non_blocking: bool = False) -> PlutoBatch:
+        """A new batch on ``device``."""
+        moved = {k: v.to(device, non_blocking=non_blocking) for k, v in self.tensors().items()}
+        return PlutoBatch(**moved, scene_id=list(self.scene_id), num_skipped=self.num_skipped)
+
+    def slice(self, start: int, stop: int) -> PlutoBatch:
+        """Items ``start:stop`` along B (padded sizes unchanged)."""
+        parts = {k: v[start:stop] for k, v in self.tensors().items()}
+        return PlutoBatch(**parts, scene_id=self.scene_id[start:stop], num_skipped=0)
+
+    @staticmethod
+    def concat(batches: Sequence[PlutoBatch]) -> PlutoBatch:
+        """Concatenate along B batches that share their padded sizes (e.g. a :class:`ContrastiveBatch`)."""
+        names = batches[0].tensors().keys()
+        parts = {k: torch.cat([getattr(b, k) for b in batches], 0) for k in names}
+        return PlutoBatch(
+            **parts,
+            scene_id=[s for b in batches for s in b.scene_id],
+            num_skipped=sum(b.num_skipped for b in batches),
+        )
+
+
+def _pad_stack(arrays: Sequence[np.ndarray]) -> np.ndarray:
+    """Stack arrays of equal rank into ``(B, *max_shape)``, zero/False padded at the end of every axis."""
+    shape = np.max([a.shape for a in arrays], axis=0)
+    out = np.zeros((len(arrays), *shape.tolist()), dtype=arrays[0].dtype)
+    for i, a in enumerate(arrays):  # one copy per item: the batch is small, the arrays are not
+        out[(i, *(slice(0, n) for n in a.shape))] = a
+    return out
+
+
+def collate(items: Sequence[PlutoFeatures | None]) -> PlutoBatch:
+    """Pad and stack feature items into a :class:`PlutoBatch`; ``None`` items are dropped and counted.
+
+    Raises:
+        ValueError: if every item is ``None`` (an empty batch has no shapes to pad to).
+    """
+    real = [it for it in items if it is not None]
+    if not real:
+        raise ValueError(f"collate: all {len(items)} items are invalid (None); nothing to batch")
+    out: dict[str, torch.Tensor] = {}
+    for name in ARRAY_FIELDS:
+        out[name] = torch.from_numpy(_pad_stack([getattr(it, name) for it in real]))
+    for group in _GROUPS:
+        counts = [next(getattr(it, n) for n in ARRAY_FIELDS if FIELD_GROUP[n] == group).shape[0] for it in real]
+        size = out[next(n for n in ARRAY_FIELDS if FIELD_GROUP[n] == group)].shape[1]
+        out[f"{group}_mask"] = torch.arange(size)[None, :] < torch.as_tensor(counts)[:, None]
+    out["augmented"] = torch.as_tensor([bool(it.augmented) for it in real])
+    return PlutoBatch(**out, scene_id=[it.scene_id for it in real], num_skipped=len(items) - len(real))
+
+
+@dataclass(frozen=True, eq=False)
+class ContrastiveBatch:
+    """Anchors, positives and negatives padded to the same sizes, so they concatenate along B.
+
+    ``negative_valid (B,)`` bool: False where the negative is a copy of the anchor (no generator applied).
+    """
+
+    anchor: PlutoBatch
+    positive: PlutoBatch
+    negative: PlutoBatch
+    negative_valid: torch.Tensor
+
+    @property
+    def batch_size(self) -> int:
+        return self.anchor.batch_size
+
+    @property
+    def num_skipped(self) -> int:
+        return self.anchor.num_skipped
+
+    def to(self, device: torch.device | str, non_blocking: bool = False) -> ContrastiveBatch:
+        return ContrastiveBatch(
+            anchor=self.anchor.to(device, non_blocking),
+            positive=self.positive.to(device, non_blocking),
+            negative=self.negative.to(device, non_blocking),
+            negative_valid=self.negative_valid.to(device, non_blocking=non_blocking),
+        )
+
+    def concatenated(self) -> PlutoBatch:
+        """``[anchors | positives | negatives]`` as one ``3B`` batch (PLUTO's CIL order)."""
+        return PlutoBatch.concat([self.anchor, self.positive, self.negative])
+
+
+def collate_contrastive(items: Sequence[ContrastiveFeatures | None]) -> ContrastiveBatch:
+    """Collate contrastive items; the three parts share padded sizes. ``None`` items are dropped and counted."""
+    real = [it for it in items if it is not None]
+    if not real:
+        raise ValueError(f"collate_contrastive: all {len(items)} items are invalid (None); nothing to batch")
+    b = len(real)
+    joint = collate([it.anchor for it in real] + [it.positive for it in real] + [it.negative for it in real])
+    skipped = len(items) - b
+    anchor = joint.slice(0, b)
+    return ContrastiveBatch(
+        anchor=PlutoBatch(**anchor.tensors(), scene_id=anchor.scene_id, num_skipped=skipped),
+        positive=joint.slice(b, 2 * b),
+        negative=joint.slice(2 * b, 3 * b),
+        negative_valid=torch.as_tensor([bool(it.negative_valid) for it in real]),
+    )

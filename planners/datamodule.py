@@ -1,0 +1,270 @@
+"""``DrivingDataModule``: scenes -> split by scene -> (SurroundAugDataset) -> PLUTO features -> padded batches.
+
+The training split is optionally wrapped in :class:`surround_aug.dataset.SurroundAugDataset` (the paper's
+augmentation); validation and test splits never are. Featurization runs in the DataLoader workers. Samples
+without a reference line are dropped by :func:`planners.collate.collate` and counted (``num_skipped``, logged by
+the module as ``{stage}/skipped``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Any, Literal
+
+import lightning as L
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+from planners.collate import collate, collate_contrastive
+from planners.features.pluto import PlutoFeaturizer, SkipInvalid
+from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
+from surround_aug.dataset import SurroundAugDataset
+from surround_aug.datasets import SceneSampleDataset
+from surround_aug.datatypes.sample import Sample, SampleWindow
+from surround_aug.datatypes.scene import Scene
+from surround_aug.policies import PerEgo, PerScene
+from surround_aug.rng import DATASET_DRAW, generator_for
+from surround_aug.selection.candidates import SelectionConfig
+from surround_aug.selection.filters import FilterConfig
+
+Split = Literal["train", "val", "test"]
+
+
+def scene_split(scene_id: str, val_fraction: float, test_fraction: float) -> Split:
+    """Split of a scene from ``u = sha256(scene_id) / 2^64`` in [0, 1): test if ``u < test_fraction``, val if
+    ``u < test_fraction + val_fraction``, else train. Depends on the id only: stable across runs and data sizes."""
+    u = int.from_bytes(hashlib.sha256(scene_id.encode()).digest()[:8], "big") / 2.0**64
+    if u < test_fraction:
+        return "test"
+    return "val" if u < test_fraction + val_fraction else "train"
+
+
+class FeaturizedDataset(Dataset):
+    """``transform(base[i])`` for every item of a map-style dataset of samples (the non-augmented path)."""
+
+    def __init__(self, base: Dataset, transform) -> None:
+        self.base = base
+        self.transform = transform
+
+    def __len__(self) -> int:
+        return len(self.base)
+
+    def __getitem__(self, index: int):
+        return self.transform(self.base[index])
+
+
+def _sample_key(sample: Sample) -> int:
+    """Stable 63-bit integer of (scene id, current step, ego track id) for per-item random draws."""
+    prov = sample.provenance
+    text = f"{prov.scene_id}|{prov.current_step}|{prov.ego_track_id}".encode()
+    return int.from_bytes(hashlib.sha256(text).digest()[:8], "big") >> 1
+
+
+class ContrastiveTransform:
+    """Sample -> :class:`ContrastiveFeatures` (anchor, positive, negative) with PLUTO's contrastive augmenter.
+
+    The augmenter's generator is ``generator_for(seed, epoch, key(sample))`` so each item's draw depends only on
+    (seed, epoch, the sample's identity). Samples without a reference line in the anchor or positive give None.
+    """
+
+    def __init__(self, featurizer: PlutoFeaturizer, seed: int) -> None:
+        from planners.pluto.contrastive import ContrastiveAugmenter
+
+        self.featurizer = featurizer
+        self.augmenter = ContrastiveAugmenter()
+        self.seed = seed
+        self.epoch = 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = int(epoch)
+
+    def __call__(self, sample: Sample) -> ContrastiveFeatures | None:
+        rng = generator_for(self.seed, self.epoch, _sample_key(sample))
+        try:
+            anchor = self.featurizer(sample)
+            positive_sample, negative_sample = self.augmenter(sample, rng)
+            positive = self.featurizer(positive_sample)
+            negative = anchor if negative_sample is None else self.featurizer(negative_sample)
+        except NoReferenceLineError:
+            return None
+        return ContrastiveFeatures(anchor, positive, negative, negative_sample is not None)
+
+
+class DrivingDataModule(L.LightningDataModule):
+    """Driving scenes as PLUTO batches, split by scene, with the surrounding-vehicle augmentation on train.
+
+    Args:
+        source: ``procedural`` (generated, ``num_scenes`` with ``seed``), or ``commonroad`` / ``argoverse2`` /
+            ``cache`` files under ``paths`` (any format :func:`surround_aug.io.load.load_scenes` reads).
+        paths: files or folders for the file sources.
+        num_scenes: procedural scenes to generate.
+        seed: procedural generation, augmentation draws and contrastive draws.
+        history_steps, future_steps, stride: the sample window (steps; stride between current steps).
+        val_fraction, test_fraction: scene split (:func:`scene_split`).
+        batch_size, num_workers: DataLoader settings.
+        augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
+        policy: ``per_scene`` (``n_s`` vehicles per sample) or ``per_ego`` (``n_e`` over the dataset, None = one
+            per expert sample); ``tau`` is the softmax temperature of the heading-deviation weights.
+        filters: comma list of ``disp``, ``comf``, ``ttc`` ('' for none); ``d_min`` (m), ``k_comf``, ``k_ttc``,
+            ``comfort_mode`` their thresholds; ``selection_radius`` (m) the eligibility radius.
+        contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL).
+        max_agents, map_radius, max_polygons, ref_line_length, max_ref_points, max_ref_lines: feature sizes.
+    """
+
+    def __init__(
+        self,
+        source: Literal["procedural", "commonroad", "argoverse2", "cache"] = "procedural",
+        paths: list[str] | None = None,
+        num_scenes: int = 40,
+        seed: int = 0,
+        history_steps: int = 21,
+        future_steps: int = 80,
+        stride: int = 10,
+        val_fraction: float = 0.15,
+        test_fraction: float = 0.15,
+        batch_size: int = 32,
+        num_workers: int = 0,
+        augment: bool = False,
+        policy: Literal["per_scene", "per_ego"] = "per_scene",
+        n_s: int = 1,
+        tau: float = 0.5,
+        n_e: int | None = None,
+        filters: str = "",
+        d_min: float = 3.0,
+        k_comf: int = 5,
+        k_ttc: int = 0,
+        comfort_mode: Literal["any", "all"] = "any",
+        selection_radius: float = 50.0,
+        contrastive: bool = False,
+        max_agents: int = 48,
+        map_radius: float = 120.0,
+        max_polygons: int | None = None,
+        ref_line_length: float = 120.0,
+        max_ref_points: int = 120,
+        max_ref_lines: int | None = None,
+    ) -> None:
+        super().__init__()
+        if source != "procedural" and not paths:
+            raise ValueError(f"source '{source}' needs paths")
+        if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
+            raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
+        self.save_hyperparameters()
+        self.window = SampleWindow(history_steps, future_steps, stride)
+        self.feature_config = PlutoFeatureConfig(
+            max_agents=max_agents, map_radius=map_radius, max_polygons=max_polygons, static_radius=map_radius,
+            ref_line_length=ref_line_length, max_ref_points=max_ref_points, max_ref_lines=max_ref_lines,
+        )
+        self.featurizer = PlutoFeaturizer(self.feature_config)
+        self.selection = SelectionConfig(
+            radius=selection_radius,
+            filters=FilterConfig.parse(filters, d_min=d_min, k_comf=k_comf, k_ttc=k_ttc, comfort_mode=comfort_mode),
+        )
+        self.policy = PerScene(n_s, tau) if policy == "per_scene" else PerEgo(n_e, tau)
+        self._scenes: dict[Split, list[Scene]] | None = None
+        self.datasets: dict[Split, Dataset] = {}
+
+    # ---- scenes -----------------------------------------------------------------------------------------------
+
+    def _load_scenes(self) -> list[Scene]:
+        hp = self.hparams
+        if hp.source == "procedural":
+            from surround_aug.io.procedural import generate_scenes
+
+            return list(generate_scenes(hp.num_scenes, hp.seed))
+        from surround_aug.io.load import load_scenes
+
+        return list(load_scenes(hp.paths))
+
+    def split_scenes(self) -> dict[Split, list[Scene]]:
+        """Scenes of each split (loaded once); raises if a split with a positive fraction is empty."""
+        if self._scenes is None:
+            hp = self.hparams
+            scenes = self._load_scenes()
+            out: dict[Split, list[Scene]] = {"train": [], "val": [], "test": []}
+            for scene in scenes:
+                out[scene_split(scene.scene_id, hp.val_fraction, hp.test_fraction)].append(scene)
+            wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
+            empty = [k for k, v in out.items() if wanted[k] > 0 and not v]
+            if empty:
+                counts = {k: len(v) for k, v in out.items()}
+                raise ValueError(
+                    f"{hp.source} data: split(s) {empty} have no scene ({counts} of {len(scenes)} scenes); "
+                    "use more scenes or larger fractions"
+                )
+            self._scenes = out
+        return self._scenes
+
+    def test_scenes(self) -> list[Scene]:
+        """The held-out scenes for the closed-loop test loop."""
+        return self.split_scenes()["test"]
+
+    # ---- datasets ---------------------------------------------------------------------------------------------
+
+    def _transform(self, train: bool):
+        if train and self.hparams.contrastive:
+            return ContrastiveTransform(self.featurizer, self.hparams.seed)
+        return SkipInvalid(self.featurizer)
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.datasets:
+            return
+        scenes = self.split_scenes()
+        hp = self.hparams
+        base_train = SceneSampleDataset(scenes["train"], self.window)
+        if hp.augment:
+            self.datasets["train"] = SurroundAugDataset(
+                base_train, policy=self.policy, selection=self.selection, include_original=True, seed=hp.seed,
+                transform=self._transform(train=True), progress=False,
+            )
+        else:
+            self.datasets["train"] = FeaturizedDataset(base_train, self._transform(train=True))
+        for split in ("val", "test"):
+            self.datasets[split] = FeaturizedDataset(SceneSampleDataset(scenes[split], self.window),
+                                                     self._transform(train=False))
+
+    def set_epoch(self, epoch: int) -> None:
+        """Re-draw the augmentation (and the contrastive draws) for ``epoch``; called by the module each epoch."""
+        train = self.datasets.get("train")
+        if isinstance(train, SurroundAugDataset):
+            train.set_epoch(epoch)
+        transform = train.transform if train is not None else None
+        if isinstance(transform, ContrastiveTransform):
+            transform.set_epoch(epoch)
+
+    def summary(self) -> dict[str, Any]:
+        """Scene and item counts of each split (and the augmentation stats)."""
+        scenes = self.split_scenes()
+        out: dict[str, Any] = {f"{k}_scenes": len(v) for k, v in scenes.items()}
+        out.update({f"{k}_items": len(v) for k, v in self.datasets.items()})
+        train = self.datasets.get("train")
+        if isinstance(train, SurroundAugDataset):
+            out["augmentation"] = train.stats
+        return out
+
+    # ---- loaders ----------------------------------------------------------------------------------------------
+
+    def _loader(self, split: Split, shuffle: bool) -> DataLoader:
+        dataset = self.datasets[split]
+        contrastive = split == "train" and self.hparams.contrastive
+        return DataLoader(
+            dataset,
+            batch_size=self.hparams.batch_size,
+            shuffle=shuffle,
+            num_workers=self.hparams.num_workers,
+            collate_fn=collate_contrastive if contrastive else collate,
+            generator=_loader_generator(self.hparams.seed),
+        )
+
+    def train_dataloader(self) -> DataLoader:
+        return self._loader("train", shuffle=True)
+
+    def val_dataloader(self) -> DataLoader:
+        return self._loader("val", shuffle=False)
+
+    def test_dataloader(self) -> DataLoader:
+        return self._loader("test", shuffle=False)
+
+
+def _loader_generator(seed: int) -> torch.Generator:
+    """The DataLoader's shuffling generator, seeded from ``seed`` (it advances every epoch)."""
+    return torch.Generator().manual_seed(int(generator_for(seed, 0, DATASET_DRAW - 1).integers(0, 2**62)))

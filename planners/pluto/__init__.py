@@ -1,0 +1,1 @@
+"""PLUTO-like planner: model, losses, contrastive augmentations, LightningModule."""

@@ -1,0 +1,373 @@
+"""Contrastive scene augmentations of PLUTO's CIL (spec §4), on :class:`~surround_aug.datatypes.Sample` objects.
+
+``ContrastiveAugmenter(config)(sample, rng) -> (positive, negative | None)`` returns NEW samples (inputs are
+never mutated), in the (possibly perturbed) ego frame, to be featurized afterwards:
+
+* positive (behaviour-preserving): the ego's current pose and speed get uniform noise; the noise is halved
+  (up to ``collision_tries`` draws, then dropped) while the perturbed ego box overlaps one of the
+  ``collision_agents`` nearest agents. The ego's history moves rigidly with its current pose (so acceleration,
+  steering and yaw rate derived from it are unchanged), its future stays where it was, and the sample is
+  re-centred on the perturbed pose: the GT future is re-expressed in the perturbed frame. With probability
+  ``drop_probability`` (and more than one candidate) a fraction U(``drop_fraction``) of the non-interacting,
+  non-leading agents is removed.
+* negative (behaviour-changing), one generator drawn uniformly among the applicable ones: drop the
+  interacting and leading agents; insert a slower leading agent on the ego's path; or turn the red lights the
+  ego waits at (no lead) GREEN or UNKNOWN. ``None`` when none applies.
+
+Deviations from PLUTO: noise is applied to (x, y, yaw, v) only, since acceleration, steering and yaw rate are
+derived from the tracks by :func:`surround_aug.ego_state.ego_current_state` and a Sample has no state override;
+the ego box centre is the frame origin (no rear-axle offset).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planners.features.pluto import NoReferenceLineError, PlutoFeaturizer, ego_centred
+from planners.features.ragged import polyline_lengths, project_on_lines
+from planners.features.reference_lines import build_reference_lines, lane_projections
+from planners.features.types import ContrastiveFeatures, PlutoFeatureConfig
+from surround_aug.datatypes.enums import AgentType, TrafficLight
+from surround_aug.datatypes.sample import Sample
+from surround_aug.datatypes.tracks import AgentTracks
+from surround_aug.geometry.boxes import box_corners, boxes_overlap
+from surround_aug.geometry.se2 import wrap_angle
+
+__all__ = [
+    "ContrastiveAugmenter",
+    "ContrastiveConfig",
+    "ContrastiveFeatures",
+    "EgoPath",
+    "NEGATIVE_KINDS",
+    "contrastive_features",
+    "ego_path",
+    "interaction_labels",
+    "leading_agents",
+]
+
+#: Negative generators, in the order they are listed when applicable.
+NEGATIVE_KINDS = ("drop_interacting", "insert_leading", "flip_red_light")
+
+
+@dataclass(frozen=True)
+class ContrastiveConfig:
+    """Settings (spec §4; lengths m, speeds m/s, steps at the sample's dt).
+
+    Attributes:
+        noise_low, noise_high: uniform noise bounds on (x, y, yaw, v) of the ego's current state (m, m, rad, m/s).
+        collision_agents: nearest agents checked against the perturbed ego box.
+        collision_tries: noise draws (each halving the previous) before giving up (no noise).
+        drop_probability: chance of dropping non-interacting agents in the positive.
+        drop_fraction: range of the fraction of them dropped.
+        interaction_horizon: future steps compared for interactions (40 = 4 s).
+        interaction_distance: coarse distance test between ego and agent futures.
+        waiting_speed: the ego counts as waiting at a red light below this speed.
+        red_light_distance: a red lane counts when it starts within this arc length ahead on the ego path.
+        insert_speed_scale: the inserted agent drives at U(range) x the ego's speed.
+        insert_shape_scale: its size is scaled by U(range).
+        insert_max_speed_gap: copy the agent with the closest speed if within this of the ego's, else the ego.
+        path_length: straight path ahead used when the sample has no reference line.
+        features: reference-line settings used to find the ego's path.
+    """
+
+    noise_low: tuple[float, float, float, float] = (-1.0, -0.75, -0.35, -1.0)
+    noise_high: tuple[float, float, float, float] = (1.0, 0.75, 0.35, 1.0)
+    collision_agents: int = 10
+    collision_tries: int = 5
+    drop_probability: float = 0.5
+    drop_fraction: tuple[float, float] = (0.1, 1.0)
+    interaction_horizon: int = 40
+    interaction_distance: float = 4.0
+    waiting_speed: float = 2.0
+    red_light_distance: float = 30.0
+    insert_speed_scale: tuple[float, float] = (0.0, 0.8)
+    insert_shape_scale: tuple[float, float] = (0.9, 1.1)
+    insert_max_speed_gap: float = 2.0
+    path_length: float = 120.0
+    features: PlutoFeatureConfig = field(default_factory=PlutoFeatureConfig)
+
+    def __post_init__(self) -> None:
+        if any(lo > hi for lo, hi in zip(self.noise_low, self.noise_high, strict=True)):
+            raise ValueError(f"noise_low must be <= noise_high, got {self.noise_low} / {self.noise_high}")
+        if not 0.0 <= self.drop_probability <= 1.0 or self.collision_tries < 1 or self.interaction_horizon < 1:
+            raise ValueError(f"invalid contrastive config {self}")
+
+
+@dataclass(frozen=True, eq=False)
+class EgoPath:
+    """The ego's path ahead in the ego frame.
+
+    Attributes:
+        points: ``(Q, 2)`` m, from the ego's projection forward.
+        lanes: lane indices it follows (empty for the straight fallback).
+        lane_start: ``(len(lanes),)`` m, arc length at which each lane starts (the first one is <= 0).
+    """
+
+    points: np.ndarray
+    lanes: tuple[int, ...]
+    lane_start: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=-1).sum())
+
+
+def ego_path(sample: Sample, config: ContrastiveConfig) -> EgoPath:
+    """The reference line the ego's GT future follows best (least mean |lateral| offset), ego frame; a straight
+    line ahead when there is none. ``sample`` must be ego-centred."""
+    lines = build_reference_lines(sample.map, sample.route_lanes, config.features)
+    if len(lines) == 0:
+        xs = np.arange(0.0, config.path_length + 1e-9, config.features.ref_line_spacing)
+        return EgoPath(np.stack([xs, np.zeros_like(xs)], -1), (), np.zeros(0))
+    cur = sample.current
+    future = sample.tracks.position[0, cur + 1 :][sample.tracks.valid[0, cur + 1 :]]
+    if len(future):
+        _, lateral = project_on_lines(future, lines.position, lines.valid)
+        best = int(np.argmin(np.abs(lateral).mean(-1)))
+    else:
+        best = 0
+    lanes = lines.lanes[best]
+    cl = sample.map.centerlines
+    lengths = polyline_lengths(cl.points, cl.offsets)[list(lanes)]
+    _, arc = lane_projections(sample.map, np.zeros(2), 0.0)
+    start = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]) - arc[lanes[0]]
+    return EgoPath(lines.position[best][lines.valid[best]], lanes, start)
+
+
+def interaction_labels(tracks: AgentTracks, current: int, horizon: int, distance: float) -> np.ndarray:
+    """``(A,)`` int64 per agent (row 0 gets 0): ``ego_step - agent_step`` of the closest pair of future poses
+    (within ``horizon`` steps each) when they are closer than ``distance`` m and the boxes there overlap, else 0.
+    Positive = the agent passes the conflict point first."""
+    fut = slice(current + 1, current + 1 + horizon)
+    pos, valid = tracks.position[:, fut], tracks.valid[:, fut]
+    h = pos.shape[1]
+    labels = np.zeros(tracks.num_agents, np.int64)
+    if h == 0 or tracks.num_agents < 2:
+        return labels
+    d = np.linalg.norm(pos[0][None, :, None] - pos[1:, None, :], axis=-1)  # (A-1, ego step, agent step)
+    d = np.where(valid[0][None, :, None] & valid[1:, None, :], d, np.inf)
+    flat = d.reshape(len(d), -1).argmin(-1)
+    ei, ai = np.unravel_index(flat, (h, h))
+    rows = np.arange(1, tracks.num_agents)
+    close = d[rows - 1, ei, ai] < distance
+    steps = current + 1
+    size = tracks.size[:, current]
+    ego_box = box_corners(tracks.position[0, steps + ei], tracks.heading[0, steps + ei], size[0, 0], size[0, 1])
+    agent_box = box_corners(
+        tracks.position[rows, steps + ai], tracks.heading[rows, steps + ai], size[rows, 0], size[rows, 1]
+    )
+    hit = close & boxes_overlap(ego_box, agent_box)
+    labels[1:] = np.where(hit, ei - ai, 0)
+    return labels
+
+
+def leading_agents(sample: Sample, path: EgoPath) -> tuple[np.ndarray, np.ndarray]:
+    """Agents on the ego's path ahead at the current step: ``(A,)`` bool and ``(A,)`` arc length (m, inf if not)."""
+    tracks, cur = sample.tracks, sample.current
+    present = tracks.valid[:, cur].copy()
+    present[0] = False
+    arc = np.full(tracks.num_agents, np.inf)
+    if not present.any() or len(path.points) < 2:
+        return np.zeros(tracks.num_agents, bool), arc
+    rows = np.flatnonzero(present)
+    a, lat = project_on_lines(tracks.position[rows, cur], path.points[None], np.ones((1, len(path.points)), bool))
+    half = 0.5 * (tracks.size[rows, cur, 1] + tracks.size[0, cur, 1])
+    on = (a[0] > 0.0) & (a[0] < path.length) & (np.abs(lat[0]) < half)
+    arc[rows[on]] = a[0, on]
+    return np.isfinite(arc), arc
+
+
+def _rigid(tracks: AgentTracks, steps: slice, pose: np.ndarray, dv: float) -> AgentTracks:
+    """Row 0's ``steps`` moved by the ego-frame pose ``(dx, dy, dyaw)`` and ``dv`` m/s added along its heading."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    rot = np.asarray([[c, -s], [s, c]])
+    position, heading, velocity = tracks.position.copy(), tracks.heading.copy(), tracks.velocity.copy()
+    position[0, steps] = position[0, steps] @ rot.T + pose[:2]
+    heading[0, steps] = wrap_angle(heading[0, steps] + pose[2])
+    h = heading[0, steps]
+    velocity[0, steps] = velocity[0, steps] @ rot.T + dv * np.stack([np.cos(h), np.sin(h)], -1)
+    return tracks.replace(position=position, heading=heading, velocity=velocity)
+
+
+def _drop_rows(sample: Sample, drop: np.ndarray) -> Sample:
+    """``sample`` without the rows where ``drop`` ``(A,)`` is True (row 0 is never dropped)."""
+    keep = np.flatnonzero(~drop)
+    new_index = np.full(len(drop), -1)
+    new_index[keep] = np.arange(len(keep))
+    expert = int(new_index[sample.expert_row]) if sample.expert_row >= 0 else -1
+    return sample.replace(tracks=sample.tracks.take(keep), expert_row=expert)
+
+
+class ContrastiveAugmenter:
+    """``(sample, rng) -> (positive, negative | None)``; all randomness from the given generator."""
+
+    def __init__(self, config: ContrastiveConfig | None = None) -> None:
+        self.config = config or ContrastiveConfig()
+
+    def __call__(self, sample: Sample, rng: np.random.Generator) -> tuple[Sample, Sample | None]:
+        sample = ego_centred(sample)
+        cfg = self.config
+        path = ego_path(sample, cfg)
+        labels = interaction_labels(sample.tracks, sample.current, cfg.interaction_horizon, cfg.interaction_distance)
+        leading, lead_arc = leading_agents(sample, path)
+        positive = self.positive(sample, rng, labels > 0, leading)
+        negative = self.negative(sample, rng, path, labels > 0, leading, lead_arc)
+        return positive, negative
+
+    # ----------------------------------------------------------------------------------------- positive
+    def noise(self, sample: Sample, rng: np.random.Generator) -> np.ndarray:
+        """``(4,)`` (dx, dy, dyaw, dv) in the ego frame: halved while the ego box collides, 0 after the last try."""
+        cfg = self.config
+        tracks, cur = sample.tracks, sample.current
+        noise = rng.uniform(cfg.noise_low, cfg.noise_high)
+        others = np.flatnonzero(tracks.valid[1:, cur]) + 1
+        dist = np.linalg.norm(tracks.position[others, cur], axis=-1)
+        near = others[np.argsort(dist, kind="stable")[: cfg.collision_agents]]
+        boxes = box_corners(tracks.position[near, cur], tracks.heading[near, cur], *tracks.size[near, cur].T)
+        length, width = tracks.size[0, cur]
+        for _ in range(cfg.collision_tries):
+            ego_box = box_corners(noise[:2], noise[2], length, width)
+            if not boxes_overlap(np.broadcast_to(ego_box, boxes.shape), boxes).any():
+                return noise
+            noise = noise * 0.5
+        return np.zeros(4)
+
+    def positive(
+        self, sample: Sample, rng: np.random.Generator, interacting: np.ndarray, leading: np.ndarray
+    ) -> Sample:
+        """The behaviour-preserving positive of an ego-centred ``sample``, re-centred on the perturbed pose."""
+        cfg = self.config
+        tracks, cur = sample.tracks, sample.current
+        noise = self.noise(sample, rng)
+        h = tracks.heading[0, cur]
+        v = float(tracks.velocity[0, cur] @ np.asarray([np.cos(h), np.sin(h)]))
+        dv = max(float(noise[3]), -max(v, 0.0))  # the perturbed speed stays >= 0
+        moved = sample.replace(tracks=_rigid(tracks, slice(0, cur + 1), noise[:3], dv))
+        candidates = np.flatnonzero(~interacting & ~leading)
+        candidates = candidates[candidates != 0]
+        if len(candidates) > 1 and rng.uniform() < cfg.drop_probability:
+            count = int(len(candidates) * rng.uniform(*cfg.drop_fraction))
+            drop = np.zeros(tracks.num_agents, bool)
+            drop[rng.choice(candidates, size=count, replace=False)] = True
+            moved = _drop_rows(moved, drop)
+        return ego_centred(moved)
+
+    # ----------------------------------------------------------------------------------------- negative
+    def red_lanes(self, sample: Sample, path: EgoPath, lead_arc: np.ndarray) -> np.ndarray:
+        """Lanes ``(K,)`` of the ego path that are RED now, start within ``red_light_distance`` ahead and before
+        any leading agent, while the ego waits (speed < ``waiting_speed``). Empty when the ego is not waiting."""
+        cfg, tracks, cur = self.config, sample.tracks, sample.current
+        if not path.lanes or np.linalg.norm(tracks.velocity[0, cur]) >= cfg.waiting_speed:
+            return np.zeros(0, np.int64)
+        lanes = np.asarray(path.lanes, np.int64)
+        red = sample.traffic_lights[lanes, cur] == TrafficLight.RED
+        ahead = (path.lane_start >= -1e-6) & (path.lane_start <= cfg.red_light_distance)
+        before_lead = path.lane_start < lead_arc.min()
+        return lanes[red & ahead & before_lead]
+
+    def free_path(self, sample: Sample, path: EgoPath, lead_arc: np.ndarray, red: np.ndarray) -> tuple[float, float]:
+        """Arc-length range (m) on the ego path where a leading agent may be inserted (empty if start >= end)."""
+        tracks, cur = sample.tracks, sample.current
+        v = float(np.linalg.norm(tracks.velocity[0, cur]))
+        length = float(tracks.size[0, cur, 0])
+        start = v**2 / (2.0 * 5.0) + length / 2.0 + 3.0
+        end = min(max(7.0, v**2 / (2.0 * 1.5)), float(lead_arc.min()), path.length)
+        if len(red):
+            lanes = np.asarray(path.lanes)
+            end = min(end, float(path.lane_start[np.isin(lanes, red)].min()))
+        return start, end - 3.0
+
+    def insert_leading(
+        self, sample: Sample, rng: np.random.Generator, path: EgoPath, span: tuple[float, float]
+    ) -> Sample:
+        """A copy of the agent whose speed is closest to the ego's (or of the ego), slowed down and placed on the
+        ego's path at a random arc length in ``span``, appended as the last row."""
+        cfg, tracks, cur = self.config, sample.tracks, sample.current
+        speed = np.linalg.norm(tracks.velocity[:, cur], axis=-1)
+        others = np.flatnonzero(tracks.valid[1:, cur]) + 1
+        gaps = np.abs(speed[others] - speed[0])
+        template = int(others[np.argmin(gaps)]) if len(others) and gaps.min() < cfg.insert_max_speed_gap else 0
+        s = rng.uniform(*span)
+        k = rng.uniform(*cfg.insert_speed_scale) * speed[0] / max(speed[template], 1e-6)
+        shape = rng.uniform(*cfg.insert_shape_scale)
+        seg = np.diff(path.points, axis=0)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(seg, axis=-1))])
+        i = int(np.clip(np.searchsorted(arc, s) - 1, 0, len(seg) - 1))
+        anchor = path.points[i] + seg[i] * (s - arc[i]) / max(arc[i + 1] - arc[i], 1e-9)
+        psi = float(np.arctan2(seg[i, 1], seg[i, 0]))
+        h0, p0 = tracks.heading[template, cur], tracks.position[template, cur]
+        c0, s0 = np.cos(-h0), np.sin(-h0)
+        to_local = np.asarray([[c0, -s0], [s0, c0]])
+        c1, s1 = np.cos(psi), np.sin(psi)
+        to_path = np.asarray([[c1, -s1], [s1, c1]])
+        rel = (tracks.position[template] - p0) @ to_local.T * k
+        vel = tracks.velocity[template] @ to_local.T * k
+        row = {
+            "position": (rel @ to_path.T + anchor)[None],
+            "heading": wrap_angle(tracks.heading[template] - h0 + psi)[None],
+            "velocity": (vel @ to_path.T)[None],
+            "size": (tracks.size[template] * shape)[None],
+            "valid": tracks.valid[template][None],
+            "agent_type": np.asarray([AgentType.VEHICLE], tracks.agent_type.dtype),
+            "track_id": np.asarray([f"inserted:{tracks.track_id[template]}"]),
+        }
+        joined = AgentTracks(**{name: np.concatenate([getattr(tracks, name), value]) for name, value in row.items()})
+        return sample.replace(tracks=joined)
+
+    def flip_red_light(self, sample: Sample, rng: np.random.Generator, red: np.ndarray) -> Sample:
+        """The red lanes ``red`` turned GREEN or UNKNOWN (one draw) over the whole window."""
+        lights = sample.traffic_lights.copy()
+        lights[red] = rng.choice([TrafficLight.GREEN, TrafficLight.UNKNOWN])
+        return sample.replace(traffic_lights=lights)
+
+    def negative(
+        self,
+        sample: Sample,
+        rng: np.random.Generator,
+        path: EgoPath,
+        interacting: np.ndarray,
+        leading: np.ndarray,
+        lead_arc: np.ndarray,
+    ) -> Sample | None:
+        """A behaviour-changing negative of an ego-centred ``sample``, or None when no generator applies."""
+        red = self.red_lanes(sample, path, lead_arc)
+        span = self.free_path(sample, path, lead_arc, red)
+        has_others = bool(sample.tracks.valid[1:, sample.current].any())
+        applicable = []
+        if len(red) == 0 and (leading.any() or interacting.any()):
+            applicable.append("drop_interacting")
+        if span[0] < span[1] and has_others:
+            applicable.append("insert_leading")
+        if len(red):
+            applicable.append("flip_red_light")
+        if not applicable:
+            return None
+        kind = applicable[int(rng.integers(len(applicable)))]
+        if kind == "drop_interacting":
+            drop = leading | interacting
+            drop[0] = False
+            return _drop_rows(sample, drop)
+        if kind == "insert_leading":
+            return self.insert_leading(sample, rng, path, span)
+        return self.flip_red_light(sample, rng, red)
+
+
+def contrastive_features(
+    sample: Sample, featurizer: PlutoFeaturizer, augmenter: ContrastiveAugmenter, rng: np.random.Generator
+) -> ContrastiveFeatures:
+    """Anchor, positive and negative features of one sample (run in the DataLoader workers).
+
+    Raises :class:`NoReferenceLineError` if the anchor or the positive has no reference line (wrap the call
+    to count it as a skip); a negative without one, or no applicable negative, gives ``negative_valid=False``.
+    """
+    anchor = featurizer(sample)
+    positive, negative = augmenter(sample, rng)
+    pos = featurizer(positive)
+    if negative is None:
+        return ContrastiveFeatures(anchor, pos, anchor, False)
+    try:
+        return ContrastiveFeatures(anchor, pos, featurizer(negative), True)
+    except NoReferenceLineError:
+        return ContrastiveFeatures(anchor, pos, anchor, False)

@@ -1,0 +1,154 @@
+"""Planning decoder (reference-line x longitudinal-mode queries) and the agent-prediction head."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from planners.pluto.layers import FourierEmbedding, PointsEncoder, mlp, safe_key_padding
+
+#: Reference-line point features: [p - first point (2), segment vector (2), cos/sin orientation (2)].
+REFERENCE_POINT_CHANNELS = 6
+
+
+class TrajectoryHead(nn.Module):
+    """Three MLPs (dim -> 2dim -> 2F) giving ``(..., F, 6)`` = [x, y, cos, sin, vx, vy]."""
+
+    def __init__(self, dim: int, future_steps: int) -> None:
+        super().__init__()
+        self.future_steps = future_steps
+        self.loc = mlp([dim, 2 * dim, 2 * future_steps])
+        self.yaw = mlp([dim, 2 * dim, 2 * future_steps])
+        self.vel = mlp([dim, 2 * dim, 2 * future_steps])
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        shape = (*x.shape[:-1], self.future_steps, 2)
+        return torch.cat([self.loc(x).view(shape), self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
+
+
+class DecoderLayer(nn.Module):
+    """One planning-decoder layer over queries ``(B, R, K, dim)``, all pre-norm with residuals:
+    (a) self-attention across reference lines per mode, (b) self-attention across modes per line (learned
+    mode position embedding on q and k), (c) cross-attention to the scene tokens, (d) ReLU FFN (ratio 4)."""
+
+    def __init__(self, dim: int, num_heads: int, dropout: float) -> None:
+        super().__init__()
+        self.norm_r = nn.LayerNorm(dim)
+        self.attn_r = nn.MultiheadAttention(dim, num_heads, dropout=dropout, batch_first=True)
+        self.norm_m = nn.LayerNorm(dim)
+        self.attn_m = nn.MultiheadAttention(dim, num_heads, dropout=dropout, batch_first=True)
+        self.norm_c = nn.LayerNorm(dim)
+        self.attn_c = nn.MultiheadAttention(dim, num_heads, dropout=dropout, batch_first=True)
+        self.norm_f = nn.LayerNorm(dim)
+        self.ffn = nn.Sequential(
+            nn.Linear(dim, 4 * dim), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(4 * dim, dim)
+        )
+        self.dropout = nn.Dropout(dropout)
+
+    def forward(
+        self,
+        query: torch.Tensor,
+        line_padding: torch.Tensor,
+        mode_embedding: torch.Tensor,
+        memory: torch.Tensor,
+        memory_padding: torch.Tensor,
+    ) -> torch.Tensor:
+        """``query (B, R, K, dim)``, ``line_padding (B, R)``, ``mode_embedding (K, dim)``,
+        ``memory (B, L, dim)``, ``memory_padding (B, L)`` (True = padded) -> ``(B, R, K, dim)``."""
+        b, r, k, d = query.shape
+        # (a) across lines, one sequence per (sample, mode)
+        x = query.transpose(1, 2).reshape(b * k, r, d)
+        h = self.norm_r(x)
+        pad = safe_key_padding(line_padding).repeat_interleave(k, dim=0)
+        x = x + self.dropout(self.attn_r(h, h, h, key_padding_mask=pad, need_weights=False)[0])
+        x = x.reshape(b, k, r, d).transpose(1, 2)
+        # (b) across modes, one sequence per (sample, line)
+        x = x.reshape(b * r, k, d)
+        h = self.norm_m(x)
+        qk = h + mode_embedding
+        x = x + self.dropout(self.attn_m(qk, qk, h, need_weights=False)[0])
+        # (c) cross-attention to the scene
+        x = x.reshape(b, r * k, d)
+        h = self.norm_c(x)
+        mem_pad = safe_key_padding(memory_padding)
+        x = x + self.dropout(self.attn_c(h, memory, memory, key_padding_mask=mem_pad, need_weights=False)[0])
+        # (d) FFN
+        x = x + self.dropout(self.ffn(self.norm_f(x)))
+        return x.reshape(b, r, k, d)
+
+
+class PlanningDecoder(nn.Module):
+    """Lateral (reference line) x longitudinal (mode) queries -> trajectories ``(B, R, K, F, 6)``, scores ``(B, R, K)``.
+
+    The lateral query of a line is a PointNet over its points plus the Fourier embedding of its first pose; the
+    query of (line r, mode m) is ``Linear([lateral_r ; mode_m])``. After the decoder layers each query is
+    concatenated with the ego encoder token (PLUTO's ``cat_x``) before the heads. Padded lines score -1e6.
+    """
+
+    def __init__(
+        self, dim: int, num_heads: int, depth: int, num_modes: int, future_steps: int, num_freq: int, dropout: float
+    ) -> None:
+        super().__init__()
+        self.num_modes = num_modes
+        self.line_encoder = PointsEncoder(REFERENCE_POINT_CHANNELS, dim)
+        self.line_pose = FourierEmbedding(3, dim, num_freq)
+        self.mode_queries = nn.Embedding(num_modes, dim)
+        self.mode_position = nn.Embedding(num_modes, dim)
+        self.query_proj = nn.Linear(2 * dim, dim)
+        self.layers = nn.ModuleList([DecoderLayer(dim, num_heads, dropout) for _ in range(depth)])
+        self.norm = nn.LayerNorm(dim)
+        self.cat_x = nn.Linear(2 * dim, dim)
+        self.trajectory_head = TrajectoryHead(dim, future_steps)
+        self.score_head = mlp([dim, dim, 1])
+
+    def forward(
+        self,
+        reference_position: torch.Tensor,
+        reference_vector: torch.Tensor,
+        reference_orientation: torch.Tensor,
+        reference_valid: torch.Tensor,
+        reference_mask: torch.Tensor,
+        memory: torch.Tensor,
+        memory_padding: torch.Tensor,
+        ego_token: torch.Tensor,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        b, r = reference_mask.shape
+        first = reference_position[:, :, :1]
+        feats = torch.cat(
+            [
+                reference_position - first,
+                reference_vector,
+                torch.stack([reference_orientation.cos(), reference_orientation.sin()], dim=-1),
+            ],
+            dim=-1,
+        )
+        point_valid = reference_valid & reference_mask.unsqueeze(-1)
+        lateral = self.line_encoder(feats, point_valid)  # (B, R, dim)
+        first_pose = torch.cat([reference_position[:, :, 0], reference_orientation[:, :, :1]], dim=-1)
+        lateral = lateral + self.line_pose(first_pose)
+        k, d = self.num_modes, lateral.shape[-1]
+        query = torch.cat(
+            [lateral.unsqueeze(2).expand(b, r, k, d), self.mode_queries.weight.expand(b, r, k, d)], dim=-1
+        )
+        query = self.query_proj(query)
+        line_padding = ~reference_mask
+        for layer in self.layers:
+            query = layer(query, line_padding, self.mode_position.weight, memory, memory_padding)
+        query = self.norm(query)
+        query = self.cat_x(torch.cat([query, ego_token[:, None, None].expand_as(query)], dim=-1))
+        trajectory = self.trajectory_head(query)  # (B, R, K, F, 6)
+        score = self.score_head(query).squeeze(-1)
+        score = score.masked_fill(line_padding.unsqueeze(-1), -1e6)
+        return trajectory, score
+
+
+class AgentPredictionHead(nn.Module):
+    """Agent futures ``(B, N, F, 6)`` = [x, y, cos, sin, vx, vy] relative to each agent's current position,
+    from the encoded agent tokens ``(B, N, dim)``."""
+
+    def __init__(self, dim: int, future_steps: int) -> None:
+        super().__init__()
+        self.head = TrajectoryHead(dim, future_steps)
+
+    def forward(self, agent_tokens: torch.Tensor) -> torch.Tensor:
+        return self.head(agent_tokens)

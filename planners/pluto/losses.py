@@ -1,0 +1,109 @@
+"""PLUTO's training losses as pure functions of tensors (spec section 3).
+
+Frames: everything is in the ego frame of the sample. Trajectories are ``[x, y, cos, sin, vx, vy]`` in m and m/s.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+#: Score given to padded reference lines before the cross-entropy.
+PADDED_SCORE = -1e6
+
+
+def assign_labels(
+    future_projection: torch.Tensor,
+    reference_mask: torch.Tensor,
+    ego_target_valid: torch.Tensor,
+    num_modes: int,
+    mode_bin_width: float,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Winner-takes-all target (line, mode) of each sample.
+
+    Args:
+        future_projection: ``(B, R, E, 2)`` (arc length m, lateral distance m) of the ego GT future at the E
+            endpoints (1..8 s) on each reference line.
+        reference_mask: ``(B, R)`` bool, True = real line.
+        ego_target_valid: ``(B, F)`` bool; the endpoint used is the last whole second inside the valid prefix,
+            ``e = clamp(n_valid // (F / E) - 1, 0, E - 1)`` (the 8 s point for a fully valid future).
+        num_modes: K longitudinal modes; mode ``m`` covers arc lengths ``[m w, (m + 1) w)``, ``w = mode_bin_width``.
+
+    Returns:
+        ``line (B,)`` int64 = argmin over real lines of ``|lateral|`` at ``e``; ``mode (B,)`` int64 =
+        ``clamp(floor(s / w), 0, K - 1)``; ``valid (B,)`` bool = the sample has a real line and a valid future step.
+    """
+    b, _, num_endpoints, _ = future_projection.shape
+    steps_per_endpoint = max(ego_target_valid.shape[1] // num_endpoints, 1)
+    n_valid = ego_target_valid.sum(-1)
+    endpoint = (n_valid // steps_per_endpoint - 1).clamp(0, num_endpoints - 1)
+    at = future_projection[torch.arange(b, device=future_projection.device), :, endpoint]  # (B, R, 2)
+    lateral = at[..., 1].abs().masked_fill(~reference_mask, float("inf"))
+    line = lateral.argmin(dim=-1)
+    arc = at[torch.arange(b, device=at.device), line, 0]
+    mode = torch.floor(arc / mode_bin_width).long().clamp(0, num_modes - 1)
+    valid = reference_mask.any(-1) & (n_valid > 0)
+    return line, mode, valid
+
+
+def _masked_smooth_l1(pred: torch.Tensor, target: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+    """SmoothL1 (beta 1) summed over the last axis and averaged over ``valid`` entries (0 if none)."""
+    err = F.smooth_l1_loss(pred, target, reduction="none", beta=1.0).sum(-1)
+    count = valid.sum()
+    return (err * valid).sum() / count.clamp(min=1)
+
+
+def planning_losses(
+    trajectory: torch.Tensor,
+    score: torch.Tensor,
+    ego_target: torch.Tensor,
+    ego_target_valid: torch.Tensor,
+    line: torch.Tensor,
+    mode: torch.Tensor,
+    valid: torch.Tensor,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(L_reg, L_cls)``.
+
+    L_reg: SmoothL1 between ``trajectory[b, line, mode] (F, 6)`` and ``ego_target (B, F, 6)``, summed over the 6
+    dims, averaged over valid future steps of the valid samples. L_cls: cross-entropy over the flattened
+    ``score (B, R, K)`` (padded lines already -1e6) against ``line * K + mode``, averaged over valid samples.
+    """
+    b, _, k = score.shape
+    index = torch.arange(b, device=trajectory.device)
+    best = trajectory[index, line, mode]  # (B, F, 6)
+    reg = _masked_smooth_l1(best, ego_target, ego_target_valid & valid[:, None])
+    ce = F.cross_entropy(score.reshape(b, -1), line * k + mode, reduction="none")
+    cls = (ce * valid).sum() / valid.sum().clamp(min=1)
+    return reg, cls
+
+
+def prediction_loss(
+    prediction: torch.Tensor, agent_target: torch.Tensor, agent_target_valid: torch.Tensor, agent_mask: torch.Tensor
+) -> torch.Tensor:
+    """SmoothL1 over the 6 dims of ``prediction (B, N, F, 6)`` vs ``agent_target``, averaged over valid
+    (agent, step) pairs of real agents (``agent_mask (B, N)``)."""
+    return _masked_smooth_l1(prediction, agent_target, agent_target_valid & agent_mask[..., None])
+
+
+def contrastive_loss(
+    anchor: torch.Tensor,
+    positive: torch.Tensor,
+    negative: torch.Tensor,
+    negative_valid: torch.Tensor,
+    temperature: float = 0.1,
+) -> torch.Tensor:
+    """InfoNCE with one negative per anchor: ``(B, D)`` embeddings (L2-normalized here), ``negative_valid (B,)``.
+
+    logits = ``[a . p, a . n] / temperature``, cross-entropy with label 0, averaged over samples with a valid
+    negative; 0 if there is none.
+    """
+    a, p, n = (F.normalize(x, dim=-1) for x in (anchor, positive, negative))
+    logits = torch.stack([(a * p).sum(-1), (a * n).sum(-1)], dim=-1) / temperature
+    ce = F.cross_entropy(logits, torch.zeros(len(a), dtype=torch.long, device=a.device), reduction="none")
+    count = negative_valid.sum()
+    return (ce * negative_valid).sum() / count.clamp(min=1)
+
+
+def heading_from_trajectory(trajectory: torch.Tensor) -> torch.Tensor:
+    """``(..., F, 6)`` [x, y, cos, sin, vx, vy] -> ``(..., F, 3)`` [x, y, yaw], yaw = atan2(sin, cos)."""
+    return torch.cat([trajectory[..., :2], torch.atan2(trajectory[..., 3], trajectory[..., 2]).unsqueeze(-1)], -1)

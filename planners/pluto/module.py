@@ -1,0 +1,210 @@
+"""``PlutoModule``: the LightningModule around an injected :class:`~planners.pluto.model.PlutoNet`.
+
+Training uses PLUTO's losses (WTA regression, line x mode classification, agent prediction, and the contrastive
+term when the batch is a :class:`~planners.collate.ContrastiveBatch`), AdamW with PLUTO's weight-decay split and a
+per-epoch warm-up + cosine schedule. The closed-loop ``test_step`` belongs to the simulator, which calls
+:meth:`PlutoModule.plan`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import lightning as L
+import torch
+from torch import nn
+
+from planners.collate import ContrastiveBatch, PlutoBatch
+from planners.metrics.open_loop import MinADE, MinFDE, MissRate
+from planners.pluto.losses import (
+    assign_labels,
+    contrastive_loss,
+    heading_from_trajectory,
+    planning_losses,
+    prediction_loss,
+)
+from planners.pluto.model import PlutoNet, PlutoOutput, preset_config
+
+#: Module types whose ``*weight`` parameters get weight decay (PLUTO: Linear/Conv/MHA); everything else gets 0.
+DECAY_MODULES = (nn.Linear, nn.Conv1d, nn.MultiheadAttention)
+
+
+def warmup_cosine_factor(epoch: int, lr: float, min_lr: float, warmup_epochs: int, max_epochs: int) -> float:
+    """Multiplier of ``lr`` at ``epoch``: ``(epoch + 1) / warmup`` during warm-up, then cosine from ``lr`` to
+    ``min_lr`` over the remaining epochs (PLUTO's ``WarmupCosLR``, stepped per epoch)."""
+    if epoch < warmup_epochs:
+        return (epoch + 1) / warmup_epochs
+    span = max(max_epochs - warmup_epochs, 1)
+    progress = min((epoch - warmup_epochs) / span, 1.0)
+    return (min_lr + 0.5 * (lr - min_lr) * (1.0 + math.cos(math.pi * progress))) / lr
+
+
+def decay_groups(net: nn.Module, weight_decay: float) -> list[dict]:
+    """AdamW parameter groups: decay on weights of Linear/Conv1d/MHA; none on biases, norms, embeddings and
+    free parameters."""
+    decay, no_decay = [], []
+    for module in net.modules():
+        for name, param in module.named_parameters(recurse=False):
+            if not param.requires_grad:
+                continue
+            (decay if isinstance(module, DECAY_MODULES) and name.endswith("weight") else no_decay).append(param)
+    return [{"params": decay, "weight_decay": weight_decay}, {"params": no_decay, "weight_decay": 0.0}]
+
+
+def _slice_output(out: PlutoOutput, start: int, stop: int) -> PlutoOutput:
+    return PlutoOutput(*(getattr(out, f)[start:stop] for f in PlutoOutput.__dataclass_fields__))
+
+
+class PlutoModule(L.LightningModule):
+    """PLUTO-like planner training module.
+
+    Args:
+        net: the network; built from ``preset`` (with ``history_steps``, ``future_steps``, ``ref_length``
+            overriding the preset) when None.
+        preset: ``"cpu"`` (small, trains on 2 CPU cores) or ``"pluto"`` (the paper's ~4 M-parameter model).
+        history_steps: H, steps of history including the current one (must match the data window).
+        future_steps: F, planned steps (must match the data window).
+        ref_length: reference-line length (m); mode bin width = ``ref_length / num_modes``.
+        lr, weight_decay, warmup_epochs, max_epochs, min_lr: AdamW and the warm-up + cosine schedule (per epoch).
+        reg_weight, cls_weight, prediction_weight, contrastive_weight: loss weights; 0 switches a term off.
+        contrastive_temperature: InfoNCE temperature.
+        top_k: candidates for minADE/minFDE/miss rate.
+        miss_threshold: miss-rate FDE threshold (m).
+    """
+
+    def __init__(
+        self,
+        net: PlutoNet | None = None,
+        preset: str = "cpu",
+        history_steps: int = 21,
+        future_steps: int = 80,
+        ref_length: float = 120.0,
+        lr: float = 1e-3,
+        weight_decay: float = 1e-4,
+        warmup_epochs: int = 3,
+        max_epochs: int = 25,
+        min_lr: float = 1e-6,
+        reg_weight: float = 1.0,
+        cls_weight: float = 1.0,
+        prediction_weight: float = 1.0,
+        contrastive_weight: float = 1.0,
+        contrastive_temperature: float = 0.1,
+        top_k: int = 6,
+        miss_threshold: float = 2.0,
+    ) -> None:
+        super().__init__()
+        self.save_hyperparameters(ignore=["net"])
+        self.net = net or PlutoNet(
+            preset_config(preset, history_steps=history_steps, future_steps=future_steps, ref_length=ref_length)
+        )
+        self.weights = {
+            "reg": reg_weight,
+            "cls": cls_weight,
+            "prediction": prediction_weight,
+            "contrastive": contrastive_weight,
+        }
+        for stage in ("train", "val"):
+            setattr(self, f"{stage}_min_ade", MinADE(top_k))
+            setattr(self, f"{stage}_min_fde", MinFDE(top_k))
+            setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
+
+    def forward(self, batch: PlutoBatch) -> PlutoOutput:
+        return self.net(batch)
+
+    @torch.no_grad()
+    def plan(self, batch: PlutoBatch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The ego plan of each sample, ego frame (the caller sets eval mode).
+
+        Returns:
+            ``trajectory (B, F, 3)`` [x, y, yaw] of the best-scored (line, mode); ``candidates (B, R, K, F, 3)``;
+            ``scores (B, R, K)`` logits (padded lines -1e6).
+        """
+        out = self.net(batch)
+        candidates = heading_from_trajectory(out.trajectory)
+        b, r, k = out.score.shape
+        best = out.score.reshape(b, -1).argmax(-1)
+        trajectory = candidates.reshape(b, r * k, *candidates.shape[3:])[torch.arange(b, device=best.device), best]
+        return trajectory, candidates, out.score
+
+    def _supervised_losses(self, batch: PlutoBatch, out: PlutoOutput) -> dict[str, torch.Tensor]:
+        config = self.net.config
+        line, mode, valid = assign_labels(
+            batch.reference_future_projection,
+            batch.reference_mask,
+            batch.ego_target_valid,
+            config.num_modes,
+            config.mode_bin_width,
+        )
+        reg, cls = planning_losses(
+            out.trajectory, out.score, batch.ego_target, batch.ego_target_valid, line, mode, valid
+        )
+        pred = prediction_loss(out.prediction, batch.agent_target, batch.agent_target_valid, batch.agent_mask)
+        return {"reg": reg, "cls": cls, "prediction": pred}
+
+    def _update_metrics(self, stage: str, batch: PlutoBatch, out: PlutoOutput) -> None:
+        b = out.score.shape[0]
+        candidates = out.trajectory[..., :2].reshape(b, -1, *out.trajectory.shape[3:4], 2).detach()
+        scores = out.score.reshape(b, -1).detach()
+        target = batch.ego_target[..., :2]
+        for name in ("min_ade", "min_fde", "miss_rate"):
+            metric = getattr(self, f"{stage}_{name}")
+            metric.update(candidates, scores, target, batch.ego_target_valid)
+            self.log(f"{stage}/{name}", metric, on_step=False, on_epoch=True, batch_size=b)
+
+    def _step(self, batch: PlutoBatch | ContrastiveBatch, stage: str) -> torch.Tensor:
+        if isinstance(batch, ContrastiveBatch):
+            b = batch.batch_size
+            joint = batch.concatenated()
+            out = self.net(joint)
+            supervised = joint.slice(0, 2 * b)
+            supervised_out = _slice_output(out, 0, 2 * b)
+            losses = self._supervised_losses(supervised, supervised_out)
+            losses["contrastive"] = contrastive_loss(
+                out.hidden[:b],
+                out.hidden[b : 2 * b],
+                out.hidden[2 * b :],
+                batch.negative_valid,
+                self.hparams.contrastive_temperature,
+            )
+            metric_batch, metric_out = batch.anchor, _slice_output(out, 0, b)
+        else:
+            b = batch.batch_size
+            out = self.net(batch)
+            losses = self._supervised_losses(batch, out)
+            metric_batch, metric_out = batch, out
+        total = sum(self.weights[name] * value for name, value in losses.items() if self.weights[name] != 0)
+        for name, value in losses.items():
+            self.log(f"{stage}/{name}_loss", value.detach(), on_step=stage == "train", on_epoch=True, batch_size=b)
+        self.log(f"{stage}/loss", total.detach(), on_step=stage == "train", on_epoch=True, prog_bar=True,
+                 batch_size=b)
+        skipped = batch.num_skipped
+        self.log(f"{stage}/skipped", float(skipped), on_step=False, on_epoch=True, reduce_fx="sum", batch_size=b)
+        self._update_metrics(stage, metric_batch, metric_out)
+        return total
+
+    def on_train_epoch_start(self) -> None:
+        """Re-draw the augmentation for this epoch (``DrivingDataModule.set_epoch``) before the loader iterates."""
+        datamodule = getattr(self.trainer, "datamodule", None)
+        if datamodule is not None and hasattr(datamodule, "set_epoch"):
+            datamodule.set_epoch(self.current_epoch)
+
+    def training_step(self, batch: PlutoBatch | ContrastiveBatch, batch_idx: int) -> torch.Tensor:
+        return self._step(batch, "train")
+
+    def validation_step(self, batch: PlutoBatch | ContrastiveBatch, batch_idx: int) -> torch.Tensor:
+        if isinstance(batch, ContrastiveBatch):  # validation loss uses anchors only
+            batch = batch.anchor
+        return self._step(batch, "val")
+
+    def configure_optimizers(self):
+        hp = self.hparams
+        optimizer = torch.optim.AdamW(decay_groups(self.net, hp.weight_decay), lr=hp.lr)
+        scheduler = torch.optim.lr_scheduler.LambdaLR(
+            optimizer,
+            lambda epoch: warmup_cosine_factor(epoch, hp.lr, hp.min_lr, hp.warmup_epochs, hp.max_epochs),
+        )
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "epoch"}}
+
+    def transfer_batch_to_device(self, batch, device: torch.device, dataloader_idx: int):
+        return batch.to(device)
+

@@ -1,0 +1,1 @@
+"""Scenario types (tagger) and benchmark splits (the hard split)."""

@@ -1,0 +1,176 @@
+"""The hard split: per scenario type, the scenarios on which the rule-based planner scores worst.
+
+How Test14-hard was built (PlanTF): run PDM-Closed over up to ``M`` scenarios per type and keep
+the ``N`` lowest-scoring ones per type. Candidates are windows ``(scene, start_step)`` of
+``horizon`` seconds with a full 2 s history before ``start_step``, tagged by
+:func:`~planners.scenarios.tagger.tag_scenario`. The split file is YAML::
+
+    scenarios:
+      - {scene_id: USA_Lanker-1_1_T-1, start_step: 20, type: stopping_with_lead}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from planners.scenarios.tagger import SCENARIO_TYPES, tag_scenario
+from surround_aug.datatypes import SampleWindow, Scene
+from surround_aug.datatypes.sample import designate_expert
+
+#: Steps of history before a candidate's start step (2 s at 10 Hz, the planner's buffer).
+HISTORY_STEPS = 20
+
+
+@dataclass(frozen=True)
+class SplitEntry:
+    """One scenario of a split: a scene, the simulation start step and its type."""
+
+    scene_id: str
+    start_step: int
+    type: str
+
+    @property
+    def scenario_id(self) -> str:
+        return f"{self.scene_id}@{self.start_step}"
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    """A tagged window of a scene that the rule-based planner will be scored on."""
+
+    scene: Scene
+    start_step: int
+    expert_row: int
+    scenario_type: str
+
+    @property
+    def scenario_id(self) -> str:
+        return f"{self.scene.scene_id}@{self.start_step}"
+
+
+@dataclass
+class CandidateReport:
+    """Candidates per type, and what was skipped (counted, never silently dropped)."""
+
+    by_type: dict[str, list[Candidate]] = field(default_factory=dict)
+    windows: int = 0
+    skipped_no_expert: int = 0
+    skipped_short_scene: int = 0
+    untagged: int = 0
+
+
+#: scores one batch of candidates: returns ``(len(candidates),)`` float CLS-NR, one per candidate.
+Scorer = Callable[[Sequence[Candidate], float], np.ndarray]
+
+
+def enumerate_candidates(
+    scenes: Iterable[Scene],
+    horizon_steps: int,
+    *,
+    stride_steps: int = 10,
+    history_steps: int = HISTORY_STEPS,
+    types: Sequence[str] = SCENARIO_TYPES,
+) -> CandidateReport:
+    """Tag every window ``[start, start + horizon_steps]`` (starts every ``stride_steps``) of every scene."""
+    rep = CandidateReport(by_type={t: [] for t in types})
+    window = SampleWindow(history_steps=history_steps + 1, future_steps=horizon_steps)
+    for scene in scenes:
+        starts = range(history_steps, scene.num_steps - horizon_steps, stride_steps)
+        if len(starts) == 0:
+            rep.skipped_short_scene += 1
+            continue
+        for start in starts:
+            rep.windows += 1
+            expert = designate_expert(scene, start, window)
+            if expert < 0:
+                rep.skipped_no_expert += 1
+                continue
+            tags = [t for t in tag_scenario(scene, start, horizon_steps, expert) if t in rep.by_type]
+            if not tags:
+                rep.untagged += 1
+            for t in tags:
+                rep.by_type[t].append(Candidate(scene, start, expert, t))
+    return rep
+
+
+def curate_hard(
+    by_type: dict[str, list[Candidate]],
+    scorer: Scorer,
+    *,
+    per_type_max: int,
+    keep: int,
+    horizon_s: float,
+    rng: np.random.Generator,
+) -> tuple[list[SplitEntry], dict[str, float]]:
+    """Score up to ``per_type_max`` candidates per type (a random subset drawn with ``rng``) and keep the
+    ``keep`` lowest per type. Each window is scored once even when it has several types.
+
+    Returns the entries (type order, then ascending score) and the score of every scored scenario id.
+    """
+    if per_type_max < 1 or keep < 1:
+        raise ValueError(f"per_type_max ({per_type_max}) and keep ({keep}) must be >= 1")
+    chosen: dict[str, list[Candidate]] = {}
+    for t, cands in by_type.items():
+        idx = np.sort(rng.permutation(len(cands))[:per_type_max])
+        chosen[t] = [cands[i] for i in idx]
+    unique: dict[str, Candidate] = {}
+    for cands in chosen.values():
+        for c in cands:
+            unique.setdefault(c.scenario_id, c)
+    todo = list(unique.values())
+    scores = np.asarray(scorer(todo, horizon_s), float) if todo else np.zeros(0)
+    if scores.shape != (len(todo),):
+        raise ValueError(f"scorer returned shape {scores.shape} for {len(todo)} candidates")
+    by_id = dict(zip([c.scenario_id for c in todo], scores.tolist(), strict=True))
+    entries = []
+    for t, cands in chosen.items():
+        s = np.array([by_id[c.scenario_id] for c in cands])
+        for i in np.argsort(s, kind="stable")[:keep]:
+            entries.append(SplitEntry(cands[i].scene.scene_id, cands[i].start_step, t))
+    return entries, by_id
+
+
+def pdm_closed_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
+    """CLS-NR of the rule-based PDM-Closed planner on each candidate (one batched rollout)."""
+    from planners.metrics.functional import score_episode
+    from planners.rule_based.pdm_closed import PDMClosedPolicy  # lazy: the planner is heavy and optional here
+    from planners.sim.rollout import rollout
+    from planners.sim.scenarios import ClosedLoopScenario
+
+    specs = [
+        ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates
+    ]
+    episodes = rollout(PDMClosedPolicy(), specs, horizon_s=horizon_s)
+    return np.array([score_episode(e)["score"] for e in episodes])
+
+
+def write_split(entries: Sequence[SplitEntry], path: str | Path, meta: dict | None = None) -> Path:
+    """Write the YAML split file (``scenarios: [{scene_id, start_step, type}]`` plus optional ``meta``)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"scenarios": [{"scene_id": e.scene_id, "start_step": int(e.start_step), "type": e.type} for e in entries]}
+    if meta:
+        doc["meta"] = meta
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+def load_split(path: str | Path) -> list[SplitEntry]:
+    """Entries of a YAML split file; raises ``ValueError`` naming the file and the bad entry."""
+    path = Path(path)
+    doc = yaml.safe_load(path.read_text())
+    if not isinstance(doc, dict) or not isinstance(doc.get("scenarios"), list):
+        raise ValueError(f"{path}: expected a mapping with a 'scenarios' list")
+    out = []
+    for i, row in enumerate(doc["scenarios"]):
+        if not isinstance(row, dict) or not {"scene_id", "start_step", "type"} <= row.keys():
+            raise ValueError(f"{path}: scenarios[{i}] must have scene_id, start_step and type, got {row!r}")
+        if not isinstance(row["start_step"], int) or row["start_step"] < 0:
+            raise ValueError(f"{path}: scenarios[{i}].start_step must be a non-negative int, got {row['start_step']!r}")
+        out.append(SplitEntry(str(row["scene_id"]), int(row["start_step"]), str(row["type"])))
+    return out

@@ -1,0 +1,336 @@
+"""Vectorized traffic simulation on a :class:`~surround_aug.io.procedural.maps.RoadNetwork`.
+
+Vehicles (and bicycles) move along routes: arc length ``s`` (m) with IDM speed control
+(leader = the nearest vehicle ahead on any route sharing a lane with theirs, ordered through
+:attr:`RoadNetwork.pair_offset`; stop points at red/yellow stop lines, at an intersection still
+occupied by another approach, and before crosswalks with a pedestrian in their way), lane
+changes with a safe-gap test and a smooth lateral offset (quintic over ``lc_duration`` s), and
+arrivals at the scene border when their entry is clear. Every step is a handful of array
+operations over all vehicles (``(Q, O)`` pair matrices); the loop over steps is the simulation.
+Pedestrians follow closed-form crossing plans (:func:`pedestrian_plans`) computed beforehand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from surround_aug.datatypes import TrafficLight
+from surround_aug.io.procedural.maps import LANE_WIDTH, SPACING, RoadNetwork
+
+#: Maximum braking (m/s^2), the deceleration a yellow light may ask of a vehicle before it proceeds (m/s^2).
+MAX_BRAKE = 8.0
+YELLOW_DECEL = 3.5
+#: Lane-change safety: minimum bumper gaps are ``LC_GAP + LC_HEADWAY * speed`` (m), and the new follower
+#: may not have to brake harder than ``LC_SAFE_DECEL`` (m/s^2) (MOBIL's safety criterion).
+LC_GAP = 2.0
+LC_HEADWAY = 0.6
+LC_SAFE_DECEL = 2.0
+#: A pedestrian this close (m, along the crosswalk) to a vehicle's crossing point makes it yield.
+YIELD_DISTANCE = 4.0
+
+
+@dataclass(frozen=True, eq=False)
+class Vehicles:
+    """Per-vehicle parameters and initial state, ``(A,)`` arrays.
+
+    Attributes:
+        route: int64 route index; s: float64 m, initial arc length; v: float64 m/s, initial speed.
+        length, width: float64 m. speed_factor: float64, desired speed / speed limit.
+        speed_cap: float64 m/s, absolute desired-speed cap (bicycles). lateral_bias: float64 m, lateral
+            offset from the lane centre (positive left; bicycles ride on the right edge).
+        a_max, b_comf, s0, headway: IDM parameters (m/s^2, m/s^2, m, s).
+        arrival: float64 s, time the vehicle enters at ``s = 0`` (<= 0: present at the start).
+        queue_prev: int64, the vehicle that must have entered before it (same entry lane), -1 if none.
+        lc_time: float64 s, when it starts wanting a lane change (inf: never).
+        lc_left: bool, prefers the left neighbour. lc_pick: float64 in [0, 1), which target-lane route it takes.
+        lc_duration: float64 s, duration of the lateral motion.
+    """
+
+    route: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    speed_factor: np.ndarray
+    speed_cap: np.ndarray
+    lateral_bias: np.ndarray
+    a_max: np.ndarray
+    b_comf: np.ndarray
+    s0: np.ndarray
+    headway: np.ndarray
+    arrival: np.ndarray
+    queue_prev: np.ndarray
+    lc_time: np.ndarray
+    lc_left: np.ndarray
+    lc_pick: np.ndarray
+    lc_duration: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.route)
+
+
+@dataclass(frozen=True, eq=False)
+class PedestrianPlans:
+    """Pedestrians crossing on crosswalks, ``P`` of them over ``T`` steps.
+
+    Attributes:
+        position: ``(P, T, 2)`` float64 m; velocity: ``(P, T, 2)`` float64 m/s; heading: ``(P, T)`` rad.
+        valid: ``(P, T)`` bool. crosswalk: ``(P,)`` int64.
+        q: ``(P, T)`` float64 m, coordinate along the crosswalk axis. on_road: ``(P, T)`` bool, on (or stepping
+            onto) the road part of the crosswalk.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    heading: np.ndarray
+    valid: np.ndarray
+    crosswalk: np.ndarray
+    q: np.ndarray
+    on_road: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class SimResult:
+    """Simulated vehicle states, ``(A, T)``: route (int64), s (m), v (m/s), lateral offset (m),
+    lateral rate (m/s) and valid (bool: entered and not yet left the map)."""
+
+    route: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    lateral: np.ndarray
+    lateral_rate: np.ndarray
+    valid: np.ndarray
+
+
+def signal_plan(num_groups: int, green: float, yellow: float, all_red: float, walk: float, clearance: float):
+    """Split phasing: each group in turn gets green, yellow and all-red, then a pedestrian walk phase
+    and its clearance (all vehicles red). Returns ``(cycle, starts)``: cycle length (s) and the
+    ``(G,)`` green start time (s) of each group within it; the walk starts at ``G * (green + yellow + all_red)``."""
+    per = green + yellow + all_red
+    return num_groups * per + walk + clearance, np.arange(num_groups) * per
+
+
+def light_states(times: np.ndarray, num_groups: int, offset: float, *, green: float, yellow: float, all_red: float,
+                 walk: float, clearance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Light of each signal group ``(G, T)`` int8 and pedestrian walk flag ``(T,)`` bool at ``times`` (s)."""
+    cycle, starts = signal_plan(num_groups, green, yellow, all_red, walk, clearance)
+    tau = np.mod(times[None] + offset - starts[:, None], cycle)
+    state = np.where(tau < green, TrafficLight.GREEN, np.where(tau < green + yellow, TrafficLight.YELLOW,
+                                                                TrafficLight.RED)).astype(np.int8)
+    walk_start = num_groups * (green + yellow + all_red)
+    walking = (np.mod(times + offset, cycle) >= walk_start) & (np.mod(times + offset, cycle) < walk_start + walk)
+    return state, walking
+
+
+def pedestrian_plans(net: RoadNetwork, times: np.ndarray, walk_windows: np.ndarray, rate: float,
+                     rng: np.random.Generator) -> PedestrianPlans:
+    """Closed-form crossings: per crosswalk and walk window, ``Poisson(rate)`` pedestrians wait at a
+    random end (1-10 s), cross at 1.0-1.7 m/s once the walk starts (start spread over the window)
+    and walk on 2 s past the far end. ``walk_windows`` ``(W, 2)`` s."""
+    c_num = len(net.crosswalk_center)
+    counts = rng.poisson(rate, size=(c_num, len(walk_windows))) if c_num else np.zeros((0, len(walk_windows)), int)
+    cw, win = np.nonzero(counts)
+    cw, win = np.repeat(cw, counts[cw, win]), np.repeat(win, counts[cw, win])
+    p = len(cw)
+    t_num = len(times)
+    if p == 0:
+        z = np.zeros((0, t_num))
+        return PedestrianPlans(np.zeros((0, t_num, 2)), np.zeros((0, t_num, 2)), z, z.astype(bool),
+                               np.zeros(0, np.int64), z, z.astype(bool))
+    start = rng.uniform(walk_windows[win, 0], walk_windows[win, 1])
+    wait = rng.uniform(1.0, 10.0, p)
+    speed = rng.uniform(1.0, 1.7, p)
+    sign = np.where(rng.random(p) < 0.5, 1.0, -1.0)
+    half = net.crosswalk_half_length[cw]
+    side = rng.uniform(-1.1, 1.1, p)
+    travel = 2 * half + 2.0 * speed
+    elapsed = np.clip(times[None] - start[:, None], 0.0, travel[:, None])  # (P, T)
+    q = sign[:, None] * (-half[:, None] + elapsed)
+    axis = net.crosswalk_axis[cw]
+    normal = np.stack([-axis[:, 1], axis[:, 0]], -1)
+    position = net.crosswalk_center[cw][:, None] + q[..., None] * axis[:, None] + (side[:, None] * normal)[:, None]
+    walking = (times[None] > start[:, None]) & (elapsed < travel[:, None])
+    velocity = np.where(walking[..., None], (sign * speed)[:, None, None] * axis[:, None], 0.0)
+    heading = np.broadcast_to(np.arctan2(sign[:, None] * axis[:, 1:], sign[:, None] * axis[:, :1]), (p, t_num)).copy()
+    valid = (times[None] >= (start - wait)[:, None]) & (times[None] <= (start + travel)[:, None])
+    on_road = valid & (np.abs(q) <= (net.crosswalk_road_half_length[cw] + 0.8)[:, None])
+    return PedestrianPlans(position, velocity, heading, valid, cw.astype(np.int64), q, on_road)
+
+
+def idm_accel(v, v0, gap, dv, a_max, b_comf, s0, headway):
+    """IDM acceleration (m/s^2): speed ``v``, desired ``v0`` (m/s), bumper gap (m), approach rate ``dv`` (m/s)."""
+    s_star = s0 + np.maximum(0.0, v * headway + v * dv / (2.0 * np.sqrt(a_max * b_comf)))
+    return a_max * (1.0 - (v / np.maximum(v0, 0.1)) ** 4 - (s_star / np.maximum(gap, 0.1)) ** 2)
+
+
+def _smoothstep(tau):
+    """Quintic 0 -> 1 with zero first and second derivatives at both ends, and its derivative."""
+    return tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
+
+
+def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: PedestrianPlans, dt: float,
+             num_steps: int) -> SimResult:
+    """Roll the traffic forward ``num_steps`` steps of ``dt`` s. ``lights``: ``(L, T)`` int8 per lane and step.
+
+    Deterministic: all randomness is in ``veh`` (drawn by the caller)."""
+    a = len(veh)
+    route = veh.route.copy()
+    s, v = veh.s.astype(float).copy(), veh.v.astype(float).copy()
+    active = veh.arrival <= 0.0
+    done = np.zeros(a, bool)
+    entered = active.copy()
+    changing = np.zeros(a, bool)
+    changed = np.zeros(a, bool)
+    lc_start = np.zeros(a)
+    lc_offset0 = np.zeros(a)
+    origin_route = np.zeros(a, np.int64)
+    origin_delta = np.zeros(a)
+    half_len = veh.length / 2
+    n_samples = net.points.shape[1]
+    is_connector = net.map.is_connector
+    has_signal = net.signal_lane[route] >= 0
+    out = {k: np.zeros((a, num_steps)) for k in ("s", "v", "lat", "rate")}
+    out_route = np.zeros((a, num_steps), np.int64)
+    out_valid = np.zeros((a, num_steps), bool)
+    rows_a = np.arange(a)
+    can_change = np.isfinite(veh.lc_time)
+    for t in range(num_steps):
+        now = t * dt
+        # lateral offsets of ongoing lane changes
+        tau = np.clip((now - lc_start) / veh.lc_duration, 0.0, 1.0)
+        finished = changing & (tau >= 1.0)
+        changing &= ~finished
+        q, dq = _smoothstep(tau)
+        lateral = veh.lateral_bias + np.where(changing, lc_offset0 * (1.0 - q), 0.0)
+        lateral_rate = np.where(changing, -lc_offset0 * dq / veh.lc_duration, 0.0)
+        out["s"][:, t], out["v"][:, t], out["lat"][:, t], out["rate"][:, t] = s, v, lateral, lateral_rate
+        out_route[:, t], out_valid[:, t] = route, active
+        if t == num_steps - 1:
+            break
+        idx = np.clip((s / SPACING).astype(np.int64), 0, n_samples - 1)
+        lane = net.sample_lane[route, idx]
+        u = s - net.lane_start[route, lane]
+        # lane-change decisions (vectorized over candidates)
+        cand = active & can_change & ~changed & (now >= veh.lc_time)
+        if cand.any():
+            left, right = net.left_lane[lane], net.right_lane[lane]
+            target = np.where(veh.lc_left, np.where(left >= 0, left, right), np.where(right >= 0, right, left))
+            room = net.lane_length[lane] - u
+            cand &= (target >= 0) & ~is_connector[lane] & (room >= np.maximum(25.0, v * veh.lc_duration + 10.0))
+            cand &= u >= 5.0
+            ci = np.flatnonzero(cand)
+            if len(ci):
+                occ = np.flatnonzero(active)
+                occ_lane, occ_u = lane[occ], u[occ]
+                ch = np.flatnonzero(changing)
+                if len(ch):
+                    o_idx = np.clip(((s[ch] + origin_delta[ch]) / SPACING).astype(np.int64), 0, n_samples - 1)
+                    occ = np.concatenate([occ, ch])
+                    occ_lane = np.concatenate([occ_lane, net.sample_lane[origin_route[ch], o_idx]])
+                    occ_u = np.concatenate([occ_u, u[ch]])
+                same = (occ_lane[None] == target[ci][:, None]) & (occ[None] != ci[:, None])
+                du = occ_u[None] - u[ci][:, None]
+                half = half_len[ci][:, None] + half_len[occ][None]
+                lead = np.where(same & (du >= 0), du - half, np.inf)
+                kl = lead.argmin(1)
+                lead_gap = lead[np.arange(len(ci)), kl]
+                lead_v = v[occ[kl]]
+                fol = np.where(same & (du < 0), -du - half, np.inf)
+                kf = fol.argmin(1)
+                fol_gap = fol[np.arange(len(ci)), kf]
+                f = occ[kf]
+                fv = v[f]
+                vi = v[ci]
+                ok_lead = lead_gap >= LC_GAP + LC_HEADWAY * vi + 1.5 * np.maximum(vi - np.where(np.isfinite(lead_gap),
+                                                                                                lead_v, vi), 0.0)
+                f_acc = idm_accel(fv, 15.0, fol_gap, fv - vi, veh.a_max[f], veh.b_comf[f], veh.s0[f], veh.headway[f])
+                ok_fol = ~np.isfinite(fol_gap) | ((fol_gap >= LC_GAP + LC_HEADWAY * fv) & (f_acc >= -LC_SAFE_DECEL))
+                acc_i = ci[ok_lead & ok_fol]
+                if len(acc_i):
+                    _, first = np.unique(target[acc_i], return_index=True)  # one change into a lane per step
+                    acc_i = acc_i[first]
+                    tl = target[acc_i]
+                    n_opts = (net.routes_with_lane[tl] >= 0).sum(1)
+                    new_r = net.routes_with_lane[tl, (veh.lc_pick[acc_i] * n_opts).astype(np.int64)]
+                    new_s = net.lane_start[new_r, tl] + u[acc_i]
+                    origin_route[acc_i], origin_delta[acc_i] = route[acc_i], s[acc_i] - new_s
+                    lc_offset0[acc_i] = np.where(tl == net.right_lane[lane[acc_i]], LANE_WIDTH, -LANE_WIDTH)
+                    route[acc_i], s[acc_i] = new_r, new_s
+                    lc_start[acc_i] = now
+                    changing[acc_i] = changed[acc_i] = True
+                    has_signal[acc_i] = net.signal_lane[new_r] >= 0
+                    idx[acc_i] = np.clip((new_s / SPACING).astype(np.int64), 0, n_samples - 1)
+        # leaders: queries = every vehicle (+ origin entries of lane changers), occupants = active ones (+ origins)
+        ch = np.flatnonzero(changing)
+        occ = np.flatnonzero(active)
+        occ_r, occ_s = route[occ], s[occ]
+        q_r, q_s, q_owner = route, s, rows_a
+        if len(ch):
+            occ = np.concatenate([occ, ch])
+            occ_r = np.concatenate([occ_r, origin_route[ch]])
+            occ_s = np.concatenate([occ_s, s[ch] + origin_delta[ch]])
+            q_r = np.concatenate([route, origin_route[ch]])
+            q_s = np.concatenate([s, s[ch] + origin_delta[ch]])
+            q_owner = np.concatenate([rows_a, ch])
+        qi, oj = q_r[:, None], occ_r[None]
+        gap = occ_s[None] + net.pair_offset[qi, oj] - q_s[:, None]
+        ok = (gap > 0) & (occ_s[None] >= net.pair_lo[qi, oj]) & (occ_s[None] <= net.pair_hi[qi, oj])
+        ok &= occ[None] != q_owner[:, None]
+        bumper = np.where(ok, gap - half_len[q_owner][:, None] - half_len[occ][None], np.inf)
+        k = bumper.argmin(1)
+        g = bumper[np.arange(len(q_r)), k]
+        lv = v[occ[k]]
+        lead_gap, lead_v = g[:a].copy(), lv[:a].copy()
+        if len(ch):
+            better = g[a:] < lead_gap[ch]
+            lead_gap[ch] = np.where(better, g[a:], lead_gap[ch])
+            lead_v[ch] = np.where(better, lv[a:], lead_v[ch])
+        # stop points: signals, an intersection held by another approach, pedestrians on a crosswalk ahead
+        front = s + half_len
+        stop_gap = np.full(a, np.inf)
+        if net.num_groups:
+            span = net.connector_span[route]
+            on_conn = active & (front > span[:, 0]) & (s - half_len < span[:, 1])
+            group = net.route_group[route]
+            held = np.bincount(group[on_conn & (group >= 0)], minlength=net.num_groups)
+            blocked = (held.sum() - held)[np.maximum(group, 0)] > 0
+            to_stop = net.stop_s[route] - front
+            light = lights[net.signal_lane[route], t]
+            must = has_signal & (to_stop > -0.3) & (
+                (light == TrafficLight.RED) | ((light == TrafficLight.YELLOW) & (to_stop > v**2 / (2 * YELLOW_DECEL)))
+                | blocked
+            )
+            stop_gap = np.where(must, to_stop, np.inf)
+        if len(peds.crosswalk):
+            s_in = net.crossing_s[route][:, peds.crosswalk]
+            q_in = net.crossing_q[route][:, peds.crosswalk]
+            conflict = peds.on_road[:, t][None] & (np.abs(peds.q[:, t][None] - q_in) < YIELD_DISTANCE)
+            conflict &= front[:, None] < s_in - 0.2
+            stop_gap = np.minimum(stop_gap, np.where(conflict, s_in - 1.0 - front[:, None], np.inf).min(1))
+        v0 = np.minimum(np.minimum(veh.speed_factor * net.speed_limit[route, idx], net.curve_speed[route, idx]),
+                        veh.speed_cap)
+        sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
+        free = np.maximum(1.0 - (v / np.maximum(v0, 0.1)) ** 4, -2.0)
+        s_lead = veh.s0 + np.maximum(0.0, v * veh.headway + v * (v - lead_v) / sqrt_ab2)
+        s_stop = veh.s0 + np.maximum(0.0, v * veh.headway + v * v / sqrt_ab2)
+        inter = np.maximum(np.where(np.isfinite(lead_gap), (s_lead / np.maximum(lead_gap, 0.1)) ** 2, 0.0),
+                           np.where(np.isfinite(stop_gap), (s_stop / np.maximum(stop_gap, 0.1)) ** 2, 0.0))
+        acc = np.clip(veh.a_max * (free - inter), -MAX_BRAKE, veh.a_max)
+        v_new = np.maximum(v + acc * dt, 0.0)
+        s = np.where(active, s + 0.5 * (v + v_new) * dt, s)
+        v = np.where(active, v_new, v)
+        # leaving at the far end, entering at the border when the entry is clear
+        left_map = active & (s >= net.length[route] - 0.5)
+        active &= ~left_map
+        done |= left_map
+        prev_ok = (veh.queue_prev < 0) | entered[np.maximum(veh.queue_prev, 0)]
+        arrive = ~active & ~done & ~entered & prev_ok & (now + dt >= veh.arrival)
+        if arrive.any():
+            room = lead_gap - veh.s0 - 4.0
+            arrive &= room > 0
+            v[arrive] = np.minimum(v0[arrive], room[arrive] / 1.5)
+            active |= arrive
+            entered |= arrive
+    return SimResult(out_route, out["s"], out["v"], out["lat"], out["rate"], out_valid)

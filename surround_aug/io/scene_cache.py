@@ -1,0 +1,192 @@
+"""Scene cache: one ``.scene.npz`` file per :class:`~surround_aug.datatypes.Scene`.
+
+A cache file is an uncompressed numpy ``savez`` archive: every array of the
+scene under its dotted field path (``tracks.position``, ``map.centerlines.points``,
+...) plus ``__header__``, a UTF-8 JSON document (as a ``uint8`` array) with the
+scalar fields (scene id, source, dt, expert index, source file, tags), the
+format version and the list of arrays. Strings (track and lane ids) are stored
+as fixed-width unicode arrays, so reading never unpickles anything
+(``allow_pickle=False``): a cache file from elsewhere is safe to open.
+
+The layout follows the dataclasses themselves (fields are walked with
+:func:`dataclasses.fields`), so a field added to the scene format is cached
+without touching this module.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import re
+import typing
+import zipfile
+from collections.abc import Iterable
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from surround_aug.datatypes import Scene
+from surround_aug.errors import DataFormatError, SceneValidationError
+
+#: File suffix of a cached scene.
+SUFFIX = ".scene.npz"
+#: Bumped when the layout changes incompatibly.
+FORMAT_VERSION = 1
+_HEADER = "__header__"
+
+
+@cache
+def _nested_types(cls: type) -> dict[str, type]:
+    """Dataclass-typed fields of a dataclass ``cls``: field name -> dataclass type."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in dataclasses.fields(cls) if dataclasses.is_dataclass(hints[f.name])}
+
+
+def _flatten(obj, prefix: str, arrays: dict[str, np.ndarray], scalars: dict[str, object]) -> None:
+    nested = _nested_types(type(obj))
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        key = f"{prefix}{f.name}"
+        if f.name in nested:
+            _flatten(value, key + ".", arrays, scalars)
+        elif isinstance(value, np.ndarray):
+            arrays[key] = value.astype(str) if value.dtype == object else value
+        elif isinstance(value, tuple):
+            scalars[key] = list(value)
+        elif isinstance(value, np.generic):
+            scalars[key] = value.item()
+        else:
+            scalars[key] = value
+
+
+def scene_to_arrays(scene: Scene) -> tuple[dict[str, np.ndarray], dict[str, object]]:
+    """Split a scene into ``{dotted field path: array}`` and ``{field: JSON scalar}``."""
+    arrays: dict[str, np.ndarray] = {}
+    scalars: dict[str, object] = {}
+    _flatten(scene, "", arrays, scalars)
+    return arrays, scalars
+
+
+def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str):
+    nested = _nested_types(cls)
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        key = f"{prefix}{f.name}"
+        if f.name in nested:
+            kwargs[f.name] = _build(nested[f.name], key + ".", arrays, scalars, file)
+        elif key in scalars:
+            value = scalars[key]
+            kwargs[f.name] = tuple(value) if isinstance(value, list) else value
+        else:
+            if key not in arrays:
+                raise DataFormatError(file, key, "array missing from the scene cache (truncated or foreign file?)")
+            kwargs[f.name] = arrays[key]
+    return cls(**kwargs)
+
+
+def scene_from_arrays(arrays, scalars: dict[str, object], file: str = "<memory>") -> Scene:
+    """Inverse of :func:`scene_to_arrays`; ``arrays`` is any mapping (dict or ``NpzFile``)."""
+    return _build(Scene, "", arrays, scalars, file)
+
+
+def cache_name(scene_id: str) -> str:
+    """File name of a scene's cache file: the id with characters outside ``[A-Za-z0-9._-]`` replaced by ``_``."""
+    return re.sub(r"[^A-Za-z0-9._-]", "_", scene_id) + SUFFIX
+
+
+def write_scene(scene: Scene, path: str | Path) -> Path:
+    """Write ``scene`` to ``path`` (which must end with ``.scene.npz``; an existing folder gets
+    ``<folder>/<scene_id>.scene.npz``). The write is atomic (temporary file, then rename).
+    Returns the path written."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / cache_name(scene.scene_id)
+    if not path.name.endswith(SUFFIX):
+        raise ValueError(f"scene cache path '{path}' must end with '{SUFFIX}'")
+    arrays, scalars = scene_to_arrays(scene)
+    header = {"format": "surround-aug scene", "version": FORMAT_VERSION, "scalars": scalars, "arrays": sorted(arrays)}
+    if _HEADER in arrays:  # pragma: no cover - a field named like the header would shadow it
+        raise ValueError(f"a scene field is named '{_HEADER}'")
+    payload = {_HEADER: np.frombuffer(json.dumps(header).encode("utf-8"), np.uint8), **arrays}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **payload)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:
+    """Write each scene to ``folder/<scene_id>.scene.npz`` (folder created). Returns the paths, in order.
+
+    Raises ``ValueError`` if two scenes map to the same file name, rather than overwrite one.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written: dict[str, str] = {}
+    paths = []
+    for scene in scenes:
+        name = cache_name(scene.scene_id)
+        if name in written:
+            raise ValueError(f"scenes '{written[name]}' and '{scene.scene_id}' would both be cached as '{folder / name}'")
+        written[name] = scene.scene_id
+        paths.append(write_scene(scene, folder / name))
+    return paths
+
+
+def read_scene(path: str | Path) -> Scene:
+    """Read a scene written by :func:`write_scene`.
+
+    Raises :class:`DataFormatError` naming the file and the missing or unreadable
+    array (or ``__header__``) for a truncated, corrupt or foreign file. The scene
+    is validated on construction like any other.
+    """
+    path = Path(path)
+    file = str(path)
+    try:
+        npz = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+        raise DataFormatError(file, "npz", f"not a readable numpy archive ({type(exc).__name__}: {exc})") from exc
+    with npz:
+        if not isinstance(npz, np.lib.npyio.NpzFile):
+            raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
+        if _HEADER not in npz.files:
+            raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
+        try:
+            header = json.loads(bytes(npz[_HEADER]).decode("utf-8"))
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+            raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
+        if header.get("version") != FORMAT_VERSION:
+            raise DataFormatError(file, _HEADER, f"cache format version {header.get('version')}, expected {FORMAT_VERSION}")
+        arrays = _LoadedArrays(npz, file)
+        scalars = dict(header.get("scalars", {}))
+        try:
+            return scene_from_arrays(arrays, scalars, file)
+        except SceneValidationError:
+            raise
+        except TypeError as exc:
+            raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
+
+
+class _LoadedArrays:
+    """Mapping over an open ``NpzFile`` that turns read failures into :class:`DataFormatError`."""
+
+    def __init__(self, npz, file: str) -> None:
+        self._npz, self._file = npz, file
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._npz.files
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        try:
+            return self._npz[key]
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
+            raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc

@@ -1,0 +1,133 @@
+"""Scene cache: exact round trip, atomic naming, and clear errors on broken files."""
+
+from __future__ import annotations
+
+import dataclasses
+import zipfile
+
+import numpy as np
+import pytest
+
+from surround_aug.datatypes import AgentType, Polylines, StaticObjects, TrafficLight
+from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
+from surround_aug.errors import DataFormatError
+from surround_aug.io.scene_cache import SUFFIX, read_scene, scene_to_arrays, write_scene, write_scenes
+
+
+def rich_scene(scene_id: str = "rich/scene 1"):
+    """A scene with every optional map layer filled, so each array takes part in the round trip."""
+    t = 12
+    xs = np.arange(t) * 1.5
+    pos = np.stack([np.stack([xs, np.zeros(t)], -1), np.stack([xs + 10, np.full(t, 3.5)], -1),
+                    np.stack([np.full(t, 5.0), np.linspace(-3, 3, t)], -1)])
+    valid = np.ones((3, t), bool)
+    valid[1, 8:] = False
+    tracks = tracks_from_positions(pos, 0.1, valid=valid, agent_type=[AgentType.VEHICLE, AgentType.VEHICLE,
+                                                                       AgentType.PEDESTRIAN])
+    tracks = tracks.replace(track_id=np.asarray(["ego", "car-7", "ped"]))
+    base = straight_road(2)
+    m = base.replace(
+        is_connector=np.array([False, True]),
+        speed_limit=np.array([13.4, np.nan]),
+        successors=np.array([[0, 1]]),
+        crosswalks=Polylines.from_list([np.array([[0, -2], [2, -2], [2, 6], [0, 6.0]])]),
+        stop_lines=np.array([[[20.0, -1.75], [20.0, 1.75]]]),
+        stop_line_lane=np.array([0]),
+        drivable_areas=Polylines.from_list([np.array([[-5, -5], [5, -5], [5, 5.0]])]),
+        static_objects=StaticObjects(np.array([[3.0, 4.0]]), np.array([0.3]), np.array([[0.5, 0.5]]),
+                                     np.array([2], np.int8)),
+    )
+    lights = np.full((2, t), TrafficLight.UNKNOWN, np.int8)
+    lights[0, :5] = TrafficLight.RED
+    return scene_from_tracks(tracks, m, 0.1, expert_index=0, scene_id=scene_id, source="commonroad",
+                             traffic_lights=lights, route_lanes=np.array([0, 1]),
+                             world_from_scene=np.array([100.0, -20.0, 0.5]), source_file="/x/y.xml.gz",
+                             tags=("urban", "intersection"))
+
+
+def assert_same_scene(a, b):
+    arrays_a, scalars_a = scene_to_arrays(a)
+    arrays_b, scalars_b = scene_to_arrays(b)
+    assert scalars_a == scalars_b
+    assert arrays_a.keys() == arrays_b.keys()
+    for key in arrays_a:
+        assert arrays_a[key].dtype == arrays_b[key].dtype, key
+        np.testing.assert_array_equal(arrays_a[key], arrays_b[key], err_msg=key)
+
+
+def test_round_trip_is_exact(tmp_path):
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    back = read_scene(path)
+    assert_same_scene(scene, back)
+    assert back.tags == ("urban", "intersection") and isinstance(back.dt, float)
+    assert back.tracks.track_id.tolist() == ["ego", "car-7", "ped"]
+    # every dataclass array field took part (no field silently left out)
+    arrays, _ = scene_to_arrays(scene)
+    assert {"tracks.position", "map.centerlines.offsets", "map.static_objects.object_type", "traffic_lights",
+            "map.stop_line_lane", "route_lanes", "world_from_scene"} <= arrays.keys()
+
+
+def test_folder_target_and_write_scenes(tmp_path):
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path)
+    assert path == tmp_path / f"rich_scene_1{SUFFIX}"
+    paths = write_scenes([rich_scene("a"), rich_scene("b")], tmp_path / "out")
+    assert [p.name for p in paths] == ["a.scene.npz", "b.scene.npz"]
+    assert [read_scene(p).scene_id for p in paths] == ["a", "b"]
+    assert not list((tmp_path / "out").glob(".*tmp"))  # no temporary leftovers
+
+
+def test_write_scenes_refuses_name_collisions(tmp_path):
+    with pytest.raises(ValueError, match="would both be cached"):
+        write_scenes([rich_scene("a/b"), rich_scene("a_b")], tmp_path)
+
+
+def test_bad_suffix(tmp_path):
+    with pytest.raises(ValueError, match=r"must end with '\.scene\.npz'"):
+        write_scene(rich_scene(), tmp_path / "x.npz")
+
+
+def test_truncated_file_names_the_file(tmp_path):
+    path = write_scene(rich_scene(), tmp_path / f"s{SUFFIX}")
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(DataFormatError, match=r"file '.*s\.scene\.npz', element 'npz'"):
+        read_scene(path)
+
+
+def test_missing_array_is_named(tmp_path):
+    path = write_scene(rich_scene(), tmp_path / f"s{SUFFIX}")
+    broken = tmp_path / f"broken{SUFFIX}"
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(broken, "w") as dst:
+        for item in src.infolist():
+            if item.filename != "tracks.heading.npy":
+                dst.writestr(item, src.read(item.filename))
+    with pytest.raises(DataFormatError, match=r"broken\.scene\.npz', element 'tracks\.heading': array missing"):
+        read_scene(broken)
+
+
+def test_corrupt_member_is_named(tmp_path):
+    path = write_scene(rich_scene(), tmp_path / f"s{SUFFIX}")
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as z:
+        info = z.getinfo("tracks.velocity.npy")
+    start = info.header_offset + 30 + len(info.filename) + 200  # inside the member's data
+    data[start : start + 8] = b"\xff" * 8
+    path.write_bytes(bytes(data))
+    with pytest.raises(DataFormatError, match=r"element 'tracks\.velocity'"):
+        read_scene(path)
+
+
+def test_foreign_npz(tmp_path):
+    path = tmp_path / f"foreign{SUFFIX}"
+    np.savez(path, a=np.zeros(3))
+    with pytest.raises(DataFormatError, match="element '__header__'"):
+        read_scene(path)
+
+
+def test_fields_follow_the_dataclasses():
+    scene = rich_scene()
+    arrays, scalars = scene_to_arrays(scene)
+    n_leaf = sum(1 for f in dataclasses.fields(scene) if f.name not in ("tracks", "map"))
+    assert len(scalars) + sum(1 for k in arrays if "." not in k) == n_leaf

@@ -1,0 +1,95 @@
+"""PlutoModule: single-batch overfit, contrastive batches, plan(), checkpoint round trip."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import lightning as L
+import pytest
+import torch
+from pluto_synthetic import make_batch
+from torch.utils.data import DataLoader
+
+from planners.collate import ContrastiveBatch
+from planners.pluto.model import PlutoConfig, PlutoNet
+from planners.pluto.module import PlutoModule
+
+QUIET = dict(logger=False, enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False,
+             accelerator="cpu", devices=1)
+
+
+def _loader(item, n: int) -> DataLoader:
+    return DataLoader([item] * n, batch_size=None, collate_fn=lambda x: x)
+
+
+def _total_loss(module: PlutoModule, batch) -> float:
+    module.eval()
+    with torch.no_grad():
+        losses = module._supervised_losses(batch, module.net(batch))
+    module.train()
+    return float(sum(losses.values()))
+
+
+def test_single_batch_overfits() -> None:
+    torch.manual_seed(0)
+    config = PlutoConfig(dim=32, num_heads=2, encoder_depth=1, decoder_depth=1, history_depth=1, num_modes=3,
+                         num_freq=8, dropout=0.0, drop_path=0.0, state_dropout=0.0, future_steps=20)
+    batch = make_batch(b=4, n=3, m=4, s=1, r=2, f=20, seed=4)
+    module = PlutoModule(net=PlutoNet(config), lr=3e-3, warmup_epochs=0, max_epochs=1, weight_decay=0.0)
+    before = _total_loss(module, batch)
+    L.Trainer(max_steps=300, **QUIET).fit(module, _loader(batch, 300))
+    after = _total_loss(module, batch)
+    assert after < before / 10, (before, after)
+
+
+def test_plan_picks_the_best_scored_candidate() -> None:
+    torch.manual_seed(0)
+    module = PlutoModule(preset="cpu", future_steps=30).eval()
+    batch = make_batch(b=3, r=3, f=30, seed=5)
+    trajectory, candidates, scores = module.plan(batch)
+    assert trajectory.shape == (3, 30, 3) and candidates.shape == (3, 3, 6, 30, 3) and scores.shape == (3, 3, 6)
+    for i in range(3):
+        r, k = divmod(int(scores[i].argmax()), scores.shape[2])
+        torch.testing.assert_close(trajectory[i], candidates[i, r, k])
+    assert (candidates[..., 2].abs() <= torch.pi + 1e-6).all()
+
+
+def test_contrastive_batch_trains_and_logs_every_term() -> None:
+    torch.manual_seed(0)
+    anchor = make_batch(b=3, f=30, seed=6)
+    positive = dataclasses.replace(anchor, ego_state=anchor.ego_state + 0.1)
+    negative = dataclasses.replace(anchor, agent_mask=torch.zeros_like(anchor.agent_mask))
+    batch = ContrastiveBatch(anchor, positive, negative, torch.tensor([True, False, True]))
+    module = PlutoModule(preset="cpu", future_steps=30)
+    trainer = L.Trainer(max_steps=2, **QUIET)
+    trainer.fit(module, _loader(batch, 2))
+    metrics = trainer.callback_metrics
+    for name in ("reg", "cls", "prediction", "contrastive"):
+        assert torch.isfinite(metrics[f"train/{name}_loss"]), name
+    assert metrics["train/contrastive_loss"] > 0
+
+
+def test_zero_weight_switches_a_term_off() -> None:
+    torch.manual_seed(0)
+    batch = make_batch(b=2, f=30, seed=7)
+    module = PlutoModule(preset="cpu", future_steps=30, prediction_weight=0.0, cls_weight=0.0)
+    trainer = L.Trainer(max_steps=1, **QUIET)
+    trainer.fit(module, _loader(batch, 1))
+    metrics = trainer.callback_metrics
+    assert metrics["train/loss"].item() == pytest.approx(metrics["train/reg_loss"].item(), rel=1e-5)
+
+
+def test_checkpoint_round_trip_gives_identical_outputs(tmp_path) -> None:
+    torch.manual_seed(0)
+    batch = make_batch(b=2, f=30, seed=8)
+    module = PlutoModule(preset="cpu", future_steps=30, lr=5e-4)
+    trainer = L.Trainer(max_steps=2, **QUIET)
+    trainer.fit(module, _loader(batch, 2))
+    path = tmp_path / "model.ckpt"
+    trainer.save_checkpoint(path)
+    loaded = PlutoModule.load_from_checkpoint(path).eval()
+    module.eval()
+    assert loaded.hparams.future_steps == 30 and loaded.hparams.lr == 5e-4
+    a, b = module.plan(batch), loaded.plan(batch)
+    for x, y in zip(a, b, strict=True):
+        assert torch.equal(x, y)

@@ -1,0 +1,74 @@
+"""``surround-aug select`` and ``stats`` end to end on hand-built scenes written to the scene cache."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+from selection_scenes import build_hand_scene
+
+from surround_aug.cli import main
+from surround_aug.io.scene_cache import write_scenes
+
+WINDOW_ARGS = ["--history", "21", "--future", "10", "--stride", "1"]
+
+
+@pytest.fixture(scope="module")
+def scene_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("scenes")
+    write_scenes([build_hand_scene("a"), build_hand_scene("b")], folder)
+    return folder
+
+
+def test_select_json_pool_and_draw(scene_dir, capsys):
+    assert main(["select", str(scene_dir), *WINDOW_ARGS, "--json", "--filters", "disp,ttc", "--tau", "0.5"]) == 0
+    records = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["scene_id"] for r in records] == ["a", "b"]  # one valid current step per scene (31 steps)
+    rec = records[0]
+    assert rec["current_step"] == 20 and rec["expert"]["track_id"] == "0"
+    pool = {v["track_id"]: v for v in rec["pool"]}
+    assert sorted(pool) == ["1", "7", "8"]
+    assert pool["7"]["v_ttc"] == 21 and not pool["7"]["passes"]  # tailgater, ttc 0.3 s
+    assert pool["8"]["d"] == pytest.approx(0.0) and not pool["8"]["passes"]  # stopped
+    assert pool["1"]["p"] == pytest.approx(1.0) and pool["1"]["h"] == pytest.approx(0.3)
+    assert rec["selected"] == ["1"]
+
+
+def test_select_text_and_limit(scene_dir, capsys):
+    assert main(["select", str(scene_dir), *WINDOW_ARGS, "--limit", "1", "--n-s", "3", "--tau", "inf"]) == 0
+    out = capsys.readouterr().out
+    assert "scene a step 20: expert 0" in out and "scene b" not in out
+    assert out.count(" *") == 3  # all three unfiltered candidates drawn
+    assert "1 sample(s) from 1 scene(s)" in out
+
+
+def test_select_draw_is_seeded(scene_dir, capsys):
+    def draw(seed: str) -> list[list[str]]:
+        main(["select", str(scene_dir), *WINDOW_ARGS, "--json", "--tau", "inf", "--seed", seed])
+        return [json.loads(line)["selected"] for line in capsys.readouterr().out.splitlines()]
+
+    assert draw("3") == draw("3")
+    assert {tuple(s) for seed in range(12) for s in draw(str(seed))} == {("1",), ("7",), ("8",)}
+
+
+def test_stats_writes_figures_and_numbers(scene_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["stats", str(scene_dir), *WINDOW_ARGS, "--out", str(out), "--prefix", "t", "--n-s", "2"]) == 0
+    for name in ("t_heading_hist.png", "t_violations.png", "t_heading_hist.csv", "t_violations.csv"):
+        assert (out / name).stat().st_size > 0
+    numbers = json.loads((out / "t_stats.json").read_text())
+    assert numbers["samples"] == 2 and numbers["scenes"] == 2
+    assert numbers["h"]["observed"]["n"] == 12  # 6 observed non-expert vehicles per sample
+    assert numbers["h"]["sampled"]["n"] == 4
+    assert numbers["ttc"]["others"]["mean_violations"] == pytest.approx(21 / 3)  # only the tailgater, 21 steps
+    assert numbers["ttc"]["expert"]["mean_violations"] == 0.0
+    with (out / "t_heading_hist.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert sum(int(r["observed"]) for r in rows) == 12 and sum(int(r["sampled"]) for r in rows) == 4
+    obs_frac = np.array([float(r["observed_fraction"]) for r in rows])
+    assert obs_frac.sum() == pytest.approx(1.0)
+    with (out / "t_violations.csv").open() as fh:
+        viol = [r for r in csv.DictReader(fh) if r["metric"] == "ttc" and r["violating_steps"] == "21"]
+    assert viol[0]["others"] == "2" and viol[0]["experts"] == "0"
