@@ -55,15 +55,37 @@ def featurizer_and_collate():
 
 
 def items_per_s(ds: Dataset, workers: int, batch: int, collate, seed: int) -> float:
+    """Steady-state items/s of one shuffled epoch: timed from the first batch (worker start-up excluded)."""
     import torch
 
     loader = DataLoader(ds, batch_size=batch, shuffle=True, num_workers=workers, collate_fn=collate,
                         generator=torch.Generator().manual_seed(seed))
+    it = iter(loader)
+    next(it)
     t0 = time.perf_counter()
-    n = 0
-    for b in loader:
-        n += len(b) if isinstance(b, list) else batch
-    return len(ds) / (time.perf_counter() - t0)
+    n = sum(1 for _ in it)
+    return (len(ds) - batch) / (time.perf_counter() - t0) if n else float("nan")
+
+
+def per_item_ms(plain: Featurized, aug: SurroundAugDataset, rounds: int = 2, seed: int = 0) -> dict[str, float]:
+    """Median ms per item in this process, the three kinds interleaved item by item (robust to a busy machine).
+
+    Each kind visits its items in its own random order, so (as in a shuffled epoch over many scenes)
+    nearly every item reads its scene from disk on both sides.
+    """
+    rng = np.random.default_rng(seed)
+    kinds = {"plain": (plain, np.arange(len(plain))),
+             "aug_original": (aug, np.arange(aug.num_originals)),
+             "aug_augmented": (aug, np.arange(aug.num_originals, len(aug)))}
+    n = max(len(items) for _, items in kinds.values())
+    orders = {k: rng.permutation(np.resize(items, n * rounds)) for k, (_, items) in kinds.items() if len(items)}
+    times: dict[str, list[float]] = {k: [] for k in orders}
+    for j in range(n * rounds):
+        for key, order in orders.items():
+            t0 = time.perf_counter()
+            kinds[key][0][int(order[j])]
+            times[key].append(time.perf_counter() - t0)
+    return {k: float(np.median(v) * 1e3) for k, v in times.items()}
 
 
 def main() -> int:
@@ -80,14 +102,15 @@ def main() -> int:
     transform, collate, fname = featurizer_and_collate()
     with tempfile.TemporaryDirectory() as tmp:
         paths = write_scenes(scenes, tmp)
-        base = CachedSceneDataset(paths, WINDOW, cache_size=8)
-        plain = Featurized(base, transform)
-        aug = SurroundAugDataset(base, PerScene(1), transform=transform, progress=False)
+        plain = Featurized(CachedSceneDataset(paths, WINDOW, cache_size=8), transform)
+        aug = SurroundAugDataset(CachedSceneDataset(paths, WINDOW, cache_size=8), PerScene(1), transform=transform,
+                                 progress=False)
         items_per_s(plain, args.workers, args.batch, collate, 0)  # warm-up (page cache, imports)
         plain_rates, aug_rates = [], []
         for r in range(args.repeats):  # alternate the two sides
             plain_rates.append(items_per_s(plain, args.workers, args.batch, collate, r))
             aug_rates.append(items_per_s(aug, args.workers, args.batch, collate, r))
+        ms = per_item_ms(plain, aug)
     res = {
         "source": source,
         "featurizer": fname,
@@ -102,6 +125,10 @@ def main() -> int:
         "augmented_items_per_s": aug_rates,
     }
     res["ratio"] = res["augmented_items_per_s_median"] / res["plain_items_per_s_median"]
+    res["per_item_ms"] = ms
+    n0, n1 = aug.num_originals, len(aug) - aug.num_originals
+    aug_ms = (n0 * ms["aug_original"] + n1 * ms.get("aug_augmented", 0.0)) / len(aug)
+    res["per_item_ratio"] = ms["plain"] / aug_ms
     for k, v in res.items():
         print(f"{k}: {v:.3f}" if isinstance(v, float) else f"{k}: {v}")
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -19,8 +19,8 @@ TRAINER_DEFAULTS = {
     "gradient_clip_val": 5.0,
     "default_root_dir": "runs",
     "logger": [
-        {"class_path": f"lightning.pytorch.loggers.{name}", "init_args": {"save_dir": "runs", "name": "pluto"}}
-        for name in ("TensorBoardLogger", "CSVLogger")
+        {"class_path": f"lightning.pytorch.loggers.{name}", "init_args": {"save_dir": save_dir, "name": "pluto"}}
+        for name, save_dir in (("TensorBoardLogger", "runs"), ("CSVLogger", "runs/csv"))
     ],
 }
 

@@ -108,7 +108,8 @@ class DrivingDataModule(L.LightningDataModule):
         filters: comma list of ``disp``, ``comf``, ``ttc`` ('' for none); ``d_min`` (m), ``k_comf``, ``k_ttc``,
             ``comfort_mode`` their thresholds; ``selection_radius`` (m) the eligibility radius.
         contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL).
-        max_agents, map_radius, max_polygons, ref_line_length, max_ref_points, max_ref_lines: feature sizes.
+        max_agents, map_radius, max_polygons, points_per_polyline, ref_line_length, ref_line_spacing, max_ref_points,
+            max_ref_lines: feature sizes (:class:`~planners.features.types.PlutoFeatureConfig`).
     """
 
     def __init__(
@@ -139,7 +140,9 @@ class DrivingDataModule(L.LightningDataModule):
         max_agents: int = 48,
         map_radius: float = 120.0,
         max_polygons: int | None = None,
+        points_per_polyline: int = 21,
         ref_line_length: float = 120.0,
+        ref_line_spacing: float = 1.0,
         max_ref_points: int = 120,
         max_ref_lines: int | None = None,
     ) -> None:
@@ -152,7 +155,8 @@ class DrivingDataModule(L.LightningDataModule):
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
             max_agents=max_agents, map_radius=map_radius, max_polygons=max_polygons, static_radius=map_radius,
-            ref_line_length=ref_line_length, max_ref_points=max_ref_points, max_ref_lines=max_ref_lines,
+            points_per_polyline=points_per_polyline, ref_line_length=ref_line_length,
+            ref_line_spacing=ref_line_spacing, max_ref_points=max_ref_points, max_ref_lines=max_ref_lines,
         )
         self.featurizer = PlutoFeaturizer(self.feature_config)
         self.selection = SelectionConfig(
@@ -168,7 +172,7 @@ class DrivingDataModule(L.LightningDataModule):
     def _load_scenes(self) -> list[Scene]:
         hp = self.hparams
         if hp.source == "procedural":
-            from surround_aug.io.procedural import generate_scenes
+            from surround_aug.io.procedural.generator import generate_scenes
 
             return list(generate_scenes(hp.num_scenes, hp.seed))
         from surround_aug.io.load import load_scenes

@@ -24,6 +24,10 @@ from surround_aug.policies import DrawPlan, PerEgo, PerScene, passing_counts
 from surround_aug.reframe import recenter_on
 from surround_aug.selection.candidates import SelectionConfig
 
+#: Defaults (immutable): the paper's per-scene N_s = 1, tau = 0.5, and Eq. 1 with no filter.
+DEFAULT_POLICY = PerScene()
+DEFAULT_SELECTION = SelectionConfig()
+
 
 class SurroundAugDataset(Dataset):
     """Originals plus the vehicles drawn by ``policy`` from each sample's eligible, filter-passing pool.
@@ -48,8 +52,8 @@ class SurroundAugDataset(Dataset):
     def __init__(
         self,
         base: Dataset,
-        policy: PerScene | PerEgo = PerScene(),
-        selection: SelectionConfig = SelectionConfig(),
+        policy: PerScene | PerEgo = DEFAULT_POLICY,
+        selection: SelectionConfig = DEFAULT_SELECTION,
         include_original: bool = True,
         seed: int = 0,
         transform: Callable[[Sample], Any] | None = None,

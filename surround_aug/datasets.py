@@ -18,6 +18,10 @@ from torch.utils.data import Dataset
 
 from surround_aug.datatypes.sample import Sample, SampleWindow, make_sample, sample_steps
 from surround_aug.datatypes.scene import Scene
+from surround_aug.io.scene_cache import read_scene
+
+#: PLUTO's window: 21 history steps (current included) + 80 future steps.
+DEFAULT_WINDOW = SampleWindow()
 
 
 def _window_key(window: SampleWindow) -> str:
@@ -53,7 +57,7 @@ class SceneSampleDataset(Dataset):
     counted in :attr:`scenes_without_samples`.
     """
 
-    def __init__(self, scenes: Sequence[Scene], window: SampleWindow = SampleWindow()) -> None:
+    def __init__(self, scenes: Sequence[Scene], window: SampleWindow = DEFAULT_WINDOW) -> None:
         self.scenes = list(scenes)
         self.window = window
         steps = [sample_steps(s, window) for s in self.scenes]
@@ -88,10 +92,8 @@ class CachedSceneDataset(Dataset):
     scenes in memory (per process: each DataLoader worker has its own cache).
     """
 
-    def __init__(self, paths: Sequence[str | os.PathLike], window: SampleWindow = SampleWindow(),
+    def __init__(self, paths: Sequence[str | os.PathLike], window: SampleWindow = DEFAULT_WINDOW,
                  cache_size: int = 8) -> None:
-        from surround_aug.io.scene_cache import read_scene
-
         if cache_size < 1:
             raise ValueError(f"cache_size must be >= 1, got {cache_size}")
         self.paths = [Path(p) for p in paths]
@@ -116,8 +118,6 @@ class CachedSceneDataset(Dataset):
 
     def scene(self, i: int) -> Scene:
         """Scene of file ``i`` (from the LRU cache or read from disk)."""
-        from surround_aug.io.scene_cache import read_scene
-
         scene = self._cache.get(i)
         if scene is None:
             scene = read_scene(self.paths[i])

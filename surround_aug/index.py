@@ -71,7 +71,8 @@ def _compute_range(base, config: SelectionConfig, start: int, stop: int, progres
         name: (np.concatenate(acc).astype(dt) if acc else np.zeros(0, dt))
         for name, acc, dt in zip(_POOL_FIELDS, pools, _POOL_DTYPES, strict=True)
     }
-    out.update({name: np.asarray(acc, dt) for name, acc, dt in zip(_EXPERT_FIELDS, experts, _EXPERT_DTYPES, strict=True)})
+    for name, acc, dt in zip(_EXPERT_FIELDS, experts, _EXPERT_DTYPES, strict=True):
+        out[name] = np.asarray(acc, dt)
     out["observed_heading_deviation"] = np.concatenate(observed).astype(np.float64) if observed else np.zeros(0)
     out["counts"] = np.asarray(counts, np.int64)
     out["observed_counts"] = np.asarray(ocounts, np.int64)
@@ -101,6 +102,9 @@ def _merge(parts: list[dict]) -> dict[str, np.ndarray]:
     if merged["scene_ids"].dtype.kind != "U":
         merged["scene_ids"] = merged["scene_ids"].astype(str)
     return merged
+
+
+_DEFAULT_CONFIG = SelectionConfig()
 
 
 def cache_key(base_fingerprint: str, config: SelectionConfig) -> str:
@@ -174,7 +178,7 @@ class SelectionIndex:
     def build(
         cls,
         base,
-        config: SelectionConfig = SelectionConfig(),
+        config: SelectionConfig = _DEFAULT_CONFIG,
         *,
         num_workers: int = 0,
         cache_dir: str | os.PathLike | None = None,

@@ -63,7 +63,7 @@ class PerScene:
         _check_tau(self.tau)
 
     def plan(self, index: SelectionIndex, seed: int, epoch: int) -> DrawPlan:
-        """Per sample ``i`` with a non-empty passing pool: ``SWR(p_tau, n_s)`` with ``generator_for(seed, epoch, i)``."""
+        """Each sample ``i`` with a non-empty passing pool: ``SWR(p_tau, n_s)``, ``generator_for(seed, epoch, i)``."""
         todo = np.flatnonzero(passing_counts(index) > 0) if self.n_s > 0 else np.zeros(0, np.int64)
         base, rows, probs = [], [], []
         for i in todo.tolist():

@@ -187,16 +187,15 @@ def reframe(sample: Sample, new_from_old: np.ndarray) -> Sample:
 
 
 def _swap_rows(tracks: AgentTracks, source: AgentTracks, row: int) -> AgentTracks:
-    """``tracks`` with rows 0 and ``row`` swapped; arrays shared with ``source`` are copied, fresh ones swapped in place."""
-    order = np.arange(tracks.num_agents)
-    order[0], order[row] = row, 0
+    """``tracks`` with rows 0 and ``row`` swapped: shared arrays with ``source`` copied, fresh ones swapped in place."""
     changes = {}
     for name in FIELD_KINDS[AgentTracks]:
         arr = getattr(tracks, name)
         if arr is getattr(source, name):
-            changes[name] = arr[order]
-        else:
-            arr[[0, row]] = arr[[row, 0]]
+            arr = changes[name] = arr.copy()
+        first = arr[0].copy()
+        arr[0] = arr[row]
+        arr[row] = first
     return _rebuild(tracks, changes)
 
 

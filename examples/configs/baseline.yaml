@@ -11,7 +11,7 @@ trainer:
     - class_path: lightning.pytorch.loggers.TensorBoardLogger
       init_args: {save_dir: runs, name: baseline}
     - class_path: lightning.pytorch.loggers.CSVLogger
-      init_args: {save_dir: runs, name: baseline}
+      init_args: {save_dir: runs/csv, name: baseline}
 model:
   preset: cpu
   lr: 1.0e-3
@@ -32,5 +32,8 @@ data:
   num_workers: 1
   augment: false
   max_agents: 16
-  max_polygons: 48
+  max_polygons: 32
+  points_per_polyline: 11
+  ref_line_spacing: 2.0
+  max_ref_points: 60
   max_ref_lines: 4

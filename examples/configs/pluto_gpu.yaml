@@ -13,7 +13,7 @@ trainer:
     - class_path: lightning.pytorch.loggers.TensorBoardLogger
       init_args: {save_dir: runs, name: pluto_gpu}
     - class_path: lightning.pytorch.loggers.CSVLogger
-      init_args: {save_dir: runs, name: pluto_gpu}
+      init_args: {save_dir: runs/csv, name: pluto_gpu}
 model:
   preset: pluto
   lr: 1.0e-3

@@ -25,7 +25,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     horizon_steps = int(round(args.horizon / SIM_DT))
-    scenes = [s for s in load_scenes(args.data) if abs(s.dt - SIM_DT) < 1e-6]
+    loaded = list(load_scenes(args.data))
+    scenes = [s for s in loaded if abs(s.dt - SIM_DT) < 1e-6]
+    if len(scenes) < len(loaded):
+        print(f"skipped {len(loaded) - len(scenes)} scenes whose dt is not {SIM_DT} s (the simulator's step)")
     rep = enumerate_candidates(scenes, horizon_steps, stride_steps=max(int(round(args.stride / SIM_DT)), 1))
     print(
         f"{len(scenes)} scenes at {SIM_DT} s, {rep.windows} windows: {rep.skipped_short_scene} scenes shorter than "

@@ -130,26 +130,40 @@ class PolygonFeatures:
     valid: np.ndarray
 
 
+def on_drivable_area(map_data: MapData, lanes: MapPolygons, points: np.ndarray) -> np.ndarray:
+    """Whether points ``(..., 2)`` (m) lie inside a lane polygon of ``lanes`` (resampled boundaries) or one of the
+    map's extra drivable areas. Vectorized: one shapely ``contains_xy`` over (polygon, point) pairs."""
+    flat = np.asarray(points, float).reshape(-1, 2)
+    outline = np.concatenate([lanes.points[:, 1], lanes.points[:, 2, ::-1]], 1)  # (M, 2K, 2)
+    polys = list(shapely.polygons(outline)) if len(outline) else []
+    polys += [shapely.Polygon(p) for p in map_data.drivable_areas if len(p) >= 3]
+    if not polys:
+        return np.zeros(np.shape(points)[:-1], bool)
+    inside = shapely.contains_xy(np.asarray(polys)[:, None], flat[None, :, 0], flat[None, :, 1]).any(0)
+    return inside.reshape(np.shape(points)[:-1])
+
+
 def polygon_features(
     map_data: MapData,
+    lanes: MapPolygons,
+    crosswalks: MapPolygons,
     route_lanes: np.ndarray,
     traffic_lights: np.ndarray,
     radius: float,
-    num_points: int,
     max_polygons: int | None = None,
 ) -> PolygonFeatures:
     """Map polygons (lanes, connectors, crosswalks) near the ego, as PLUTO encodes them.
 
     Args:
         map_data: the map in the ego frame.
+        lanes, crosswalks: from :func:`lane_polygons` / :func:`crosswalk_polygons` (same ``radius``).
         route_lanes: ``(R,)`` int64 lane indices of the route.
         traffic_lights: ``(L,)`` int TrafficLight of every lane at the current step.
         radius: m; a point is valid when its centerline segment start is strictly inside ``(-r, r)^2``.
-        num_points: points per polyline (``P = num_points - 1`` segments).
         max_polygons: keep the nearest ones (by their nearest valid point) when set.
     """
-    lanes = lane_polygons(map_data, radius, num_points)
-    cross = crosswalk_polygons(map_data, radius, num_points)
+    cross = crosswalks
+    num_points = lanes.points.shape[2]
     pts = np.concatenate([lanes.points, cross.points])  # (M, 3, K, 2)
     ptype = np.concatenate([lanes.polygon_type, cross.polygon_type])
     lane = np.concatenate([lanes.lane, cross.lane])

@@ -10,7 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from planners.features.map_polygons import polygon_features
+from planners.features.map_polygons import (
+    MapPolygons,
+    crosswalk_polygons,
+    lane_polygons,
+    on_drivable_area,
+    polygon_features,
+)
 from planners.features.ragged import project_on_lines
 from planners.features.reference_lines import ReferenceLines, build_reference_lines
 from planners.features.types import (
@@ -145,11 +151,13 @@ class PlutoFeaturizer:
             tracks.position[:1], tracks.heading[:1], tracks.velocity[:1], tracks.valid[:1], cur, relative=False
         )
 
+        lanes = lane_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
+        crosswalks = crosswalk_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
         polys = polygon_features(
-            sample.map, sample.route_lanes, sample.traffic_lights[:, cur], cfg.map_radius, cfg.points_per_polyline,
+            sample.map, lanes, crosswalks, sample.route_lanes, sample.traffic_lights[:, cur], cfg.map_radius,
             cfg.max_polygons,
         )
-        static = self._static_objects(sample)
+        static = self._static_objects(sample, lanes)
         ref_pos, ref_vec, ref_orient = reference_arrays(lines)
         projection = future_projection(
             lines, tracks.position[0, cur + 1 :], tracks.valid[0, cur + 1 :], sample.dt
@@ -196,14 +204,15 @@ class PlutoFeaturizer:
             augmented=bool(prov.augmented),
         )
 
-    def _static_objects(self, sample: Sample) -> tuple[np.ndarray, ...]:
-        """Static objects within ``static_radius`` whose box (corners or centre) touches the drivable area."""
+    def _static_objects(self, sample: Sample, lanes: MapPolygons) -> tuple[np.ndarray, ...]:
+        """Static objects within ``static_radius`` whose box (corners or centre) lies on the drivable area
+        (the resampled lane polygons near the ego, plus the map's extra drivable areas)."""
         objs = sample.map.static_objects
         keep = np.linalg.norm(objs.position, axis=-1) <= self.config.static_radius
         if keep.any():
             corners = box_corners(objs.position[keep], objs.heading[keep], objs.size[keep, 0], objs.size[keep, 1])
             probe = np.concatenate([corners, objs.position[keep, None]], 1)  # (K, 5, 2)
-            keep[np.flatnonzero(keep)] = sample.map.drivable_mask(probe).any(-1)
+            keep[np.flatnonzero(keep)] = on_drivable_area(sample.map, lanes, probe).any(-1)
         return (
             objs.position[keep].astype(_F32),
             objs.heading[keep].astype(_F32),

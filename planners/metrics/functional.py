@@ -337,6 +337,11 @@ def time_to_collision(
     not_collided = first_collision_step[:, None] > np.arange(t_steps)[None]
     cand = tr.valid & not_collided & ((angle < AHEAD_ANGLE) | (wide[None] & (angle <= REAR_ANGLE)))
     cand &= (speed > TTC_STOPPED_SPEED)[None]
+    # coarse pre-filter: pairs that cannot meet within the horizon even moving straight at each other
+    horizon = TTC_TIMES[-1]
+    reach = (speed[None] + tr.speed) * horizon + np.hypot(episode.ego_length, episode.ego_width) / 2.0
+    reach = reach + np.hypot(tr.length, tr.width) / 2.0
+    cand &= np.linalg.norm(tr.center - episode.ego_center[None], axis=-1) < reach
     n_idx, t_idx = np.nonzero(cand)
     ttc = np.full(t_steps, np.inf)
     if len(n_idx):

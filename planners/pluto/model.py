@@ -43,11 +43,13 @@ class PlutoConfig:
         return self.ref_length / self.num_modes
 
 
-#: Size presets. ``pluto``: the paper's planner (~4 M parameters). ``cpu``: small enough to train on 2 cores.
+#: Size presets. ``pluto``: the paper's planner (~4 M parameters). ``cpu``: small enough to train on 2 cores
+#: (no dropout: on CPU the dropout masks cost ~10% of a step).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
-        dim=64, encoder_depth=2, decoder_depth=2, history_depth=1, num_modes=6, num_freq=16, drop_path=0.1
+        dim=64, encoder_depth=2, decoder_depth=2, history_depth=1, num_modes=6, num_freq=16, drop_path=0.0,
+        dropout=0.0,
     ),
 }
 

@@ -35,7 +35,7 @@ HIGH_SPEED = 9.0  # m/s
 LOW_SPEED = (0.3, 1.2)  # m/s
 LOW_ACCEL = 1.0  # m/s^2, |accel| of the speed-magnitude types
 HIGH_LAT_ACCEL = (1.5, 3.0)  # m/s^2
-HIGH_YAW_RATE = 0.1  # rad/s
+HIGH_YAW_RATE = 0.2  # rad/s
 NEAR_DISTANCE = 8.0  # m
 NEAR_COUNT = 6  # strictly more than this many vehicles
 NEAR_EGO_SPEED = 6.0  # m/s
@@ -135,7 +135,7 @@ def tag_scenario(scene: Scene, start_step: int, horizon_steps: int, expert_row: 
     if _changes_lane(scene, lane):
         tags.append("changing_lane")
     lat_ok = (np.abs(lat_accel) > HIGH_LAT_ACCEL[0]) & (np.abs(lat_accel) < HIGH_LAT_ACCEL[1])
-    if (lat_ok & (np.abs(yaw_rate) > HIGH_YAW_RATE))[ev].any() and abs(turn) < TURN_ANGLE:
+    if _mostly((lat_ok & (np.abs(yaw_rate) > HIGH_YAW_RATE))[ev]) and abs(turn) < TURN_ANGLE:
         tags.append("high_lateral_acceleration")
     low_acc = np.abs(accel) < LOW_ACCEL
     if _mostly(((speed > HIGH_SPEED) & low_acc)[ev]):

@@ -130,23 +130,23 @@ def lqr_commands(
     gain = b_lon * config.q_longitudinal / (b_lon * config.q_longitudinal * b_lon + config.r_longitudinal)
     accel = -gain * (v0 - v_ref)
 
-    # Lateral: compose the H error dynamics steps into x_H = A x_0 + B u + g.
+    # Lateral: the H error-dynamics steps A_k = I + a_k e01 + b_k e12 (a_k = v_k dt, b_k = v_k dt / L) compose in
+    # closed form (unipotent upper-triangular products), x_H = A x_0 + B u + g, with suffix sums over the steps.
     speeds = v0.unsqueeze(-1) + accel.unsqueeze(-1) * dt * torch.arange(h, dtype=poses.dtype, device=poses.device)
-    bsz = v0.shape[0]
-    a_mat = torch.eye(3, dtype=poses.dtype, device=poses.device).expand(bsz, 3, 3).clone()
-    b_vec = torch.zeros(bsz, 3, dtype=poses.dtype, device=poses.device)
-    g_vec = torch.zeros(bsz, 3, dtype=poses.dtype, device=poses.device)
-    for k in range(h):
-        v, kappa = speeds[:, k], curvature[:, k]
-        # A_k = I + e01 v dt + e12 v dt / L, applied to a (B, 3[, 3]) quantity row-wise.
-        a_mat = _step_rows(a_mat, v * dt, v * dt / vehicle.wheel_base)
-        b_vec = _step_rows(b_vec.unsqueeze(-1), v * dt, v * dt / vehicle.wheel_base).squeeze(-1)
-        b_vec = b_vec + torch.tensor([0.0, 0.0, dt], dtype=poses.dtype, device=poses.device)
-        g_vec = _step_rows(g_vec.unsqueeze(-1), v * dt, v * dt / vehicle.wheel_base).squeeze(-1)
-        g_vec = g_vec + torch.stack([torch.zeros_like(v), -v * kappa * dt, torch.zeros_like(v)], -1)
-    x0 = torch.stack([lateral_error, heading_error, state.steering], -1)
-    err = (a_mat @ x0.unsqueeze(-1)).squeeze(-1) + g_vec
-    err = torch.cat([err[:, :1], wrap_angle(err[:, 1:])], -1)
+    a_k = speeds * dt
+    b_k = speeds * dt / vehicle.wheel_base
+    c_k = -speeds * curvature * dt  # affine heading-error term of each step
+    after_a = _suffix_sum(a_k)  # sum_{i > k} a_i
+    after_b = _suffix_sum(b_k)
+    after_ab = _suffix_sum(b_k * after_a)  # sum_{i > j > k} a_i b_j
+    a01, a12 = a_k.sum(-1), b_k.sum(-1)
+    a02 = (b_k * after_a).sum(-1)
+    b_vec = torch.stack([after_ab.sum(-1), after_b.sum(-1), torch.full_like(a01, float(h))], -1) * dt
+    g0, g1 = (c_k * after_a).sum(-1), c_k.sum(-1)
+    e0 = lateral_error + a01 * heading_error + a02 * state.steering + g0
+    e1 = wrap_angle(heading_error + a12 * state.steering + g1)
+    e2 = wrap_angle(state.steering)
+    err = torch.stack([e0, e1, e2], -1)
     q = torch.tensor(config.q_lateral, dtype=poses.dtype, device=poses.device)
     steering_rate = -((b_vec * q * err).sum(-1)) / ((b_vec * q * b_vec).sum(-1) + config.r_lateral)
 
@@ -156,11 +156,9 @@ def lqr_commands(
     return accel, steering_rate
 
 
-def _step_rows(m: torch.Tensor, a01: torch.Tensor, a12: torch.Tensor) -> torch.Tensor:
-    """``A_k @ m`` for ``A_k = I`` with ``[0, 1] = a01`` and ``[1, 2] = a12``; ``m`` is ``(B, 3, K)``."""
-    row0 = m[:, 0] + a01.unsqueeze(-1) * m[:, 1]
-    row1 = m[:, 1] + a12.unsqueeze(-1) * m[:, 2]
-    return torch.stack([row0, row1, m[:, 2]], 1)
+def _suffix_sum(x: torch.Tensor) -> torch.Tensor:
+    """``(B, H)``: entry ``k`` is ``sum_{i > k} x_i``."""
+    return x.sum(-1, keepdim=True) - torch.cumsum(x, -1)
 
 
 def track(

@@ -29,6 +29,11 @@ def box_corners(center: np.ndarray, heading: np.ndarray, length: np.ndarray, wid
 
 
 def _overlap(corners_a, corners_b, lib):
+    # broadcast first: the axes are concatenated, which does not broadcast by itself
+    if lib is np:
+        corners_a, corners_b = np.broadcast_arrays(corners_a, corners_b)
+    else:
+        corners_a, corners_b = torch.broadcast_tensors(corners_a, corners_b)
     # Axes: the two edge normals of each box, (..., 4, 2).
     def normals(corners):
         e1 = corners[..., 1, :] - corners[..., 0, :]

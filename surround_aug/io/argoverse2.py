@@ -130,7 +130,8 @@ def scene_from_columns(cols: dict[str, np.ndarray], raw_map: dict, file: str, ma
     for c in ("timestep", "position_x", "position_y", "heading", "velocity_x", "velocity_y"):
         v = np.asarray(cols[c], float)
         if not np.isfinite(v).all():
-            raise DataFormatError(file, f"column {c}", f"non-finite value in row {int(np.flatnonzero(~np.isfinite(v))[0])}")
+            row = int(np.flatnonzero(~np.isfinite(v))[0])
+            raise DataFormatError(file, f"column {c}", f"non-finite value in row {row}")
         numeric[c] = v
     step = numeric["timestep"].astype(np.int64)
     if (step < 0).any() or (step != numeric["timestep"]).any():
@@ -141,7 +142,9 @@ def scene_from_columns(cols: dict[str, np.ndarray], raw_map: dict, file: str, ma
     types = cols["object_type"].astype(str)
     unknown = sorted(set(types.tolist()) - OBJECT_TYPES.keys())
     if unknown:
-        raise DataFormatError(file, "column object_type", f"unsupported types {unknown} (supported: {sorted(OBJECT_TYPES)})")
+        raise DataFormatError(
+            file, "column object_type", f"unsupported types {unknown} (supported: {sorted(OBJECT_TYPES)})"
+        )
     a, t = len(track_ids), int(step.max()) + 1
     flat = agent * t + step
     if len(np.unique(flat)) != len(flat):
@@ -197,7 +200,8 @@ def _xy(points, file: str, element: str, origin: np.ndarray) -> np.ndarray:
     try:
         out = np.asarray([(p["x"], p["y"]) for p in points], float).reshape(-1, 2)
     except (KeyError, TypeError, ValueError) as exc:
-        raise DataFormatError(file, element, f"expected a list of {{x, y, z}} points ({type(exc).__name__}: {exc})") from exc
+        msg = f"expected a list of {{x, y, z}} points ({type(exc).__name__}: {exc})"
+        raise DataFormatError(file, element, msg) from exc
     if len(out) < 2:
         raise DataFormatError(file, element, f"{len(out)} point(s); at least 2 are needed")
     return out - origin

@@ -307,9 +307,8 @@ def _speed_limits(root: ET.Element, sign_refs: list[list[str]], reader: _Reader)
     for sign in root.findall("trafficSign"):
         for k, el in enumerate(sign.findall("trafficSignElement")):
             if (el.findtext("trafficSignID") or "").strip() in SPEED_LIMIT_SIGNS:
-                value = reader.number(
-                    el.findtext("additionalValue"), f"trafficSign {sign.get('id')}/trafficSignElement[{k}]/additionalValue"
-                )
+                where = f"trafficSign {sign.get('id')}/trafficSignElement[{k}]/additionalValue"
+                value = reader.number(el.findtext("additionalValue"), where)
                 limits[sign.get("id")] = min(value, limits.get(sign.get("id"), np.inf))
     out = np.full(len(sign_refs), np.nan)
     for i, refs in enumerate(sign_refs):
@@ -376,6 +375,32 @@ def _shape_size(obstacle: ET.Element, where: str, reader: _Reader) -> tuple[floa
     reader.fail(f"{where}/shape", "needs a <rectangle> or <circle>")
 
 
+def _column(init: ET.Element, traj: ET.Element | None, n: int, path: str) -> list[str | None] | None:
+    """Texts of ``path`` under the initial state and each trajectory state, or None if some state lacks it.
+
+    One ``iterfind`` over the whole trajectory, much faster than a ``findtext`` per state; on None the
+    caller goes state by state, which names the state at fault.
+    """
+    rest = [e.text for e in traj.iterfind("state/" + path)] if traj is not None else []
+    texts = [init.findtext(path)] + rest
+    return texts if len(texts) == n else None
+
+
+def _state_positions(states: list[ET.Element], traj, axis: str, label: str, reader: _Reader) -> np.ndarray:
+    """``(N,)`` position coordinate ``axis`` of each state."""
+    path = f"position/point/{axis}"
+    texts = _column(states[0], traj, len(states), path) or [s.findtext(path) for s in states]
+    return reader.numbers(texts, f"{label}/{path}")
+
+
+def _state_values(states: list[ET.Element], traj, child: str, label: str, reader: _Reader) -> np.ndarray:
+    """``(N,)`` value of ``child`` (``<exact>``, or an interval's midpoint) of each state."""
+    texts = _column(states[0], traj, len(states), f"{child}/exact")
+    if texts is not None and None not in texts:
+        return reader.numbers(texts, f"{label}/{child}/exact")
+    return reader.values(states, child, label)  # intervals, or a missing element to name
+
+
 def _parse_obstacles(root: ET.Element, reader: _Reader):
     """Flat per-state arrays of all dynamic obstacles, plus per-obstacle ids, types and sizes."""
     ids, types, sizes = [], [], []
@@ -391,25 +416,23 @@ def _parse_obstacles(root: ET.Element, reader: _Reader):
             reader.fail(f"{where}/initialState", "missing")
         traj = ob.find("trajectory")
         states = [init] + (traj.findall("state") if traj is not None else [])
-        names = [f"{where}/initialState"] + [f"{where}/trajectory/state[{i}]" for i in range(len(states) - 1)]
         label = f"{where}/state[{{i}}]"
 
-        def pos(axis: str, states=states, label=label) -> np.ndarray:
-            return reader.numbers([s.findtext(f"position/point/{axis}") for s in states], f"{label}/position/point/{axis}")
-
-        x, y = pos("x"), pos("y")
-        t = reader.values(states, "time", label)
+        x = _state_positions(states, traj, "x", label, reader)
+        y = _state_positions(states, traj, "y", label, reader)
+        t = _state_values(states, traj, "time", label, reader)
         if (t != np.round(t)).any() or (t < 0).any():
             bad = int(np.flatnonzero((t != np.round(t)) | (t < 0))[0])
-            reader.fail(f"{names[bad]}/time", f"{t[bad]} is not a non-negative integer step")
+            state = f"{where}/initialState" if bad == 0 else f"{where}/trajectory/state[{bad - 1}]"
+            reader.fail(f"{state}/time", f"{t[bad]} is not a non-negative integer step")
         if len(np.unique(t)) != len(t):
             reader.fail(f"{where}/trajectory", "two states share a time step")
         cols["agent"].append(np.full(len(states), a))
         cols["time"].append(t.astype(np.int64))
         cols["x"].append(x)
         cols["y"].append(y)
-        cols["heading"].append(reader.values(states, "orientation", label))
-        cols["speed"].append(reader.values(states, "velocity", label))
+        cols["heading"].append(_state_values(states, traj, "orientation", label, reader))
+        cols["speed"].append(_state_values(states, traj, "velocity", label, reader))
         ids.append(oid)
         types.append(OBSTACLE_TYPES[kind])
         sizes.append(_shape_size(ob, where, reader))

@@ -134,7 +134,9 @@ def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:
     for scene in scenes:
         name = cache_name(scene.scene_id)
         if name in written:
-            raise ValueError(f"scenes '{written[name]}' and '{scene.scene_id}' would both be cached as '{folder / name}'")
+            raise ValueError(
+                f"scenes '{written[name]}' and '{scene.scene_id}' would both be cached as '{folder / name}'"
+            )
         written[name] = scene.scene_id
         paths.append(write_scene(scene, folder / name))
     return paths
@@ -165,7 +167,8 @@ def read_scene(path: str | Path) -> Scene:
         except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
             raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
         if header.get("version") != FORMAT_VERSION:
-            raise DataFormatError(file, _HEADER, f"cache format version {header.get('version')}, expected {FORMAT_VERSION}")
+            msg = f"cache format version {header.get('version')}, expected {FORMAT_VERSION}"
+            raise DataFormatError(file, _HEADER, msg)
         arrays = _LoadedArrays(npz, file)
         scalars = dict(header.get("scalars", {}))
         try:

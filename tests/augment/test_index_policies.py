@@ -139,12 +139,9 @@ def test_per_scene_draw_depends_only_on_seed_epoch_and_index(index):
     """A sample's draw is the same whatever the other samples are (here: a sub-index)."""
     full = PerScene(1, 0.5).plan(index, 5, 2)
     keep = 8
-    sub = SelectionIndex(**{n: getattr(index, n) for n in index_module._ARRAYS}, config=index.config)
-    sub = SelectionIndex(
-        **{**{n: getattr(sub, n) for n in index_module._ARRAYS},
-           "offsets": index.offsets[: keep + 1], "observed_offsets": index.observed_offsets[: keep + 1]},
-        config=index.config,
-    )
+    arrays = {n: getattr(index, n) for n in index_module._ARRAYS}
+    arrays.update(offsets=index.offsets[: keep + 1], observed_offsets=index.observed_offsets[: keep + 1])
+    sub = SelectionIndex(**arrays, config=index.config)
     part = PerScene(1, 0.5).plan(sub, 5, 2)
     np.testing.assert_array_equal(part.row, full.row[full.base_index < keep])
 

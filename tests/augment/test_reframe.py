@@ -156,3 +156,18 @@ def test_recenter_rejects_unobserved_or_missing_rows():
         recenter_on(sample, late)
     with pytest.raises(SceneValidationError, match="row 99"):
         recenter_on(ROAD, 99)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 48), st.floats(0.5, 30.0))
+def test_nearest_lanes_prefilter_matches_brute_force(row, max_distance):
+    """route.nearest_lanes(max_distance=...) skips far segments: same answer as filtering the full search."""
+    from surround_aug.route import nearest_lanes
+
+    pts, hd = SAMPLE.tracks.position[row], SAMPLE.tracks.heading[row]
+    lane, dist = nearest_lanes(SAMPLE.map, pts, hd)
+    fast_lane, fast_dist = nearest_lanes(SAMPLE.map, pts, hd, max_distance=max_distance)
+    near = dist <= max_distance
+    np.testing.assert_array_equal(fast_lane, np.where(near, lane, -1))
+    np.testing.assert_allclose(fast_dist[near], dist[near])
+    assert np.isinf(fast_dist[~near]).all()

@@ -7,7 +7,8 @@ def lanelet(lid, left, right, extra=""):
     def pts(ps):
         return "".join(f"<point><x>{x}</x><y>{y}</y></point>" for x, y in ps)
 
-    return f'<lanelet id="{lid}"><leftBound>{pts(left)}</leftBound><rightBound>{pts(right)}</rightBound>{extra}</lanelet>'
+    bounds = f"<leftBound>{pts(left)}</leftBound><rightBound>{pts(right)}</rightBound>"
+    return f'<lanelet id="{lid}">{bounds}{extra}</lanelet>'
 
 
 def state(t, x, y, h, v, orient=None, accel=True):

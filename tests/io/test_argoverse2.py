@@ -49,7 +49,9 @@ def write_scenario(folder, rows=None, raw_map=None):
                       "successors": [], "predecessors": [], "left_neighbor_id": 1, "right_neighbor_id": None},
             },
             "drivable_areas": {"5": {"area_boundary": [_pt(80, 40), _pt(150, 40), _pt(150, 60), _pt(80, 40)]}},
-            "pedestrian_crossings": {"6": {"edge1": [_pt(104, 40), _pt(104, 60)], "edge2": [_pt(106, 40), _pt(106, 60)]}},
+            "pedestrian_crossings": {
+                "6": {"edge1": [_pt(104, 40), _pt(104, 60)], "edge2": [_pt(106, 40), _pt(106, 60)]}
+            },
         }
     (folder / f"log_map_archive_{SID}.json").write_text(json.dumps(raw_map))
     return folder

@@ -212,7 +212,8 @@ def test_progress_ratio_and_making_progress():
         r = F.ego_progress_along_expert_route(ep)
         assert r == pytest.approx(ratio)
         assert F.ego_is_making_progress(r) == float(ratio >= 0.2)
-    backwards = episode_from_path(straight_path(0.0, -1.0, n, heading=0.0), DT, road, expert_center=centers, route_lanes=[0])
+    back = straight_path(0.0, -1.0, n, heading=0.0)
+    backwards = episode_from_path(back, DT, road, expert_center=centers, route_lanes=[0])
     assert F.ego_progress_along_expert_route(backwards) == 0.0  # -4.9 m < -2 m
     no_route = episode_from_path(straight_path(0.0, 0.0, n), DT, road, expert_center=centers)
     assert F.ego_progress_along_expert_route(no_route) == 1.0
@@ -243,7 +244,8 @@ def test_speed_limit_compliance_hand_numbers():
     assert F.speed_limit_compliance(ep, lane) == pytest.approx(expected)
     slow = episode_from_path(straight_path(0.0, 7.0, n), DT, road)
     assert F.speed_limit_compliance(slow, lane) == 1.0
-    assert np.isnan(F.speed_limit_compliance(episode_from_path(straight_path(0.0, 10.0, n), DT, straight_road(1)), lane))
+    no_limits = episode_from_path(straight_path(0.0, 10.0, n), DT, straight_road(1))
+    assert np.isnan(F.speed_limit_compliance(no_limits, lane))
 
 
 def test_connector_limit_is_max_of_neighbours():

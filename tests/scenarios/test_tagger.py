@@ -7,7 +7,12 @@ import pytest
 
 from planners.scenarios.tagger import tag_scenario
 from surround_aug.datatypes import AgentType, TrafficLight
-from surround_aug.datatypes.builders import map_from_centerlines, scene_from_tracks, straight_road, tracks_from_positions
+from surround_aug.datatypes.builders import (
+    map_from_centerlines,
+    scene_from_tracks,
+    straight_road,
+    tracks_from_positions,
+)
 
 DT = 0.1
 T = 101  # 10 s

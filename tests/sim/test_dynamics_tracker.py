@@ -115,3 +115,38 @@ def test_stopping_controller_brakes_to_rest():
     accel, rate = track(s, poses)
     assert accel.item() == pytest.approx(-0.5 * 0.15, abs=1e-6)
     assert rate.item() == 0.0
+
+
+def _nuplan_lateral_reference(x0, speeds, curvatures, q, r, dt, wheel_base):
+    """nuPlan's lateral LQR, composed step by step with numpy matrices (independent of the closed form)."""
+    a, b, g = np.eye(3), np.zeros((3, 1)), np.zeros(3)
+    inp = np.array([[0.0], [0.0], [dt]])
+    for v, kappa in zip(speeds, curvatures, strict=True):
+        step = np.eye(3)
+        step[0, 1], step[1, 2] = v * dt, v * dt / wheel_base
+        a, b, g = step @ a, step @ b + inp, step @ g + np.array([0.0, -v * kappa * dt, 0.0])
+    err = a @ x0 + g
+    qm = np.diag(q)
+    return float((-np.linalg.inv(b.T @ qm @ b + r) @ b.T @ qm @ err)[0])
+
+
+def test_lateral_lqr_closed_form_matches_matrix_composition():
+    rng = np.random.default_rng(0)
+    cfg = LQRConfig()
+    for _ in range(5):
+        v0 = rng.uniform(1.0, 15.0)
+        s = _state(x=rng.normal(), y=rng.normal(), heading=rng.normal() * 0.2, velocity=v0, steering=rng.normal() * 0.1)
+        t = np.arange(41) * DT
+        kappa = rng.normal() * 0.02
+        ang = v0 * t * kappa
+        poses = torch.as_tensor(np.stack([np.sin(ang) / kappa, (1 - np.cos(ang)) / kappa, ang], -1))[None]
+        prof = reference_profiles(poses, cfg)
+        from planners.sim.tracker import lqr_commands
+
+        accel, rate = lqr_commands(s, poses, prof, 0, cfg)
+        speeds = v0 + accel.item() * DT * np.arange(10)
+        ref = poses[0, 0].numpy()
+        dx, dy = s.x.item() - ref[0], s.y.item() - ref[1]
+        x0 = np.array([-dx * np.sin(ref[2]) + dy * np.cos(ref[2]), s.heading.item() - ref[2], s.steering.item()])
+        want = _nuplan_lateral_reference(x0, speeds, prof.curvature[0, :10].numpy(), cfg.q_lateral, 1.0, DT, 3.089)
+        assert rate.item() == pytest.approx(want, rel=1e-9, abs=1e-12)

@@ -170,46 +170,76 @@ def _smoothstep(tau):
     return tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
 
 
-def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: PedestrianPlans, dt: float,
-             num_steps: int) -> SimResult:
-    """Roll the traffic forward ``num_steps`` steps of ``dt`` s. ``lights``: ``(L, T)`` int8 per lane and step.
+def _advance(s, v, acc, tau):
+    """Constant acceleration ``acc`` for ``tau`` s from ``(s, v)``, stopping at zero speed (never reversing)."""
+    stops = v + acc * tau < 0.0
+    t_eff = np.where(stops, v / np.maximum(-acc, 1e-9), tau)
+    return s + v * t_eff + 0.5 * acc * t_eff**2, np.where(stops, 0.0, v + acc * tau)
 
-    Deterministic: all randomness is in ``veh`` (drawn by the caller)."""
+
+@dataclass
+class _RouteView:
+    """Per-vehicle copies of the route tables, rebuilt only when a route changes (lane changes)."""
+
+    off: np.ndarray  # (A, A) pair offsets, NaN on the diagonal and between non-interacting routes
+    lo: np.ndarray
+    hi: np.ndarray
+    stop_s: np.ndarray
+    signal_lane: np.ndarray
+    span0: np.ndarray
+    span1: np.ndarray
+    group: np.ndarray
+    length: np.ndarray
+
+    @classmethod
+    def build(cls, net: RoadNetwork, route: np.ndarray) -> _RouteView:
+        qi, oj = route[:, None], route[None]
+        off = net.pair_offset[qi, oj]
+        np.fill_diagonal(off, np.nan)
+        span = net.connector_span[route]
+        return cls(off, net.pair_lo[qi, oj], net.pair_hi[qi, oj], net.stop_s[route], net.signal_lane[route],
+                   span[:, 0], span[:, 1], net.route_group[route], net.length[route])
+
+
+def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: PedestrianPlans, dt: float,
+             num_steps: int, substeps: int = 1) -> SimResult:
+    """Roll the traffic forward to ``num_steps`` output steps of ``dt`` s; ``lights``: ``(L, T)`` int8.
+
+    Decisions and accelerations are updated every ``substeps * dt`` s (constant acceleration in
+    between, evaluated exactly at every output step); lane-change lateral offsets are exact at every
+    output step. Deterministic: all randomness is in ``veh`` (drawn by the caller)."""
     a = len(veh)
+    h = substeps * dt
+    coarse = (num_steps - 1 + substeps - 1) // substeps + 1
     route = veh.route.copy()
     s, v = veh.s.astype(float).copy(), veh.v.astype(float).copy()
     active = veh.arrival <= 0.0
     done = np.zeros(a, bool)
     entered = active.copy()
-    changing = np.zeros(a, bool)
     changed = np.zeros(a, bool)
-    lc_start = np.zeros(a)
+    lc_start = np.full(a, np.inf)
     lc_offset0 = np.zeros(a)
     origin_route = np.zeros(a, np.int64)
     origin_delta = np.zeros(a)
     half_len = veh.length / 2
+    half_sum = half_len[:, None] + half_len[None]
     n_samples = net.points.shape[1]
     is_connector = net.map.is_connector
-    has_signal = net.signal_lane[route] >= 0
-    out = {k: np.zeros((a, num_steps)) for k in ("s", "v", "lat", "rate")}
-    out_route = np.zeros((a, num_steps), np.int64)
-    out_valid = np.zeros((a, num_steps), bool)
-    rows_a = np.arange(a)
+    view = _RouteView.build(net, route)
+    rec_route = np.zeros((a, coarse), np.int64)
+    rec_s, rec_v, rec_acc = np.zeros((a, coarse)), np.zeros((a, coarse)), np.zeros((a, coarse))
+    rec_active = np.zeros((a, coarse), bool)
     can_change = np.isfinite(veh.lc_time)
-    for t in range(num_steps):
-        now = t * dt
-        # lateral offsets of ongoing lane changes
-        tau = np.clip((now - lc_start) / veh.lc_duration, 0.0, 1.0)
-        finished = changing & (tau >= 1.0)
-        changing &= ~finished
-        q, dq = _smoothstep(tau)
-        lateral = veh.lateral_bias + np.where(changing, lc_offset0 * (1.0 - q), 0.0)
-        lateral_rate = np.where(changing, -lc_offset0 * dq / veh.lc_duration, 0.0)
-        out["s"][:, t], out["v"][:, t], out["lat"][:, t], out["rate"][:, t] = s, v, lateral, lateral_rate
-        out_route[:, t], out_valid[:, t] = route, active
-        if t == num_steps - 1:
-            break
-        idx = np.clip((s / SPACING).astype(np.int64), 0, n_samples - 1)
+    has_prev = veh.queue_prev >= 0
+    prev = np.maximum(veh.queue_prev, 0)
+    sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
+    signals = net.num_groups > 0
+    yield_peds = len(peds.crosswalk) > 0
+    for k in range(coarse):
+        now = k * h
+        step = min(k * substeps, num_steps - 1)
+        changing = changed & (now < lc_start + veh.lc_duration)
+        idx = np.minimum((s * (1.0 / SPACING)).astype(np.int64), n_samples - 1)
         lane = net.sample_lane[route, idx]
         u = s - net.lane_start[route, lane]
         # lane-change decisions (vectorized over candidates)
@@ -233,18 +263,17 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
                 same = (occ_lane[None] == target[ci][:, None]) & (occ[None] != ci[:, None])
                 du = occ_u[None] - u[ci][:, None]
                 half = half_len[ci][:, None] + half_len[occ][None]
+                rows = np.arange(len(ci))
                 lead = np.where(same & (du >= 0), du - half, np.inf)
                 kl = lead.argmin(1)
-                lead_gap = lead[np.arange(len(ci)), kl]
-                lead_v = v[occ[kl]]
+                lead_gap = lead[rows, kl]
                 fol = np.where(same & (du < 0), -du - half, np.inf)
                 kf = fol.argmin(1)
-                fol_gap = fol[np.arange(len(ci)), kf]
+                fol_gap = fol[rows, kf]
                 f = occ[kf]
-                fv = v[f]
-                vi = v[ci]
-                ok_lead = lead_gap >= LC_GAP + LC_HEADWAY * vi + 1.5 * np.maximum(vi - np.where(np.isfinite(lead_gap),
-                                                                                                lead_v, vi), 0.0)
+                fv, vi = v[f], v[ci]
+                closing = np.maximum(vi - np.where(np.isfinite(lead_gap), v[occ[kl]], vi), 0.0)
+                ok_lead = lead_gap >= LC_GAP + LC_HEADWAY * vi + 1.5 * closing
                 f_acc = idm_accel(fv, 15.0, fol_gap, fv - vi, veh.a_max[f], veh.b_comf[f], veh.s0[f], veh.headway[f])
                 ok_fol = ~np.isfinite(fol_gap) | ((fol_gap >= LC_GAP + LC_HEADWAY * fv) & (f_acc >= -LC_SAFE_DECEL))
                 acc_i = ci[ok_lead & ok_fol]
@@ -259,78 +288,100 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
                     lc_offset0[acc_i] = np.where(tl == net.right_lane[lane[acc_i]], LANE_WIDTH, -LANE_WIDTH)
                     route[acc_i], s[acc_i] = new_r, new_s
                     lc_start[acc_i] = now
-                    changing[acc_i] = changed[acc_i] = True
-                    has_signal[acc_i] = net.signal_lane[new_r] >= 0
+                    changed[acc_i] = True
+                    changing[acc_i] = True
                     idx[acc_i] = np.clip((new_s / SPACING).astype(np.int64), 0, n_samples - 1)
-        # leaders: queries = every vehicle (+ origin entries of lane changers), occupants = active ones (+ origins)
+                    view = _RouteView.build(net, route)
+        rec_route[:, k], rec_s[:, k], rec_v[:, k], rec_active[:, k] = route, s, v, active
+        if k == coarse - 1:
+            break
+        # leader of every vehicle among the active ones, on any route sharing a lane with its own
+        due = ~active & ~done & ~entered & (~has_prev | entered[prev]) & (now + h >= veh.arrival)
+        gap = s[None] + view.off - s[:, None]
+        ok = (gap > 0) & (s[None] >= view.lo) & (s[None] <= view.hi) & active[None]
+        bumper = np.where(ok, gap - half_sum, np.inf)
+        kk = bumper.argmin(1)
+        lead_gap = bumper[np.arange(a), kk]
+        lead_v = v[kk]
         ch = np.flatnonzero(changing)
-        occ = np.flatnonzero(active)
-        occ_r, occ_s = route[occ], s[occ]
-        q_r, q_s, q_owner = route, s, rows_a
-        if len(ch):
-            occ = np.concatenate([occ, ch])
-            occ_r = np.concatenate([occ_r, origin_route[ch]])
-            occ_s = np.concatenate([occ_s, s[ch] + origin_delta[ch]])
-            q_r = np.concatenate([route, origin_route[ch]])
-            q_s = np.concatenate([s, s[ch] + origin_delta[ch]])
-            q_owner = np.concatenate([rows_a, ch])
-        qi, oj = q_r[:, None], occ_r[None]
-        gap = occ_s[None] + net.pair_offset[qi, oj] - q_s[:, None]
-        ok = (gap > 0) & (occ_s[None] >= net.pair_lo[qi, oj]) & (occ_s[None] <= net.pair_hi[qi, oj])
-        ok &= occ[None] != q_owner[:, None]
-        bumper = np.where(ok, gap - half_len[q_owner][:, None] - half_len[occ][None], np.inf)
-        k = bumper.argmin(1)
-        g = bumper[np.arange(len(q_r)), k]
-        lv = v[occ[k]]
-        lead_gap, lead_v = g[:a].copy(), lv[:a].copy()
-        if len(ch):
-            better = g[a:] < lead_gap[ch]
-            lead_gap[ch] = np.where(better, g[a:], lead_gap[ch])
-            lead_v[ch] = np.where(better, lv[a:], lead_v[ch])
+        if len(ch):  # a lane changer still occupies its origin lane, and still follows its leader there
+            o_s = s[ch] + origin_delta[ch]
+            o_r = origin_route[ch]
+            # others behind it on the origin lane
+            g_in = o_s[None] + net.pair_offset[route[:, None], o_r[None]] - s[:, None]
+            ok_in = (g_in > 0) & (o_s[None] >= net.pair_lo[route[:, None], o_r[None]])
+            ok_in &= (o_s[None] <= net.pair_hi[route[:, None], o_r[None]]) & (np.arange(a)[:, None] != ch[None])
+            b_in = np.where(ok_in, g_in - half_len[:, None] - half_len[ch][None], np.inf)
+            kin = b_in.argmin(1)
+            b_best = b_in[np.arange(a), kin]
+            better = b_best < lead_gap
+            lead_gap, lead_v = np.where(better, b_best, lead_gap), np.where(better, v[ch[kin]], lead_v)
+            # its own leader on the origin lane
+            g_out = s[None] + net.pair_offset[o_r[:, None], route[None]] - o_s[:, None]
+            ok_out = (g_out > 0) & (s[None] >= net.pair_lo[o_r[:, None], route[None]])
+            ok_out &= (s[None] <= net.pair_hi[o_r[:, None], route[None]]) & active[None] & (np.arange(a)[None] != ch[:, None])
+            b_out = np.where(ok_out, g_out - half_len[ch][:, None] - half_len[None], np.inf)
+            kout = b_out.argmin(1)
+            b_best = b_out[np.arange(len(ch)), kout]
+            better = b_best < lead_gap[ch]
+            lead_gap[ch] = np.where(better, b_best, lead_gap[ch])
+            lead_v[ch] = np.where(better, v[kout], lead_v[ch])
         # stop points: signals, an intersection held by another approach, pedestrians on a crosswalk ahead
         front = s + half_len
-        stop_gap = np.full(a, np.inf)
-        if net.num_groups:
-            span = net.connector_span[route]
-            on_conn = active & (front > span[:, 0]) & (s - half_len < span[:, 1])
-            group = net.route_group[route]
-            held = np.bincount(group[on_conn & (group >= 0)], minlength=net.num_groups)
-            blocked = (held.sum() - held)[np.maximum(group, 0)] > 0
-            to_stop = net.stop_s[route] - front
-            light = lights[net.signal_lane[route], t]
-            must = has_signal & (to_stop > -0.3) & (
-                (light == TrafficLight.RED) | ((light == TrafficLight.YELLOW) & (to_stop > v**2 / (2 * YELLOW_DECEL)))
+        stop_gap = None
+        if signals:
+            on_conn = active & (front > view.span0) & (s - half_len < view.span1)
+            held = np.bincount(view.group[on_conn], minlength=net.num_groups)
+            blocked = (held.sum() - held)[view.group] > 0
+            to_stop = view.stop_s - front
+            light = lights[view.signal_lane, step]
+            must = (to_stop > -0.3) & (
+                (light == TrafficLight.RED) | ((light == TrafficLight.YELLOW) & (to_stop > v * v * (0.5 / YELLOW_DECEL)))
                 | blocked
             )
-            stop_gap = np.where(must, to_stop, np.inf)
-        if len(peds.crosswalk):
-            s_in = net.crossing_s[route][:, peds.crosswalk]
-            q_in = net.crossing_q[route][:, peds.crosswalk]
-            conflict = peds.on_road[:, t][None] & (np.abs(peds.q[:, t][None] - q_in) < YIELD_DISTANCE)
-            conflict &= front[:, None] < s_in - 0.2
-            stop_gap = np.minimum(stop_gap, np.where(conflict, s_in - 1.0 - front[:, None], np.inf).min(1))
+            stop_gap = np.where(must, to_stop, np.inf)  # NaN stop_s (no signal) compares False
+        if yield_peds:
+            walking = np.flatnonzero(peds.on_road[:, step])
+            if len(walking):
+                cw = peds.crosswalk[walking]
+                s_in = net.crossing_s[route[:, None], cw[None]]
+                conflict = np.abs(peds.q[walking, step][None] - net.crossing_q[route[:, None], cw[None]]) < YIELD_DISTANCE
+                conflict &= front[:, None] < s_in - 0.2
+                ped_gap = np.where(conflict, s_in - 1.0 - front[:, None], np.inf).min(1)
+                stop_gap = ped_gap if stop_gap is None else np.minimum(stop_gap, ped_gap)
         v0 = np.minimum(np.minimum(veh.speed_factor * net.speed_limit[route, idx], net.curve_speed[route, idx]),
                         veh.speed_cap)
-        sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
         free = np.maximum(1.0 - (v / np.maximum(v0, 0.1)) ** 4, -2.0)
-        s_lead = veh.s0 + np.maximum(0.0, v * veh.headway + v * (v - lead_v) / sqrt_ab2)
-        s_stop = veh.s0 + np.maximum(0.0, v * veh.headway + v * v / sqrt_ab2)
-        inter = np.maximum(np.where(np.isfinite(lead_gap), (s_lead / np.maximum(lead_gap, 0.1)) ** 2, 0.0),
-                           np.where(np.isfinite(stop_gap), (s_stop / np.maximum(stop_gap, 0.1)) ** 2, 0.0))
-        acc = np.clip(veh.a_max * (free - inter), -MAX_BRAKE, veh.a_max)
-        v_new = np.maximum(v + acc * dt, 0.0)
-        s = np.where(active, s + 0.5 * (v + v_new) * dt, s)
-        v = np.where(active, v_new, v)
+        vt = v * veh.headway
+        s_lead = veh.s0 + np.maximum(0.0, vt + v * (v - lead_v) / sqrt_ab2)
+        inter = (s_lead / np.maximum(lead_gap, 0.1)) ** 2  # an infinite gap gives 0
+        if stop_gap is not None:
+            s_stop = veh.s0 + vt + v * v / sqrt_ab2
+            inter = np.maximum(inter, (s_stop / np.maximum(stop_gap, 0.1)) ** 2)
+        acc = np.where(active, np.clip(veh.a_max * (free - inter), -MAX_BRAKE, veh.a_max), 0.0)
+        rec_acc[:, k] = acc
+        s, v = _advance(s, v, acc, h)
         # leaving at the far end, entering at the border when the entry is clear
-        left_map = active & (s >= net.length[route] - 0.5)
-        active &= ~left_map
-        done |= left_map
-        prev_ok = (veh.queue_prev < 0) | entered[np.maximum(veh.queue_prev, 0)]
-        arrive = ~active & ~done & ~entered & prev_ok & (now + dt >= veh.arrival)
-        if arrive.any():
+        left_map = active & (s >= view.length - 0.5)
+        if left_map.any():
+            active &= ~left_map
+            done |= left_map
+        if due.any():
             room = lead_gap - veh.s0 - 4.0
-            arrive &= room > 0
-            v[arrive] = np.minimum(v0[arrive], room[arrive] / 1.5)
-            active |= arrive
-            entered |= arrive
-    return SimResult(out_route, out["s"], out["v"], out["lat"], out["rate"], out_valid)
+            due &= room > 0
+            v[due] = np.minimum(v0[due], room[due] / 1.5)
+            active |= due
+            entered |= due
+    # exact states at every output step: constant acceleration inside each decision step
+    t_idx = np.arange(num_steps)
+    kc, tau = t_idx // substeps, (t_idx % substeps) * dt
+    out_route = rec_route[:, kc]
+    out_s, out_v = _advance(rec_s[:, kc], rec_v[:, kc], rec_acc[:, kc], tau[None])
+    valid = rec_active[:, kc] & (out_s < net.length[out_route] - 0.5)
+    times = t_idx * dt
+    tau_lc = np.clip((times[None] - lc_start[:, None]) / veh.lc_duration[:, None], 0.0, 1.0)
+    q, dq = _smoothstep(tau_lc)
+    in_lc = (times[None] >= lc_start[:, None]) & (tau_lc < 1.0)
+    lateral = veh.lateral_bias[:, None] + np.where(in_lc, lc_offset0[:, None] * (1.0 - q), 0.0)
+    rate = np.where(in_lc, -lc_offset0[:, None] * dq / veh.lc_duration[:, None], 0.0)
+    return SimResult(out_route, out_s, out_v, lateral, rate, valid)

@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from surround_aug.datatypes import Sample, SampleWindow, make_sample
-from surround_aug.datatypes.builders import map_from_centerlines, scene_from_tracks, straight_road, tracks_from_positions
+from surround_aug.datatypes.builders import (
+    map_from_centerlines,
+    scene_from_tracks,
+    straight_road,
+    tracks_from_positions,
+)
 from surround_aug.datatypes.enums import TrafficLight
 
 DT = 0.1
@@ -60,8 +65,8 @@ def t_junction_map(extra_dead_end: bool = False):
         centers.append(right)
         succ.append((0, 5))
         conn.append(True)
-    return map_from_centerlines(centers, successors=succ, is_connector=conn, speed_limit=[13.9, np.nan, np.nan, 13.9,
-                                                                                          13.9] + [np.nan] * extra_dead_end)
+    limits = [13.9, np.nan, np.nan, 13.9, 13.9] + [np.nan] * extra_dead_end
+    return map_from_centerlines(centers, successors=succ, is_connector=conn, speed_limit=limits)
 
 
 def red_light_sample(ego_speed: float = 0.0) -> Sample:

@@ -118,7 +118,8 @@ def test_invalid_history_steps_are_zeroed():
     valid = np.ones((2, T), bool)
     valid[1, :5] = False  # the agent appears at step 5
     valid[1, 12] = False
-    s = sample_from([constant_velocity(0.0, 0.0, 10.0), constant_velocity(10.0, 3.0, 8.0)], straight_road(2), valid=valid)
+    agents = [constant_velocity(0.0, 0.0, 10.0), constant_velocity(10.0, 3.0, 8.0)]
+    s = sample_from(agents, straight_road(2), valid=valid)
     hist = FEATURIZER(s).agent_history[0]
     pair_valid = valid[1, 1:21] & valid[1, :20]
     np.testing.assert_array_equal(hist[:, 8], pair_valid.astype(np.float32))

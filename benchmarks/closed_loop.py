@@ -1,0 +1,95 @@
+"""Closed-loop simulation speed: batched lock-step against one scenario at a time, and a full-size run.
+
+    python benchmarks/closed_loop.py [--ratio-scenarios 32] [--ratio-horizon 3] [--scenarios 280] [--horizon 15]
+
+Part 1 runs the same planner on the same scenarios batched (one rollout) and one at a time (a rollout each) and
+prints the ratio. Part 2 times a ``--scenarios`` x ``--horizon`` run. Both for log replay and PDM-Closed; the learned
+planner is timed when ``--checkpoint`` names a PlutoModule checkpoint (not run by default). JSON goes to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from planners.rule_based.log_replay import LogReplayPolicy
+from planners.rule_based.pdm_closed import PDMClosedPolicy
+from planners.sim import ClosedLoopScenario, rollout
+from planners.sim.synthetic import road_scene
+
+POLICIES = {"log_replay": LogReplayPolicy, "pdm_closed": PDMClosedPolicy}
+
+
+def make_scenarios(count: int, seed: int = 0) -> list[ClosedLoopScenario]:
+    """``count`` 3-lane road scenes (straight and arcs of 400 / 250 m), 12 logged vehicles around the expert."""
+    rng = np.random.default_rng(seed)
+    radii = (np.inf, 400.0, 250.0)
+    return [
+        ClosedLoopScenario.from_scene(road_scene(rng, radius=radii[i % 3], scene_id=f"road{i:03d}")) for i in range(count)
+    ]
+
+
+def timed(fn) -> tuple[float, object]:
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--ratio-scenarios", type=int, default=32)
+    p.add_argument("--ratio-horizon", type=float, default=3.0, help="s, for the batched vs one-at-a-time part")
+    p.add_argument("--scenarios", type=int, default=280)
+    p.add_argument("--horizon", type=float, default=15.0, help="s, for the full-size part")
+    p.add_argument("--policies", nargs="+", default=list(POLICIES), choices=list(POLICIES))
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", type=Path, default=Path("benchmarks/results/closed_loop.json"))
+    args = p.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    results: dict = {
+        "host": {"cpu_count": os.cpu_count(), "threads": args.threads, "device": args.device, "platform": platform.platform()},
+        "args": {k: str(v) for k, v in vars(args).items()},
+    }
+    small = make_scenarios(args.ratio_scenarios, seed=1)
+    big = make_scenarios(args.scenarios, seed=2)
+    for name in args.policies:
+        policy = POLICIES[name]
+        rollout(policy(), small[:2], horizon_s=0.5, device=args.device)  # warm-up
+        t_batch, _ = timed(lambda: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device))
+        t_seq, _ = timed(
+            lambda: [rollout(policy(), [s], horizon_s=args.ratio_horizon, device=args.device) for s in small]
+        )
+        t_big, eps = timed(lambda: rollout(policy(), big, horizon_s=args.horizon, device=args.device))
+        steps = sum(e.num_steps - 1 for e in eps)
+        results[name] = {
+            "ratio_part": {
+                "scenarios": len(small), "horizon_s": args.ratio_horizon, "batched_s": t_batch,
+                "one_at_a_time_s": t_seq, "speedup": t_seq / t_batch,
+            },
+            "full_part": {
+                "scenarios": len(big), "horizon_s": args.horizon, "wall_s": t_big, "scenario_steps": steps,
+                "s_per_scenario": t_big / len(big), "scenario_steps_per_s": steps / t_big,
+            },
+        }
+        print(
+            f"{name}: batched {t_batch:.2f} s vs one-at-a-time {t_seq:.2f} s on {len(small)} x {args.ratio_horizon} s "
+            f"-> {t_seq / t_batch:.1f}x; {len(big)} x {args.horizon} s in {t_big:.1f} s "
+            f"({t_big / len(big) * 1000:.0f} ms/scenario, {steps / t_big:.0f} scenario-steps/s)",
+            flush=True,
+        )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

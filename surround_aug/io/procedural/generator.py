@@ -1,0 +1,423 @@
+"""Procedural scenes that look like nuPlan logs: the embedded default data.
+
+``generate_scene(seed, index, config)`` is a pure function of its arguments: it draws the map
+variant, the signal timing, pedestrians and vehicles from ``np.random.default_rng([seed, index])``,
+simulates the traffic (:mod:`surround_aug.io.procedural.traffic`) and returns a validated
+:class:`~surround_aug.datatypes.Scene` whose expert (row 0, ``expert_index = 0``) entered on an
+entry arm and is observed for the whole scene.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
+from surround_aug.geometry.se2 import wrap_angle
+from surround_aug.io.procedural.maps import KINDS, SPACING, RoadNetwork, build_network
+from surround_aug.io.procedural.traffic import PedestrianPlans, Vehicles, light_states, pedestrian_plans, signal_plan, simulate
+
+#: Map variants per kind: (lanes, speed limit m/s) pairs drawn uniformly.
+VARIANTS: dict[str, tuple[tuple[int, float], ...]] = {
+    "intersection": ((2, 11.1), (2, 13.9), (3, 11.1), (3, 13.9)),
+    "tjunction": ((2, 11.1), (2, 13.9)),
+    "straight": ((2, 13.9), (2, 16.7), (3, 16.7)),
+}
+#: Highest desired speed relative to the limit (the top of the speed-factor range).
+MAX_SPEED_FACTOR = 1.1
+#: The expert starts between these fractions of min(entry-lane length, EXPERT_SPAN) from the border.
+EXPERT_START = (0.1, 0.5)
+EXPERT_SPAN = 120.0
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Sensor-like noise on the non-expert agents (the paper notes their tracks are noisier than the ego's).
+
+    Attributes:
+        position_std: m, Gaussian jitter of each box centre per step.
+        heading_std: rad, Gaussian jitter of each heading per step.
+        dropout_rate: probability per agent and step that a dropout (``valid = False``) starts.
+        dropout_steps: (min, max) length of a dropout, steps.
+    """
+
+    position_std: float = 0.0
+    heading_std: float = 0.0
+    dropout_rate: float = 0.0
+    dropout_steps: tuple[int, int] = (1, 5)
+
+    def __post_init__(self) -> None:
+        if min(self.position_std, self.heading_std, self.dropout_rate) < 0 or self.dropout_rate > 1:
+            raise ValueError(f"noise parameters must be non-negative (dropout_rate <= 1), got {self}")
+        if not 1 <= self.dropout_steps[0] <= self.dropout_steps[1]:
+            raise ValueError(f"dropout_steps must be 1 <= min <= max, got {self.dropout_steps}")
+
+    @property
+    def enabled(self) -> bool:
+        return self.position_std > 0 or self.heading_std > 0 or self.dropout_rate > 0
+
+    @classmethod
+    def sensor_like(cls) -> NoiseConfig:
+        """Typical perception noise: 0.15 m, 0.03 rad, a 1-5 step dropout every ~100 steps."""
+        return cls(position_std=0.15, heading_std=0.03, dropout_rate=0.01)
+
+
+@dataclass(frozen=True)
+class ProceduralConfig:
+    """What to generate.
+
+    Attributes:
+        kinds: map kinds to draw from (:data:`~surround_aug.io.procedural.maps.KINDS`).
+        kind_weights: relative frequency of each kind (same length as ``kinds``).
+        duration_s: s; 12 s (121 steps) covers a 2 s + 8 s training window with margin; use 17+ s for closed loop.
+        dt: s, step length.
+        sim_dt: s, how often the vehicles re-decide (IDM, lane changes, arrivals); a multiple of ``dt``.
+            States are exact at every ``dt`` step (constant acceleration in between).
+        vehicle_gap_m: m, mean free gap between the vehicles placed at the start (exponential above ``s0``).
+        arrival_rate: vehicles per second entering each entry lane during the scene.
+        turn_weights: relative weights of (straight, left, right) routes.
+        lane_change_prob: share of cars that want one lane change during the scene.
+        truck_prob: share of vehicles that are trucks/buses (8-12.5 m long).
+        bicycle_prob: share of the vehicles on rightmost lanes that are bicycles.
+        pedestrian_rate: mean pedestrians per crosswalk and walk phase.
+        parked_prob: share of the map's parking spots that hold a parked car.
+        green_s, yellow_s, all_red_s, walk_s, clearance_s: s, signal timing (split phasing + pedestrian phase).
+        noise: :class:`NoiseConfig`; off by default.
+    """
+
+    kinds: tuple[str, ...] = KINDS
+    kind_weights: tuple[float, ...] = (0.5, 0.25, 0.25)
+    duration_s: float = 12.0
+    dt: float = 0.1
+    sim_dt: float = 0.2
+    vehicle_gap_m: float = 22.0
+    arrival_rate: float = 0.08
+    turn_weights: tuple[float, float, float] = (0.5, 0.25, 0.25)
+    lane_change_prob: float = 0.3
+    truck_prob: float = 0.07
+    bicycle_prob: float = 0.1
+    pedestrian_rate: float = 1.5
+    parked_prob: float = 0.3
+    green_s: float = 9.0
+    yellow_s: float = 3.0
+    all_red_s: float = 1.5
+    walk_s: float = 7.0
+    clearance_s: float = 4.0
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+
+    def __post_init__(self) -> None:
+        unknown = set(self.kinds) - set(KINDS)
+        if unknown or not self.kinds:
+            raise ValueError(f"kinds must be a non-empty subset of {KINDS}, got {self.kinds}")
+        if len(self.kind_weights) != len(self.kinds) or min(self.kind_weights) < 0 or sum(self.kind_weights) <= 0:
+            raise ValueError(f"kind_weights {self.kind_weights} must give one non-negative weight per kind {self.kinds}")
+        if not (self.dt > 0 and self.duration_s >= self.dt):
+            raise ValueError(f"need dt > 0 and duration_s >= dt, got dt={self.dt}, duration_s={self.duration_s}")
+        if self.substeps < 1 or abs(self.substeps * self.dt - self.sim_dt) > 1e-9:
+            raise ValueError(f"sim_dt={self.sim_dt} must be a positive integer multiple of dt={self.dt}")
+        for name in ("lane_change_prob", "truck_prob", "bicycle_prob", "parked_prob"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
+            raise ValueError("vehicle_gap_m must be positive; rates and turn weights non-negative")
+
+    @property
+    def num_steps(self) -> int:
+        return int(round(self.duration_s / self.dt)) + 1
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.sim_dt / self.dt))
+
+    def with_kinds(self, kinds: tuple[str, ...]) -> ProceduralConfig:
+        """The same config restricted to ``kinds``, keeping their relative weights."""
+        weights = dict(zip(self.kinds, self.kind_weights))
+        return _replace(self, kinds=tuple(kinds), kind_weights=tuple(weights.get(k, 1.0) for k in kinds))
+
+
+def _replace(config, **changes):
+    from dataclasses import replace
+
+    return replace(config, **changes)
+
+
+def arm_length(kind: str, speed_limit: float, duration_s: float) -> float:
+    """Arm (or road) length (m) that keeps the expert on the map for ``duration_s`` at its top speed."""
+    reach = MAX_SPEED_FACTOR * speed_limit * duration_s + 10.0
+    need = reach / 0.75 if kind == "straight" else (reach - 15.0) / 1.5
+    return float(max(100.0, 20.0 * math.ceil(need / 20.0)))
+
+
+def _route_choice(net: RoadNetwork, lane: int, turn_weights, rng, n: int, bicycle: bool = False) -> np.ndarray:
+    options = net.routes_with_lane[lane]
+    options = options[options >= 0]
+    w = np.asarray(turn_weights, float)[net.route_turn[options]]
+    if bicycle:
+        w = w * (net.route_turn[options] != 1)
+    if w.sum() <= 0:
+        w = np.ones(len(options))
+    return rng.choice(options, size=n, p=w / w.sum())
+
+
+def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) -> dict[str, np.ndarray]:
+    """Sizes and IDM parameters for ``kind`` (0 car, 1 truck/bus, 2 bicycle), ``(n,)`` arrays."""
+    n = len(kind)
+    car, truck, bike = kind == 0, kind == 1, kind == 2
+    length = np.where(truck, rng.uniform(8.0, 12.5, n), np.where(bike, 1.8, np.clip(rng.normal(4.7, 0.35, n), 3.9, 5.6)))
+    width = np.where(truck, 2.5, np.where(bike, 0.7, rng.uniform(1.75, 2.05, n)))
+    return {
+        "length": length,
+        "width": width,
+        "speed_factor": np.where(truck, rng.uniform(0.8, 0.95, n), rng.uniform(0.85, MAX_SPEED_FACTOR, n)),
+        "speed_cap": np.where(bike, rng.uniform(4.0, 6.5, n), np.inf),
+        "lateral_bias": np.where(bike, -(1.75 - 0.6), 0.0),
+        "a_max": np.where(car, rng.uniform(1.2, 2.0, n), rng.uniform(0.8, 1.1, n)),
+        "b_comf": np.where(car, rng.uniform(1.8, 2.8, n), 1.8),
+        "s0": rng.uniform(1.5, 2.5, n),
+        "headway": rng.uniform(1.0, 1.8, n),
+        "v_init_factor": rng.uniform(0.7, 1.0, n),
+        "kind": kind,
+    }
+
+
+def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, limit: float,
+                    rng: np.random.Generator) -> tuple[Vehicles, np.ndarray]:
+    """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert.
+    Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck, 2 bicycle)."""
+    lanes = net.map
+    weights = np.asarray(config.turn_weights, float)[net.route_turn]
+    expert_route = int(rng.choice(net.num_routes, p=weights / weights.sum()))
+    first = net.routes[expert_route][0]
+    expert_s = rng.uniform(*EXPERT_START) * min(net.lane_length[first], EXPERT_SPAN)
+    routes, ss, kinds, arrivals, prev = [expert_route], [expert_s], [0], [0.0], [-1]
+    merging = np.bincount(lanes.successors[:, 1], minlength=lanes.num_lanes)[lanes.successors[:, 0]] > 1
+    merge_lanes = set(lanes.successors[merging, 0].tolist())
+    entries = set(net.entry_lanes.tolist())
+    for lane in range(lanes.num_lanes):
+        if lanes.is_connector[lane] or net.routes_with_lane[lane, 0] < 0:
+            continue
+        length = net.lane_length[lane]
+        top = length - (40.0 if lane in merge_lanes else 3.0)
+        bottom = 0.0 if lane in entries else 8.0
+        n_max = int(length / 6.0) + 1
+        spacing = 7.0 + rng.exponential(config.vehicle_gap_m, n_max)
+        u = top - rng.uniform(0.0, config.vehicle_gap_m) - np.concatenate([[0.0], np.cumsum(spacing[1:])])
+        u = u[u >= bottom]
+        if lane == first:
+            u = u[np.abs(u - expert_s) > 14.0]
+        rightmost = net.right_lane[lane] < 0
+        draw = rng.random(len(u))
+        kind = np.where(draw < config.truck_prob, 1, 0)
+        kind = np.where(rightmost & (draw > 1.0 - config.bicycle_prob), 2, kind)
+        for k in (0, 1, 2):
+            sel = kind == k
+            if sel.any():
+                r = _route_choice(net, lane, config.turn_weights, rng, int(sel.sum()), bicycle=k == 2)
+                routes.extend(r.tolist())
+                ss.extend((net.lane_start[r, lane] + u[sel]).tolist())
+                kinds.extend([k] * int(sel.sum()))
+                arrivals.extend([0.0] * int(sel.sum()))
+                prev.extend([-1] * int(sel.sum()))
+    for lane in net.entry_lanes.tolist():
+        if config.arrival_rate <= 0:
+            break
+        times = np.cumsum(rng.exponential(1.0 / config.arrival_rate, 8))
+        times = times[times < config.duration_s]
+        if not len(times):
+            continue
+        kind = np.where(rng.random(len(times)) < config.truck_prob, 1, 0)
+        r = _route_choice(net, lane, config.turn_weights, rng, len(times))
+        base = len(routes)
+        routes.extend(r.tolist())
+        ss.extend([0.0] * len(times))
+        kinds.extend(kind.tolist())
+        arrivals.extend(times.tolist())
+        prev.extend([-1] + list(range(base, base + len(times) - 1)))
+    route = np.asarray(routes, np.int64)
+    kind = np.asarray(kinds, np.int64)
+    kind[0] = 0
+    p = _vehicle_params(kind, rng, limit)
+    s = np.asarray(ss, float)
+    n = len(route)
+    idx = np.clip((s / SPACING).astype(np.int64), 0, net.points.shape[1] - 1)
+    v = np.minimum(p["speed_factor"] * net.speed_limit[route, idx], np.minimum(net.curve_speed[route, idx], p["speed_cap"]))
+    v = v * p["v_init_factor"]
+    # slow enough to stop comfortably behind the next vehicle on the same lane, or at a red/yellow stop line
+    lane = net.sample_lane[route, idx]
+    u = s - net.lane_start[route, lane]
+    same = (lane[:, None] == lane[None]) & (u[None] > u[:, None])
+    gap = np.where(same, u[None] - u[:, None] - (p["length"][:, None] + p["length"][None]) / 2, np.inf).min(1)
+    has_sig = net.signal_lane[route] >= 0
+    to_stop = net.stop_s[route] - s - p["length"] / 2
+    red = has_sig & (lights0[np.maximum(net.signal_lane[route], 0)] != TrafficLight.GREEN) & (to_stop > 0)
+    gap = np.minimum(gap, np.where(red, to_stop, np.inf))
+    v = np.minimum(v, np.sqrt(2.0 * 2.0 * np.maximum(gap - p["s0"], 0.0)))
+    arrival = np.asarray(arrivals, float)
+    is_car = kind == 0
+    wants = is_car & (rng.random(n) < config.lane_change_prob)
+    veh = Vehicles(
+        route=route, s=s, v=np.where(arrival > 0, 0.0, v), length=p["length"], width=p["width"],
+        speed_factor=p["speed_factor"], speed_cap=p["speed_cap"], lateral_bias=p["lateral_bias"], a_max=p["a_max"],
+        b_comf=p["b_comf"], s0=p["s0"], headway=p["headway"], arrival=arrival, queue_prev=np.asarray(prev, np.int64),
+        lc_time=np.where(wants, rng.uniform(-3.0, config.duration_s, n), np.inf), lc_left=rng.random(n) < 0.5,
+        lc_pick=rng.random(n), lc_duration=rng.uniform(3.0, 5.0, n),
+    )
+    return veh, kind
+
+
+def _poses_from_sim(net: RoadNetwork, route, s, lateral, rate, v):
+    """Box centres ``(A, T, 2)``, headings ``(A, T)`` and velocities ``(A, T, 2)`` from route coordinates."""
+    f = s / SPACING
+    i0 = np.clip(np.floor(f).astype(np.int64), 0, net.points.shape[1] - 2)
+    frac = np.clip(f - i0, 0.0, 1.0)[..., None]
+    p = net.points[route, i0] * (1 - frac) + net.points[route, i0 + 1] * frac
+    h0 = net.heading[route, i0]
+    h = h0 + wrap_angle(net.heading[route, i0 + 1] - h0) * frac[..., 0]
+    tangent = np.stack([np.cos(h), np.sin(h)], -1)
+    normal = np.stack([-tangent[..., 1], tangent[..., 0]], -1)
+    position = p + normal * lateral[..., None]
+    velocity = tangent * v[..., None] + normal * rate[..., None]
+    heading = wrap_angle(h + np.arctan2(rate, np.maximum(v, 1.0)))
+    return position, heading, velocity
+
+
+def _expert_route(net: RoadNetwork, route: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Lanes the expert drives through, in order, continued to the end of its final route."""
+    idx = np.clip((s / SPACING).astype(np.int64), 0, net.points.shape[1] - 1)
+    visited = net.sample_lane[route, idx]
+    keep = np.concatenate([[True], visited[1:] != visited[:-1]])
+    lanes = list(dict.fromkeys(visited[keep].tolist()))
+    final = net.routes[int(route[-1])]
+    lanes += [ln for ln in final[final.index(lanes[-1]) + 1 :] if ln not in lanes]
+    return np.asarray(lanes, np.int64)
+
+
+def _apply_noise(tracks: AgentTracks, noise: NoiseConfig, rng: np.random.Generator) -> AgentTracks:
+    """Jitter and dropouts on every row but 0 (the expert)."""
+    a, t = tracks.valid.shape
+    others = np.zeros((a, t), bool)
+    others[1:] = True
+    position = tracks.position + rng.normal(0.0, noise.position_std, (a, t, 2)) * others[..., None]
+    heading = wrap_angle(tracks.heading + rng.normal(0.0, noise.heading_std, (a, t)) * others)
+    starts = (rng.random((a, t)) < noise.dropout_rate) & others
+    lengths = rng.integers(noise.dropout_steps[0], noise.dropout_steps[1] + 1, (a, t))
+    # a step is dropped if a dropout started within the last `length` steps (vectorized over lags)
+    dropped = np.zeros((a, t), bool)
+    for lag in range(noise.dropout_steps[1]):
+        hit = starts[:, : t - lag] & (lengths[:, : t - lag] > lag)
+        dropped[:, lag:] |= hit
+    return tracks.replace(position=position, heading=heading, valid=tracks.valid & ~dropped)
+
+
+def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None) -> Scene:
+    """Scene ``index`` of the stream ``seed``: a pure function of ``(seed, index, config)``.
+
+    The scene id is ``procedural-<kind>-s<seed>-i<index>``; the expert is row 0."""
+    config = config or ProceduralConfig()
+    rng = np.random.default_rng([int(seed), int(index)])
+    w = np.asarray(config.kind_weights, float)
+    kind = config.kinds[int(rng.choice(len(config.kinds), p=w / w.sum()))]
+    lanes_n, limit = VARIANTS[kind][int(rng.integers(len(VARIANTS[kind])))]
+    net = build_network(kind, lanes_n, limit, arm_length(kind, limit, config.duration_s))
+    t_num, dt = config.num_steps, config.dt
+    times = np.arange(t_num) * dt
+    lights = np.full((net.map.num_lanes, t_num), TrafficLight.UNKNOWN, np.int8)
+    timing = {"green": config.green_s, "yellow": config.yellow_s, "all_red": config.all_red_s,
+              "walk": config.walk_s, "clearance": config.clearance_s}
+    if net.num_groups:
+        cycle, _ = signal_plan(net.num_groups, **timing)
+        offset = rng.uniform(0.0, cycle)
+        states, _ = light_states(times, net.num_groups, offset, **timing)
+        grouped = net.lane_group >= 0
+        lights[grouped] = states[net.lane_group[grouped]]
+        walk_start = net.num_groups * (config.green_s + config.yellow_s + config.all_red_s)
+        k = np.arange(math.floor((-30.0 + offset - walk_start) / cycle), math.ceil((times[-1] + offset) / cycle) + 1)
+        begin = walk_start - offset + k * cycle
+        peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), config.pedestrian_rate, rng)
+    else:
+        peds = pedestrian_plans(net, times, np.zeros((0, 2)), 0.0, rng)
+    veh, vkind = _place_vehicles(net, config, lights[:, 0], limit, rng)
+    sim = simulate(net, veh, lights, peds, dt, t_num, config.substeps)
+    seen = sim.valid.any(1)
+    seen[0] = True
+    rows = np.flatnonzero(seen)
+    position, heading, velocity = _poses_from_sim(net, sim.route[rows], sim.s[rows], sim.lateral[rows],
+                                                  sim.lateral_rate[rows], sim.v[rows])
+    vsize = np.broadcast_to(np.stack([veh.length[rows], veh.width[rows]], -1)[:, None], (len(rows), t_num, 2))
+    vtype = np.where(vkind[rows] == 2, AgentType.BICYCLE, AgentType.VEHICLE)
+    spots = net.parking[rng.random(len(net.parking)) < config.parked_prob]
+    n_park = len(spots)
+    park_size = np.stack([np.clip(rng.normal(4.6, 0.3, n_park), 3.9, 5.4), rng.uniform(1.75, 2.0, n_park)], -1)
+    n_ped = len(peds.crosswalk)
+    tracks = AgentTracks(
+        position=np.concatenate([position, np.broadcast_to(spots[:, None, :2], (n_park, t_num, 2)), peds.position]),
+        heading=np.concatenate([heading, np.broadcast_to(spots[:, None, 2], (n_park, t_num)), peds.heading]),
+        velocity=np.concatenate([velocity, np.zeros((n_park, t_num, 2)), peds.velocity]),
+        size=np.concatenate([vsize, np.broadcast_to(park_size[:, None], (n_park, t_num, 2)),
+                             np.full((n_ped, t_num, 2), 0.6)]),
+        valid=np.concatenate([sim.valid[rows], np.ones((n_park, t_num), bool), peds.valid]),
+        agent_type=np.concatenate([vtype, np.full(n_park, AgentType.VEHICLE), np.full(n_ped, AgentType.PEDESTRIAN)])
+        .astype(np.int8),
+        track_id=np.asarray([f"veh{i}" for i in rows] + [f"parked{i}" for i in range(n_park)]
+                            + [f"ped{i}" for i in range(n_ped)]),
+    )
+    tracks = tracks.replace(heading=wrap_angle(tracks.heading))
+    if config.noise.enabled:
+        tracks = _apply_noise(tracks, config.noise, rng)
+    return Scene(
+        scene_id=f"procedural-{kind}-s{seed}-i{index}",
+        source="procedural",
+        dt=dt,
+        timestamps=times,
+        tracks=tracks,
+        map=net.map,
+        traffic_lights=lights,
+        expert_index=0,
+        route_lanes=_expert_route(net, sim.route[0], sim.s[0]),
+        tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}"),
+    )
+
+
+def parked_rows(scene: Scene) -> np.ndarray:
+    """Rows ``(K,)`` of the parked vehicles of a generated scene (track ids ``parked*``)."""
+    return np.flatnonzero(np.char.startswith(scene.tracks.track_id.astype(str), "parked"))
+
+
+def generate_scenes(n: int, seed: int, config: ProceduralConfig | None = None) -> Iterator[Scene]:
+    """Stream scenes ``0 .. n - 1`` of ``seed``."""
+    for index in range(n):
+        yield generate_scene(seed, index, config)
+
+
+def _cache_chunk(args) -> list[Path]:
+    from surround_aug.io.scene_cache import write_scene
+
+    folder, seed, indices, config = args
+    return [write_scene(generate_scene(seed, i, config), folder) for i in indices]
+
+
+def cache_scenes(folder: str | Path, n: int, seed: int, config: ProceduralConfig | None = None,
+                 workers: int = 1) -> list[Path]:
+    """Generate scenes ``0 .. n - 1`` of ``seed`` and write them to ``folder/<scene_id>.scene.npz``.
+
+    ``workers > 1`` splits the indices over processes; the files are the same either way.
+    Returns the paths in index order."""
+    from surround_aug.io.scene_cache import write_scenes
+
+    folder = Path(folder)
+    config = config or ProceduralConfig()
+    if workers <= 1:
+        return write_scenes(generate_scenes(n, seed, config), folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    chunks = [(folder, seed, list(range(i, n, workers)), config) for i in range(workers)]
+    with ProcessPoolExecutor(workers) as pool:
+        parts = list(pool.map(_cache_chunk, chunks))
+    by_index = {}
+    for (_, _, indices, _), paths in zip(chunks, parts):
+        by_index.update(zip(indices, paths))
+    return [by_index[i] for i in range(n)]

@@ -1,0 +1,146 @@
+"""Contrastive augmentations: the positive's GT future in the perturbed frame, negatives, determinism."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from feature_scenes import CURRENT, DT, constant_velocity, highway_sample, red_light_sample, sample_from
+
+from planners.collate import collate_contrastive
+from planners.features import PlutoFeaturizer
+from planners.pluto.contrastive import (
+    ContrastiveAugmenter,
+    ContrastiveConfig,
+    contrastive_features,
+    ego_path,
+    interaction_labels,
+)
+from surround_aug.datatypes.builders import straight_road
+from surround_aug.datatypes.enums import TrafficLight
+
+FEATURIZER = PlutoFeaturizer()
+
+
+def fixed_noise(x=0.0, y=0.0, yaw=0.0, v=0.0, **kw) -> ContrastiveAugmenter:
+    n = (x, y, yaw, v)
+    return ContrastiveAugmenter(ContrastiveConfig(noise_low=n, noise_high=n, **kw))
+
+
+def test_positive_re_expresses_the_gt_future_in_the_perturbed_frame():
+    dx, dy, dyaw, dv = 0.6, -0.4, 0.2, 0.5
+    s = sample_from([constant_velocity(0.0, 0.0, 10.0)], straight_road(2))
+    positive, _ = fixed_noise(dx, dy, dyaw, dv)(s, np.random.default_rng(0))
+    f = FEATURIZER(positive)
+    # hand computation: the first future point (1, 0) seen from the pose (dx, dy, dyaw)
+    c, sn = np.cos(dyaw), np.sin(dyaw)
+    rel = np.asarray([1.0 - dx, 0.0 - dy])
+    expected = [c * rel[0] + sn * rel[1], -sn * rel[0] + c * rel[1]]
+    np.testing.assert_allclose(f.ego_target[0, :2], expected, atol=1e-5)
+    np.testing.assert_allclose(f.ego_target[0, 2:4], [np.cos(-dyaw), np.sin(-dyaw)], atol=1e-6)
+    np.testing.assert_allclose(f.ego_target[0, 4:6], [10.0 * c, -10.0 * sn], atol=1e-4)  # velocity, rotated
+    np.testing.assert_allclose(f.ego_state[3], 10.0 + dv, atol=1e-4)  # speed noise
+    np.testing.assert_allclose(f.ego_state[4:], 0.0, atol=1e-4)  # the history moved rigidly: no fake accel / yaw rate
+    # the sample is ego-centred on the perturbed pose; in the original frame it sits at (dx, dy, dyaw)
+    np.testing.assert_allclose(positive.tracks.position[0, CURRENT], 0.0, atol=1e-9)
+    np.testing.assert_allclose(positive.scene_from_sample, [dx, dy, dyaw], atol=1e-9)
+
+
+def test_noise_is_halved_while_the_ego_collides():
+    # leader's rear 0.8 m ahead of the ego's front: +1.0 m collides, +0.5 m does not
+    s = sample_from([constant_velocity(0.0, 0.0, 10.0), constant_velocity(5.6, 0.0, 10.0)], straight_road(1))
+    aug = fixed_noise(1.0, drop_probability=0.0)
+    np.testing.assert_allclose(aug.noise(s, np.random.default_rng(0)), [0.5, 0, 0, 0])
+    blocked = fixed_noise(8.0, collision_tries=2)  # 8 m and 4 m both collide -> no noise
+    np.testing.assert_allclose(blocked.noise(s, np.random.default_rng(0)), 0.0)
+    positive, _ = aug(s, np.random.default_rng(0))
+    np.testing.assert_allclose(FEATURIZER(positive).ego_target[0, 0], 1.0 - 0.5, atol=1e-5)
+
+
+def test_positive_drops_only_non_interacting_agents():
+    s = highway_sample()  # rows: ego, leader (leading), two agents on lane 1 (non-interacting)
+    aug = fixed_noise(drop_probability=1.0, drop_fraction=(1.0, 1.0))
+    positive, _ = aug(s, np.random.default_rng(3))
+    assert positive.tracks.track_id.tolist() == ["0", "1"]
+
+
+def test_interaction_labels_leader_positive_follower_not():
+    s = highway_sample()
+    labels = interaction_labels(s.tracks, CURRENT, 40, 4.0)
+    # the leader (16 m ahead at 8 m/s) is reached by the ego: ego_step > agent_step; lane-1 agents never overlap
+    assert labels[1] > 0 and labels[2] == 0 and labels[3] == 0
+    follower = sample_from([constant_velocity(0.0, 0.0, 10.0), constant_velocity(-12.0, 0.0, 12.0)], straight_road(1))
+    assert interaction_labels(follower.tracks, CURRENT, 40, 4.0)[1] < 0  # it reaches the ego's places later
+
+
+def test_negative_drop_removes_the_leading_agent():
+    s = highway_sample(ego_speed=10.0, lead_gap=16.0)  # too close ahead for an insertion; no red light
+    _, negative = ContrastiveAugmenter()(s, np.random.default_rng(0))
+    assert negative is not None
+    assert "1" not in negative.tracks.track_id.tolist()
+    assert negative.tracks.track_id.tolist() == ["0", "2", "3"]
+    np.testing.assert_array_equal(negative.tracks.position[0], s.tracks.position[0] - s.tracks.position[0, CURRENT])
+
+
+def test_negative_insertion_puts_a_slower_agent_on_the_ego_path():
+    s = sample_from([constant_velocity(0.0, 0.0, 15.0), constant_velocity(-30.0, 3.5, 15.0)], straight_road(2))
+    aug = ContrastiveAugmenter()
+    span = aug.free_path(s, ego_path(s, aug.config), np.full(2, np.inf), np.zeros(0, np.int64))
+    np.testing.assert_allclose(span, [15.0**2 / 10 + 2.4 + 3.0, 15.0**2 / 3.0 - 3.0])
+    for seed in range(4):
+        _, negative = aug(s, np.random.default_rng(seed))
+        assert negative.tracks.num_agents == 3 and negative.tracks.track_id[-1] == "inserted:1"
+        x, y = negative.tracks.position[-1, CURRENT]
+        assert span[0] <= x <= span[1] and abs(y) < 1e-6
+        speed = np.linalg.norm(negative.tracks.velocity[-1, CURRENT])
+        assert speed <= 0.8 * 15.0 + 1e-6
+        # the copy keeps its (scaled) motion: heading along the path, displacement along it
+        np.testing.assert_allclose(negative.tracks.heading[-1, CURRENT], 0.0, atol=1e-9)
+        step = negative.tracks.position[-1, CURRENT + 1] - negative.tracks.position[-1, CURRENT]
+        np.testing.assert_allclose(step, [speed * DT, 0.0], atol=1e-6)
+
+
+def test_negative_flips_the_red_light_the_ego_waits_at():
+    s = red_light_sample()
+    colours = set()
+    for seed in range(8):
+        positive, negative = ContrastiveAugmenter()(s, np.random.default_rng(seed))
+        assert negative is not None
+        np.testing.assert_array_equal(negative.traffic_lights[[0, 2, 3, 4]], s.traffic_lights[[0, 2, 3, 4]])
+        assert len(set(negative.traffic_lights[1].tolist())) == 1
+        colours.add(int(negative.traffic_lights[1, CURRENT]))
+        assert (positive.traffic_lights == s.traffic_lights).all()
+    assert colours == {TrafficLight.GREEN, TrafficLight.UNKNOWN}
+
+
+def test_no_applicable_negative_gives_an_invalid_negative():
+    s = sample_from([constant_velocity(0.0, 0.0, 3.0)], straight_road(1))  # alone, slow, no light
+    _, negative = ContrastiveAugmenter()(s, np.random.default_rng(0))
+    assert negative is None
+    item = contrastive_features(s, FEATURIZER, ContrastiveAugmenter(), np.random.default_rng(0))
+    assert item.negative_valid is False and item.negative is item.anchor
+    batch = collate_contrastive([item])
+    assert not batch.negative_valid.any()
+
+
+def test_determinism_and_inputs_untouched():
+    s = highway_sample()
+    before = {f.name: getattr(s.tracks, f.name).copy() for f in dataclasses.fields(s.tracks)}
+    aug = ContrastiveAugmenter()
+    first = contrastive_features(s, FEATURIZER, aug, np.random.default_rng(42))
+    second = contrastive_features(s, FEATURIZER, aug, np.random.default_rng(42))
+    other = contrastive_features(s, FEATURIZER, aug, np.random.default_rng(7))
+    for part in ("anchor", "positive", "negative"):
+        for name in ("ego_target", "agent_position", "ego_state"):
+            np.testing.assert_array_equal(getattr(getattr(first, part), name), getattr(getattr(second, part), name))
+    assert not np.array_equal(first.positive.ego_target, other.positive.ego_target)
+    for name, arr in before.items():
+        np.testing.assert_array_equal(getattr(s.tracks, name), arr)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_positive_noise_within_bounds(seed):
+    s = sample_from([constant_velocity(0.0, 0.0, 10.0)], straight_road(1))
+    noise = ContrastiveAugmenter().noise(s, np.random.default_rng(seed))
+    assert (np.abs(noise) <= [1.0, 0.75, 0.35, 1.0]).all() and np.abs(noise).sum() > 0

@@ -1,0 +1,108 @@
+"""collate / collate_contrastive: padding keeps values, masks mark the real rows, None items are counted."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+from feature_scenes import constant_velocity, highway_sample, sample_from, t_junction_map
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planners.collate import PlutoBatch, collate, collate_contrastive
+from planners.features import ContrastiveFeatures, PlutoFeaturizer
+from planners.features.types import ARRAY_FIELDS, FIELD_GROUP
+
+FEATURIZER = PlutoFeaturizer()
+
+
+@pytest.fixture(scope="module")
+def items():
+    a = FEATURIZER(highway_sample())  # 3 agents, 2 polygons, 1 reference line
+    b = FEATURIZER(sample_from([constant_velocity(-5.0, 0.0, 5.0)], t_junction_map(), route=(0, 1, 3)))  # 0, 5, 2
+    return a, b
+
+
+@pytest.fixture(scope="module")
+def rich():
+    """4 agents, 5 polygons, 2 reference lines."""
+    agents = [constant_velocity(-5.0, 0.0, 5.0)] + [constant_velocity(5.0 * k, 3.0, 5.0) for k in range(4)]
+    return FEATURIZER(sample_from(agents, t_junction_map(), route=(0, 1, 3)))
+
+
+def test_padding_keeps_values_and_masks_are_right(items):
+    a, b = items
+    batch = collate([a, b])
+    assert batch.batch_size == 2 and batch.scene_id == ["test", "test"] and batch.num_skipped == 0
+    np.testing.assert_array_equal(batch.agent_mask.numpy(), [[True, True, True], [False, False, False]])
+    np.testing.assert_array_equal(batch.map_mask.numpy(), [[True, True, False, False, False], [True] * 5])
+    np.testing.assert_array_equal(batch.reference_mask.numpy(), [[True, False], [True, True]])
+    assert batch.static_mask.shape == (2, 0)
+    for name in ARRAY_FIELDS:
+        t = getattr(batch, name)
+        for i, item in enumerate((a, b)):
+            arr = getattr(item, name)
+            region = (i, *(slice(0, n) for n in arr.shape))
+            np.testing.assert_array_equal(t[region].numpy(), arr, err_msg=name)
+            padded = t[i].numpy().copy()
+            padded[tuple(slice(0, n) for n in arr.shape)] = 0
+            assert not padded.any(), f"{name}: padding must be zero"
+        assert t.dtype == {np.float32: torch.float32, np.int64: torch.int64, np.bool_: torch.bool}[arr.dtype.type]
+
+
+def test_mask_matches_group_sizes_and_to_returns_a_new_batch(items):
+    a, b = items
+    batch = collate([b, a, b])
+    for group, count in (("agent", "num_agents"), ("map", "num_polygons"), ("reference", "num_reference_lines")):
+        mask = getattr(batch, f"{group}_mask")
+        np.testing.assert_array_equal(mask.sum(1).numpy(), [getattr(x, count) for x in (b, a, b)])
+        assert mask.shape[1] == max(getattr(x, count) for x in (a, b))
+    moved = batch.to("cpu")
+    assert moved is not batch and isinstance(moved, PlutoBatch)
+    assert torch.equal(moved.agent_history, batch.agent_history) and moved.scene_id == batch.scene_id
+
+
+def test_none_items_are_counted_and_an_all_none_batch_is_an_error(items):
+    a, _ = items
+    batch = collate([None, a, None])
+    assert batch.batch_size == 1 and batch.num_skipped == 2
+    with pytest.raises(ValueError, match="all 2 items are invalid"):
+        collate([None, None])
+
+
+def test_contrastive_parts_share_padded_sizes_and_concatenate_in_order(items):
+    a, b = items
+    pair = [ContrastiveFeatures(a, a, b, True), ContrastiveFeatures(b, b, b, False), None]
+    batch = collate_contrastive(pair)
+    assert batch.batch_size == 2 and batch.num_skipped == 1
+    np.testing.assert_array_equal(batch.negative_valid.numpy(), [True, False])
+    for name in ARRAY_FIELDS:
+        shapes = {getattr(part, name).shape for part in (batch.anchor, batch.positive, batch.negative)}
+        assert len(shapes) == 1, name
+    joint = batch.concatenated()
+    assert joint.batch_size == 6
+    assert torch.equal(joint.agent_mask[:2], batch.anchor.agent_mask)
+    assert torch.equal(joint.reference_position[4:], batch.negative.reference_position)
+    np.testing.assert_array_equal(batch.anchor.agent_mask.numpy(), [[True] * 3, [False] * 3])
+    np.testing.assert_array_equal(batch.negative.agent_mask.numpy(), [[False] * 3, [False] * 3])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 3), st.integers(1, 2)), min_size=1, max_size=4))
+def test_random_group_sizes_pad_and_mask(rich, sizes):
+    """Items cut to random (N, M, R): padding never changes values and the masks count the real rows."""
+    base = rich
+    limits = {"agent": 0, "map": 1, "reference": 2}
+    cut = []
+    for s in sizes:
+        changes = {n: getattr(base, n)[: s[limits[FIELD_GROUP[n]]]] for n in ARRAY_FIELDS if FIELD_GROUP[n] in limits}
+        cut.append(dataclasses.replace(base, **changes))
+    batch = collate(cut)
+    for group, k in limits.items():
+        np.testing.assert_array_equal(getattr(batch, f"{group}_mask").sum(1).numpy(), [s[k] for s in sizes])
+    for i, item in enumerate(cut):
+        n = item.num_agents
+        np.testing.assert_array_equal(batch.agent_target[i, :n].numpy(), item.agent_target)
+        assert not batch.agent_target[i, n:].any()

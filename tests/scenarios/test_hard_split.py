@@ -1,0 +1,69 @@
+"""Hard-split selection with a fake scorer, the YAML round trip, and the CLI on hand-built scenes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planners.scenarios.hard_split import (
+    Candidate,
+    SplitEntry,
+    curate_hard,
+    enumerate_candidates,
+    load_split,
+    write_split,
+)
+from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
+
+DT = 0.1
+
+
+def _scene(name: str, speed: float, steps: int = 120):
+    p = np.stack([speed * DT * np.arange(steps), np.zeros(steps)], -1)[None]
+    return scene_from_tracks(tracks_from_positions(p, DT), straight_road(1), DT, scene_id=name)
+
+
+def test_enumerate_counts_windows_and_skips():
+    scenes = [_scene("fast", 12.0), _scene("slow", 0.8), _scene("short", 12.0, steps=40)]
+    rep = enumerate_candidates(scenes, horizon_steps=50, stride_steps=10)
+    assert rep.skipped_short_scene == 1
+    starts = list(range(20, 120 - 50, 10))
+    assert rep.windows == 2 * len(starts)
+    assert [c.start_step for c in rep.by_type["high_magnitude_speed"]] == starts
+    assert {c.scene.scene_id for c in rep.by_type["low_magnitude_speed"]} == {"slow"}
+
+
+def test_curate_keeps_lowest_per_type_and_scores_each_window_once():
+    scene = _scene("s", 12.0)
+    cands = {
+        "a": [Candidate(scene, k, 0, "a") for k in (20, 30, 40, 50)],
+        "b": [Candidate(scene, k, 0, "b") for k in (30, 60)],
+    }
+    true_score = {20: 0.9, 30: 0.1, 40: 0.5, 50: 0.3, 60: 0.7}
+    calls = []
+
+    def scorer(batch, horizon_s):
+        calls.append([c.start_step for c in batch])
+        return np.array([true_score[c.start_step] for c in batch])
+
+    entries, scores = curate_hard(cands, scorer, per_type_max=10, keep=2, horizon_s=5.0, rng=np.random.default_rng(0))
+    assert sorted(calls[0]) == [20, 30, 40, 50, 60]  # window 30 scored once for two types
+    assert [(e.type, e.start_step) for e in entries] == [("a", 30), ("a", 50), ("b", 30), ("b", 60)]
+    assert scores["s@40"] == 0.5
+    # per_type_max caps how many are scored per type
+    entries, scores = curate_hard(cands, scorer, per_type_max=1, keep=5, horizon_s=5.0, rng=np.random.default_rng(1))
+    assert len(scores) <= 2 and sum(e.type == "a" for e in entries) == 1
+    with pytest.raises(ValueError, match="scorer returned"):
+        curate_hard(
+            cands, lambda b, h: np.zeros(1), per_type_max=5, keep=1, horizon_s=5.0, rng=np.random.default_rng(0)
+        )
+
+
+def test_split_round_trip_and_errors(tmp_path):
+    entries = [SplitEntry("USA_Lanker-1_1_T-1", 20, "stopping_with_lead"), SplitEntry("0123", 30, "changing_lane")]
+    path = write_split(entries, tmp_path / "split.yaml", {"keep": 2})
+    assert load_split(path) == entries
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenarios:\n  - {scene_id: x, type: y}\n")
+    with pytest.raises(ValueError, match=r"bad.yaml: scenarios\[0\]"):
+        load_split(bad)
