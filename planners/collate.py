@@ -83,6 +83,11 @@ class PlutoBatch:
         moved = {k: v.to(device, non_blocking=non_blocking) for k, v in self.tensors().items()}
         return PlutoBatch(**moved, scene_id=list(self.scene_id), num_skipped=self.num_skipped)
 
+    def pin_memory(self) -> PlutoBatch:
+        """A copy in pinned memory (called by ``DataLoader(pin_memory=True)``)."""
+        pinned = {k: v.pin_memory() for k, v in self.tensors().items()}
+        return PlutoBatch(**pinned, scene_id=list(self.scene_id), num_skipped=self.num_skipped)
+
     def slice(self, start: int, stop: int) -> PlutoBatch:
         """Items ``start:stop`` along B (padded sizes unchanged)."""
         parts = {k: v[start:stop] for k, v in self.tensors().items()}
@@ -155,6 +160,12 @@ class ContrastiveBatch:
             positive=self.positive.to(device, non_blocking),
             negative=self.negative.to(device, non_blocking),
             negative_valid=self.negative_valid.to(device, non_blocking=non_blocking),
+        )
+
+    def pin_memory(self) -> ContrastiveBatch:
+        return ContrastiveBatch(
+            self.anchor.pin_memory(), self.positive.pin_memory(), self.negative.pin_memory(),
+            self.negative_valid.pin_memory(),
         )
 
     def concatenated(self) -> PlutoBatch:

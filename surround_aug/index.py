@@ -26,10 +26,13 @@ from tqdm.auto import tqdm
 from surround_aug.selection.candidates import CandidateStats, SelectionConfig, candidate_stats
 
 #: Bumped when the cached layout changes.
-INDEX_VERSION = 1
+INDEX_VERSION = 2
 
-_POOL_FIELDS = ("rows", "heading_deviation", "displacement", "comfort_violations", "ttc_violations", "passes_filters")
-_POOL_DTYPES = (np.int64, np.float64, np.float64, np.int64, np.int64, bool)
+_POOL_FIELDS = (
+    "rows", "heading_deviation", "displacement", "comfort_violations", "ttc_violations", "passes_filters",
+    "selection_weight",
+)
+_POOL_DTYPES = (np.int64, np.float64, np.float64, np.int64, np.int64, bool, np.float64)
 _EXPERT_FIELDS = (
     "expert_heading_deviation", "expert_displacement", "expert_comfort_violations", "expert_ttc_violations"
 )
@@ -122,6 +125,7 @@ class SelectionIndex:
         rows: ``(K,)`` int64 sample rows of the eligible vehicles.
         heading_deviation: ``(K,)`` float64, rad. displacement: ``(K,)`` float64, m.
         comfort_violations, ttc_violations: ``(K,)`` int64. passes_filters: ``(K,)`` bool.
+        selection_weight: ``(K,)`` float64, the configured softmax score (``h`` by default).
         scene_ids: ``(N,)`` str. current_steps: ``(N,)`` int64 (scene step of each sample).
         expert_heading_deviation, expert_displacement: ``(N,)`` float64 (rad, m).
         expert_comfort_violations, expert_ttc_violations: ``(N,)`` int64.
@@ -138,6 +142,7 @@ class SelectionIndex:
     comfort_violations: np.ndarray
     ttc_violations: np.ndarray
     passes_filters: np.ndarray
+    selection_weight: np.ndarray
     scene_ids: np.ndarray
     current_steps: np.ndarray
     expert_heading_deviation: np.ndarray

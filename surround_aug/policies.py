@@ -69,7 +69,7 @@ class PerScene:
         for i in todo.tolist():
             a, b = index.offsets[i], index.offsets[i + 1]
             keep = index.passes_filters[a:b]
-            p = selection_probabilities(index.heading_deviation[a:b][keep], self.tau)
+            p = selection_probabilities(index.selection_weight[a:b][keep], self.tau)
             picks = sample_without_replacement(p, self.n_s, generator_for(seed, epoch, i))
             rows.append(index.rows[a:b][keep][picks])
             probs.append(p[picks])
@@ -95,7 +95,7 @@ class PerEgo:
     def plan(self, index: SelectionIndex, seed: int, epoch: int) -> DrawPlan:
         """One Gumbel-top-k draw over the pooled softmax with ``generator_for(seed, epoch, DATASET_DRAW)``."""
         pool = np.flatnonzero(index.passes_filters)
-        p = selection_probabilities(index.heading_deviation[pool], self.tau) if len(pool) else np.zeros(0)
+        p = selection_probabilities(index.selection_weight[pool], self.tau) if len(pool) else np.zeros(0)
         n_e = len(index) if self.n_e is None else self.n_e
         picks = sample_without_replacement(p, n_e, generator_for(seed, epoch, DATASET_DRAW))
         cand = pool[picks]

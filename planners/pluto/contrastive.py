@@ -21,6 +21,7 @@ the ego box centre is the frame origin (no rear-axle offset).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -144,22 +145,28 @@ def interaction_labels(tracks: AgentTracks, current: int, horizon: int, distance
     pos, valid = tracks.position[:, fut], tracks.valid[:, fut]
     h = pos.shape[1]
     labels = np.zeros(tracks.num_agents, np.int64)
-    if h == 0 or tracks.num_agents < 2:
+    if h == 0 or tracks.num_agents < 2 or not valid[0].any():
         return labels
-    d = np.linalg.norm(pos[0][None, :, None] - pos[1:, None, :], axis=-1)  # (A-1, ego step, agent step)
-    d = np.where(valid[0][None, :, None] & valid[1:, None, :], d, np.inf)
+    # coarse pre-filter: bounding boxes of the futures closer than `distance`
+    inf_pos = np.where(valid[..., None], pos, np.nan)
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows: agents with no valid future
+        lo, hi = np.nanmin(inf_pos, axis=1), np.nanmax(inf_pos, axis=1)
+    gap = np.maximum(lo[1:] - hi[0], lo[0] - hi[1:]).max(-1)
+    rows = np.flatnonzero(gap < distance) + 1  # NaN (no valid future) compares False
+    if len(rows) == 0:
+        return labels
+    diff = pos[0][None, :, None] - pos[rows, None, :]
+    d = np.sqrt((diff**2).sum(-1))  # (K, ego step, agent step)
+    d = np.where(valid[0][None, :, None] & valid[rows, None, :], d, np.inf)
     flat = d.reshape(len(d), -1).argmin(-1)
     ei, ai = np.unravel_index(flat, (h, h))
-    rows = np.arange(1, tracks.num_agents)
-    close = d[rows - 1, ei, ai] < distance
-    steps = current + 1
-    size = tracks.size[:, current]
-    ego_box = box_corners(tracks.position[0, steps + ei], tracks.heading[0, steps + ei], size[0, 0], size[0, 1])
-    agent_box = box_corners(
-        tracks.position[rows, steps + ai], tracks.heading[rows, steps + ai], size[rows, 0], size[rows, 1]
-    )
+    close = d[np.arange(len(rows)), ei, ai] < distance
+    te, ta = current + 1 + ei, current + 1 + ai
+    ego_box = box_corners(tracks.position[0, te], tracks.heading[0, te], *tracks.size[0, te].T)
+    agent_box = box_corners(tracks.position[rows, ta], tracks.heading[rows, ta], *tracks.size[rows, ta].T)
     hit = close & boxes_overlap(ego_box, agent_box)
-    labels[1:] = np.where(hit, ei - ai, 0)
+    labels[rows] = np.where(hit, ei - ai, 0)
     return labels
 
 

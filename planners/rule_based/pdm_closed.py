@@ -35,7 +35,7 @@ from planners.sim.scenarios import ScenarioBatch
 from planners.sim.state import SimState
 from planners.sim.tracker import LQRConfig, lqr_commands, reference_profiles
 from surround_aug.datatypes import MapData, TrafficLight
-from surround_aug.geometry.boxes import box_corners_torch, boxes_overlap_torch
+from surround_aug.geometry.boxes import box_corners_torch
 from surround_aug.geometry.polylines import resample_by_spacing
 from surround_aug.geometry.se2_torch import wrap_angle
 from surround_aug.route import nearest_lanes
@@ -205,6 +205,25 @@ def path_poses(paths: RoutePaths, rows: torch.Tensor, s: torch.Tensor, lateral: 
     return torch.stack([xy[..., 0], xy[..., 1], wrap_angle(h + torch.atan(dlat_ds))], -1)
 
 
+def rect_overlap(offset, heading_a, heading_b, length_a, width_a, length_b, width_b) -> torch.Tensor:
+    """Strict overlap of box pairs by the separating-axis theorem in closed form (the 4 box axes), broadcast.
+
+    ``offset (..., 2)`` = centre of b - centre of a, m; headings rad; lengths / widths m.
+    """
+    ca, sa = torch.cos(heading_a), torch.sin(heading_a)
+    dpsi = heading_b - heading_a
+    c, s = torch.cos(dpsi).abs(), torch.sin(dpsi).abs()
+    hl_a, hw_a, hl_b, hw_b = length_a / 2.0, width_a / 2.0, length_b / 2.0, width_b / 2.0
+    dx = offset[..., 0] * ca + offset[..., 1] * sa  # in a's frame
+    dy = -offset[..., 0] * sa + offset[..., 1] * ca
+    sep = (dx.abs() >= hl_a + hl_b * c + hw_b * s) | (dy.abs() >= hw_a + hl_b * s + hw_b * c)
+    cb, sb = torch.cos(heading_b), torch.sin(heading_b)
+    ex = offset[..., 0] * cb + offset[..., 1] * sb  # in b's frame
+    ey = -offset[..., 0] * sb + offset[..., 1] * cb
+    sep |= (ex.abs() >= hl_b + hl_a * c + hw_a * s) | (ey.abs() >= hw_b + hl_a * s + hw_a * c)
+    return ~sep
+
+
 class PDMClosedPolicy:
     """PDM-Closed-style planner (module docstring). Returns ``(B, output_steps + 1, 3)`` rear-axle poses."""
 
@@ -354,39 +373,46 @@ class PDMClosedPolicy:
         a_head = batch.agent_heading[:, :, k, None].expand(-1, -1, n)
         a_size = batch.agent_size[:, :, k]
         a_valid = batch.agent_valid[:, :, k]
-        a_corners = box_corners_torch(a_pos, a_head, a_size[..., None, 0], a_size[..., None, 1])  # (B, A, N, 4, 2)
         ego_len, ego_w = veh.length, veh.width
+        a_pos_t = a_pos.permute(0, 2, 1, 3)  # (B, N, A, 2)
+        rad2 = (0.5 * (math.hypot(ego_len, ego_w) + torch.linalg.norm(a_size, dim=-1))) ** 2  # (B, A)
 
-        def hits(shift: float) -> torch.Tensor:
-            """``(B, Q, N, A)`` overlap of the ego box shifted ``shift`` s ahead at its speed with the agents."""
-            c = center + (v * shift)[..., None] * torch.stack([torch.cos(h), torch.sin(h)], -1)
-            rad = 0.5 * (math.hypot(ego_len, ego_w) + torch.linalg.norm(a_size, dim=-1))  # (B, A)
-            d = torch.linalg.norm(c[:, :, :, None] - a_pos.permute(0, 2, 1, 3)[:, None], dim=-1)  # (B, Q, N, A)
-            near = (d < rad[:, None, None]) & a_valid[:, None, None]
-            out = torch.zeros_like(near)
-            idx = torch.nonzero(near, as_tuple=True)
-            if len(idx[0]):
-                ib, iq, it, ia = idx
-                ec = box_corners_torch(c[ib, iq, it], h[ib, iq, it], torch.full_like(it, ego_len, dtype=torch.float64),
-                                       torch.full_like(it, ego_w, dtype=torch.float64))
-                out[idx] = boxes_overlap_torch(ec, a_corners[ib, ia, it])
+        def hits(shift: float, max_angle: float, steps: torch.Tensor) -> torch.Tensor:
+            """``(B, Q, len(steps))``: the ego box shifted ``shift`` s ahead at its speed overlaps an agent seen within
+            ``max_angle`` of the heading from the rear axle, the ego moving (> 0.05 m/s) and not overlapping it now."""
+            hh, vv = h[:, :, steps], v[:, :, steps]
+            c = center[:, :, steps] + (vv * shift)[..., None] * torch.stack([torch.cos(hh), torch.sin(hh)], -1)
+            d = c[:, :, :, None] - a_pos_t[:, None, steps]  # (B, Q, S, A, 2)
+            near = ((d**2).sum(-1) < rad2[:, None, None]) & a_valid[:, None, None] & (vv[..., None] > 0.05)
+            near &= ~overlap_now[:, :, None]
+            out = torch.zeros(near.shape[:3], dtype=torch.bool, device=near.device)
+            ib, iq, it, ia = torch.nonzero(near, as_tuple=True)
+            if len(ib):
+                st = steps[it]
+                ok = rect_overlap(
+                    d[ib, iq, it, ia], hh[ib, iq, it], a_head[ib, ia, st], ego_len, ego_w, a_size[ib, ia, 0], a_size[ib, ia, 1]
+                )
+                rel = a_pos[ib, ia, st] - sim[ib, iq, st, :2]
+                ang = wrap_angle(torch.atan2(rel[:, 1], rel[:, 0]) - hh[ib, iq, it]).abs()
+                ok &= ang <= max_angle
+                out.index_put_((ib[ok], iq[ok], it[ok]), torch.ones_like(ib[ok], dtype=torch.bool))
             return out
 
-        rel = a_pos.permute(0, 2, 1, 3)[:, None] - sim[..., None, :2]  # from the rear axle, (B, Q, N, A, 2)
-        angle = wrap_angle(torch.atan2(rel[..., 1], rel[..., 0]) - h[..., None]).abs()
-        collide = hits(0.0)
-        already = collide[:, :, :1]  # overlapping now: not this plan's fault
-        at_fault = collide & ~already & (angle <= math.radians(150.0)) & (v[..., None] > 0.05)
-        at_fault[:, :, 0] = False
-        fault_step = at_fault.any(-1)  # (B, Q, N)
-        first = torch.where(fault_step, t, torch.full_like(t, math.inf)).amin(-1)
+        d0 = center[:, :, 0, None] - a_pos_t[:, None, 0]  # (B, Q, A, 2)
+        overlap_now = rect_overlap(
+            d0, h[:, :, :1].expand_as(d0[..., 0]), a_head[:, None, :, 0].expand_as(d0[..., 0]), ego_len, ego_w,
+            a_size[:, None, :, 0], a_size[:, None, :, 1],
+        ) & a_valid[:, None]
+        all_steps = torch.arange(1, n, device=sim.device)
+        fault_step = hits(0.0, math.radians(150.0), all_steps)  # (B, Q, N - 1)
+        first = torch.where(fault_step, t[1:], torch.full_like(t[1:], math.inf)).amin(-1)
         no_collision = (~fault_step.any(-1)).to(torch.float64)
 
-        ttc_bad = torch.zeros_like(fault_step)
-        ahead = angle < math.radians(30.0)
+        ttc_steps = torch.arange(1, n, cfg.check_every, device=sim.device)
+        ttc_bad = torch.zeros_like(no_collision, dtype=torch.bool)
         for shift in cfg.ttc_shifts:
-            ttc_bad |= (hits(shift) & ~already & ahead & (v[..., None] > 0.05)).any(-1)
-        ttc = (~ttc_bad.any(-1)).to(torch.float64)
+            ttc_bad |= hits(shift, math.radians(30.0), ttc_steps).any(-1)
+        ttc = (~ttc_bad).to(torch.float64)
 
         # Drivable area and driving direction every check_every steps (shapely, per scenario).
         steps = torch.arange(1, n, cfg.check_every, device=sim.device)

@@ -7,6 +7,7 @@ is one vectorized operation over all its points.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -96,6 +97,21 @@ class StaticObjects:
         return len(self.position)
 
 
+#: Drivable-area unions by map content: maps read again from disk (or shared by many
+#: scenes, as procedural layouts and nuPlan cities are) reuse the union, which is the
+#: costly part of the drivable test. A memo of pure results, bounded; no randomness.
+_DRIVABLE_CACHE: dict[bytes, object] = {}
+_DRIVABLE_CACHE_SIZE = 64
+
+
+def _geometry_key(map_data: MapData) -> bytes:
+    h = hashlib.blake2b(digest_size=16)
+    for pl in (map_data.left_boundaries, map_data.right_boundaries, map_data.drivable_areas):
+        h.update(np.ascontiguousarray(pl.points, np.float64).tobytes())
+        h.update(np.ascontiguousarray(pl.offsets, np.int64).tobytes())
+    return h.digest()
+
+
 def _empty_edges() -> np.ndarray:
     return np.zeros((0, 2), np.int64)
 
@@ -172,11 +188,17 @@ class MapData:
 
     @cached_property
     def _drivable_geometry(self):
-        polys = [shapely.Polygon(self.lane_polygon(i)) for i in range(self.num_lanes)]
-        polys += [shapely.Polygon(p) for p in self.drivable_areas if len(p) >= 3]
-        polys = [shapely.make_valid(p) if not p.is_valid else p for p in polys]
-        union = shapely.union_all(polys) if polys else shapely.Polygon()
-        shapely.prepare(union)
+        key = _geometry_key(self)
+        union = _DRIVABLE_CACHE.get(key)
+        if union is None:
+            polys = [shapely.Polygon(self.lane_polygon(i)) for i in range(self.num_lanes)]
+            polys += [shapely.Polygon(p) for p in self.drivable_areas if len(p) >= 3]
+            polys = [shapely.make_valid(p) if not p.is_valid else p for p in polys]
+            union = shapely.union_all(polys) if polys else shapely.Polygon()
+            shapely.prepare(union)
+            if len(_DRIVABLE_CACHE) >= _DRIVABLE_CACHE_SIZE:
+                _DRIVABLE_CACHE.pop(next(iter(_DRIVABLE_CACHE)))
+            _DRIVABLE_CACHE[key] = union
         return union
 
     def drivable_mask(self, points: np.ndarray, tolerance: float = 0.0) -> np.ndarray:

@@ -11,6 +11,7 @@ import numpy as np
 
 from surround_aug.datatypes.enums import AgentType
 from surround_aug.datatypes.sample import Sample
+from surround_aug.selection.criteria import WEIGHTS, WeightName, selection_weight
 from surround_aug.selection.eligibility import eligible_mask
 from surround_aug.selection.filters import FilterConfig, comfort_violations, displacement, ttc_violations
 from surround_aug.selection.sampling import sample_without_replacement
@@ -19,14 +20,21 @@ from surround_aug.selection.weights import heading_deviation, selection_probabil
 
 @dataclass(frozen=True)
 class SelectionConfig:
-    """Eq. 1 parameters and the filters. ``fingerprint()`` keys the index cache."""
+    """Eq. 1 parameters, the filters and the selection weight. ``fingerprint()`` keys the index cache.
+
+    ``weight`` is the softmax's score: the paper's ``heading_deviation`` (rad), or, beyond
+    the paper, ``jerk`` (m/s^2) or ``interaction`` (s); see :mod:`surround_aug.selection.criteria`.
+    """
 
     radius: float = 50.0
     observed: Literal["history", "window"] = "window"
     drivable_tolerance: float = 0.5
     filters: FilterConfig = field(default_factory=FilterConfig)
+    weight: WeightName = "heading_deviation"
 
     def __post_init__(self) -> None:
+        if self.weight not in WEIGHTS:
+            raise ValueError(f"weight must be one of {WEIGHTS}, got {self.weight!r}")
         if self.observed not in ("history", "window"):
             raise ValueError(f"observed must be 'history' or 'window', got {self.observed!r}")
         if not self.radius > 0:
@@ -61,6 +69,8 @@ class CandidateStats:
         expert_comfort_violations, expert_ttc_violations: the expert's ``V_comf``, ``V_ttc``.
         observed_heading_deviation: ``(V,)`` float64, rad, ``h`` of every non-expert vehicle
             observed over the whole history (eligible or not; the paper's Fig. 3).
+        selection_weight: ``(K,)`` float64, the softmax score of the configured weight
+            (equal to ``heading_deviation`` for the paper's default).
     """
 
     rows: np.ndarray
@@ -74,6 +84,7 @@ class CandidateStats:
     expert_comfort_violations: int
     expert_ttc_violations: int
     observed_heading_deviation: np.ndarray
+    selection_weight: np.ndarray
 
     @property
     def num_candidates(self) -> int:
@@ -128,6 +139,12 @@ def candidate_stats(sample: Sample, config: SelectionConfig) -> CandidateStats:
         expert_comfort_violations=int(comf[k]),
         expert_ttc_violations=int(ttc[k]),
         observed_heading_deviation=h_all[observed],
+        selection_weight=h_all[rows]
+        if config.weight == "heading_deviation"
+        else selection_weight(
+            config.weight, tr.position[:, hist], tr.heading[:, hist], tr.velocity[:, hist], tr.size[:, hist],
+            valid, sample.dt, rows,
+        ),
     )
 
 
@@ -135,15 +152,16 @@ def filtered_probabilities(stats: CandidateStats, tau: float) -> np.ndarray:
     """``(K,)`` ``p_tau`` over the pool's rows: softmax over the rows passing the filters, 0 elsewhere."""
     keep = stats.passes_filters
     p = np.zeros(stats.num_candidates)
-    p[keep] = selection_probabilities(stats.heading_deviation[keep], tau)
+    p[keep] = selection_probabilities(stats.selection_weight[keep], tau)
     return p
 
 
 def select_rows(stats: CandidateStats, tau: float, n_s: int, rng: np.random.Generator) -> np.ndarray:
     """Per-scene draw (paper Eq. 4): up to ``n_s`` distinct sample rows, in draw order, ``(<= n_s,)`` int64.
 
-    Exactly the contract's recipe: ``rows[keep][SWR(p_tau(h[keep]), n_s)]``.
+    Exactly the contract's recipe: ``rows[keep][SWR(p_tau(w[keep]), n_s)]`` with ``w`` the
+    configured selection weight (the paper's ``h`` by default).
     """
     keep = stats.passes_filters
-    p = selection_probabilities(stats.heading_deviation[keep], tau)
+    p = selection_probabilities(stats.selection_weight[keep], tau)
     return stats.rows[keep][sample_without_replacement(p, n_s, rng)]

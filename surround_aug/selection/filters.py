@@ -8,6 +8,7 @@ statistic is invariant to a rigid motion of the whole scene).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -95,10 +96,22 @@ def displacement(position: np.ndarray) -> np.ndarray:
     return np.linalg.norm(position[:, -1] - position[:, 0], axis=-1)
 
 
+@lru_cache(maxsize=256)
+def _savgol_matrix(length: int, window: int, poly: int, deriv: int, delta: float) -> np.ndarray:
+    """The Savitzky-Golay filter of a ``length``-step series as a ``(length, length)`` linear map.
+
+    scipy's filter (mode ``interp``, nuPlan's default) is linear in its input, edges
+    included, so filtering the identity gives its matrix once; applying it is then a
+    single matmul over every agent instead of scipy's per-row edge polyfits.
+    """
+    w = min(window, length)
+    eye = np.eye(length)
+    return savgol_filter(eye, window_length=w, polyorder=min(poly, w - 1), deriv=deriv, delta=delta, axis=0)
+
+
 def _savgol(x: np.ndarray, window: int, poly: int, deriv: int = 0, delta: float = 1.0) -> np.ndarray:
-    """nuPlan's smoothing along the last axis, the window shrunk to the series length."""
-    w = min(window, x.shape[-1])
-    return savgol_filter(x, window_length=w, polyorder=min(poly, w - 1), deriv=deriv, delta=delta, axis=-1)
+    """nuPlan's smoothing along the last axis, the window shrunk to the series length (exactly scipy's)."""
+    return x @ _savgol_matrix(x.shape[-1], window, poly, deriv, float(delta)).T
 
 
 def comfort_signals(velocity: np.ndarray, heading: np.ndarray, dt: float) -> dict[str, np.ndarray]:

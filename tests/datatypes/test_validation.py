@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from surround_aug.datatypes import MapData, Polylines, Scene, TrafficLight
@@ -76,6 +76,7 @@ def test_headings_in_degrees():
         base.replace(tracks=base.tracks.replace(heading=heading))
 
 
+@settings(deadline=None)
 @given(st.floats(0.01, 1.0), st.sampled_from([1e3, 1e6]))
 def test_dt_disagreeing_with_timestamps(dt, unit):
     # timestamps in ms or us while dt is in s

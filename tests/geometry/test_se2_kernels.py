@@ -22,17 +22,20 @@ def _close_pose(a, b, atol=1e-6):
     np.testing.assert_allclose(np.sin(a[..., 2]), np.sin(b[..., 2]), atol=atol)
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(transforms)
 def test_compose_with_inverse_is_identity(t):
     _close_pose(se2.compose(t, se2.invert(t)), np.zeros(3))
     _close_pose(se2.compose(se2.invert(t), t), np.zeros(3))
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(transforms, transforms, transforms)
 def test_compose_is_associative(a, b, c):
     _close_pose(se2.compose(se2.compose(a, b), c), se2.compose(a, se2.compose(b, c)), atol=1e-5)
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(transforms, points)
 def test_points_round_trip(t, p):
     back = se2.transform_points(se2.transform_points(p, t), se2.invert(t))
@@ -40,6 +43,7 @@ def test_points_round_trip(t, p):
     np.testing.assert_allclose(se2.to_frame(se2.transform_points(p, t), t), p, atol=1e-6)
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(transforms, points, points)
 def test_distances_preserved(t, p, q):
     n = min(len(p), len(q))
@@ -49,6 +53,7 @@ def test_distances_preserved(t, p, q):
     np.testing.assert_allclose(d1, d0, atol=1e-6)
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(transforms, points)
 def test_compose_matches_sequential_application(t, p):
     u = np.array([3.0, -1.0, 0.7])
@@ -57,6 +62,7 @@ def test_compose_matches_sequential_application(t, p):
     )
 
 
+@settings(deadline=None)  # timing varies on shared cores
 @given(st.floats(-1e4, 1e4, allow_nan=False))
 def test_wrap_angle_range(a):
     w = float(se2.wrap_angle(a))
@@ -80,7 +86,7 @@ def test_transform_hand_case():
     np.testing.assert_allclose(se2.transform_headings(np.array([3.0]), np.array([0, 0, 1.0])), [4.0 - 2 * np.pi])
 
 
-@settings(max_examples=30)
+@settings(max_examples=30, deadline=None)
 @given(transforms, transforms, points)
 def test_torch_twins_match_numpy(a, b, p):
     ta, tb, tp = (torch.tensor(x, dtype=torch.float64) for x in (a, b, p))

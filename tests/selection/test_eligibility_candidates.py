@@ -20,7 +20,7 @@ from surround_aug.selection import (
 )
 
 WINDOW = SampleWindow(history_steps=21, future_steps=10)
-FINGERPRINT = "736719079e01cabb"
+FINGERPRINT = "459c4abaffeb1e23"
 
 
 @pytest.fixture(scope="module")
@@ -100,5 +100,6 @@ def test_fingerprint_is_stable_and_sensitive():
         SelectionConfig(filters=FilterConfig.parse("disp,ttc", d_min=2.0)),
         SelectionConfig(filters=FilterConfig.parse("disp,ttc", comfort_mode="all")),
         SelectionConfig(filters=FilterConfig.parse("disp")),
+        SelectionConfig(weight="jerk", filters=a.filters),
     ):
         assert changed.fingerprint() != a.fingerprint()

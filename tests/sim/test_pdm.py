@@ -57,3 +57,17 @@ def test_pdm_keeps_pace_on_free_road():
     ep = rollout(PDMClosedPolicy(), [scene], horizon_s=6.0)[0]
     assert ep.ego_velocity[-1, 0] > 11.0  # accelerates towards the 15 m/s limit
     assert np.abs(ep.ego_rear_axle[:, 1] - 3.5).max() < 1.1  # within the lateral offsets of its lane
+
+
+def test_rect_overlap_matches_corner_sat():
+    from planners.rule_based.pdm_closed import rect_overlap
+
+    rng = np.random.default_rng(0)
+    n = 4000
+    ca, cb = rng.uniform(-4, 4, (n, 2)), rng.uniform(-4, 4, (n, 2))
+    ha, hb = rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi, np.pi, n)
+    la, wa, lb, wb = (rng.uniform(0.5, 5, n) for _ in range(4))
+    want = boxes_overlap(box_corners(ca, ha, la, wa), box_corners(cb, hb, lb, wb))
+    got = rect_overlap(*(torch.as_tensor(x) for x in (cb - ca, ha, hb, la, wa, lb, wb))).numpy()
+    assert 0.1 < want.mean() < 0.9
+    np.testing.assert_array_equal(got, want)

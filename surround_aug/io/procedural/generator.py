@@ -28,6 +28,10 @@ VARIANTS: dict[str, tuple[tuple[int, float], ...]] = {
     "tjunction": ((2, 11.1), (2, 13.9)),
     "straight": ((2, 13.9), (2, 16.7), (3, 16.7)),
 }
+#: Length ranges (m) of cars and trucks/buses, and the length of a bicycle (m).
+CAR_LENGTH = (3.9, 5.6)
+TRUCK_LENGTH = (8.0, 12.5)
+BIKE_LENGTH = 1.8
 #: Highest desired speed relative to the limit (the top of the speed-factor range).
 MAX_SPEED_FACTOR = 1.1
 #: The expert starts between these fractions of min(entry-lane length, EXPERT_SPAN) from the border.
@@ -168,7 +172,8 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) ->
     """Sizes and IDM parameters for ``kind`` (0 car, 1 truck/bus, 2 bicycle), ``(n,)`` arrays."""
     n = len(kind)
     car, truck, bike = kind == 0, kind == 1, kind == 2
-    length = np.where(truck, rng.uniform(8.0, 12.5, n), np.where(bike, 1.8, np.clip(rng.normal(4.7, 0.35, n), 3.9, 5.6)))
+    length = np.where(truck, rng.uniform(*TRUCK_LENGTH, n), np.where(bike, BIKE_LENGTH, np.clip(rng.normal(4.7, 0.35, n),
+                                                                                               *CAR_LENGTH)))
     width = np.where(truck, 2.5, np.where(bike, 0.7, rng.uniform(1.75, 2.05, n)))
     return {
         "length": length,
@@ -195,25 +200,41 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
     first = net.routes[expert_route][0]
     expert_s = rng.uniform(*EXPERT_START) * min(net.lane_length[first], EXPERT_SPAN)
     routes, ss, kinds, arrivals, prev = [expert_route], [expert_s], [0], [0.0], [-1]
-    merging = np.bincount(lanes.successors[:, 1], minlength=lanes.num_lanes)[lanes.successors[:, 0]] > 1
+    merging = np.bincount(lanes.successors[:, 1], minlength=lanes.num_lanes)[lanes.successors[:, 1]] > 1
     merge_lanes = set(lanes.successors[merging, 0].tolist())
     entries = set(net.entry_lanes.tolist())
+    # vehicles already inside the intersection, on green connectors: at most one per approach lane
+    busy = set()
+    green = np.flatnonzero((net.lane_phase >= 0) & (lights0 == TrafficLight.GREEN))
+    for src in np.unique(net.approach_lane[green]).tolist():
+        if rng.random() < 0.6 and src != first:
+            conn = int(rng.choice(green[net.approach_lane[green] == src]))
+            r = _route_choice(net, conn, config.turn_weights, rng, 1)
+            routes.append(int(r[0]))
+            ss.append(float(net.lane_start[r[0], conn] + rng.uniform(3.0, 0.45 * net.lane_length[conn])))
+            kinds.append(0)
+            arrivals.append(0.0)
+            prev.append(-1)
+            busy.add(src)
     for lane in range(lanes.num_lanes):
         if lanes.is_connector[lane] or net.routes_with_lane[lane, 0] < 0:
             continue
         length = net.lane_length[lane]
-        top = length - (40.0 if lane in merge_lanes else 3.0)
+        top = length - (40.0 if lane in merge_lanes else 9.0 if lane in busy else 3.0)
         bottom = 0.0 if lane in entries else 8.0
         n_max = int(length / 6.0) + 1
-        spacing = 7.0 + rng.exponential(config.vehicle_gap_m, n_max)
-        u = top - rng.uniform(0.0, config.vehicle_gap_m) - np.concatenate([[0.0], np.cumsum(spacing[1:])])
-        u = u[u >= bottom]
-        if lane == first:
-            u = u[np.abs(u - expert_s) > 14.0]
         rightmost = net.right_lane[lane] < 0
-        draw = rng.random(len(u))
+        draw = rng.random(n_max)
         kind = np.where(draw < config.truck_prob, 1, 0)
         kind = np.where(rightmost & (draw > 1.0 - config.bicycle_prob), 2, kind)
+        size = np.where(kind == 1, TRUCK_LENGTH[1], np.where(kind == 2, BIKE_LENGTH, CAR_LENGTH[1]))
+        # centre spacing: both half lengths, 2.5 m standstill gap and an exponential free gap
+        spacing = (size[1:] + size[:-1]) / 2 + 2.5 + rng.exponential(config.vehicle_gap_m, n_max - 1)
+        u = top - size[0] / 2 - rng.uniform(0.0, config.vehicle_gap_m) - np.concatenate([[0.0], np.cumsum(spacing)])
+        keep = u >= bottom + size / 2
+        if lane == first:
+            keep &= np.abs(u - expert_s) > (size + TRUCK_LENGTH[1]) / 2 + 3.0
+        u, kind, size = u[keep], kind[keep], size[keep]
         for k in (0, 1, 2):
             sel = kind == k
             if sel.any():
@@ -329,13 +350,16 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
     lights = np.full((net.map.num_lanes, t_num), TrafficLight.UNKNOWN, np.int8)
     timing = {"green": config.green_s, "yellow": config.yellow_s, "all_red": config.all_red_s,
               "walk": config.walk_s, "clearance": config.clearance_s}
-    if net.num_groups:
-        cycle, _ = signal_plan(net.num_groups, **timing)
+    if net.num_phases:
+        cycle, _ = signal_plan(net.num_phases, **timing)
         offset = rng.uniform(0.0, cycle)
-        states, _ = light_states(times, net.num_groups, offset, **timing)
-        grouped = net.lane_group >= 0
-        lights[grouped] = states[net.lane_group[grouped]]
-        walk_start = net.num_groups * (config.green_s + config.yellow_s + config.all_red_s)
+        states, _ = light_states(times, net.num_phases, offset, **timing)
+        conn = np.flatnonzero(net.lane_phase >= 0)
+        lights[conn] = states[net.lane_phase[conn]]
+        # an approach lane shows the most permissive light of its connectors (GREEN < YELLOW < RED)
+        lights[np.unique(net.approach_lane[conn])] = TrafficLight.RED
+        np.minimum.at(lights, net.approach_lane[conn], lights[conn])
+        walk_start = net.num_phases * (config.green_s + config.yellow_s + config.all_red_s)
         k = np.arange(math.floor((-30.0 + offset - walk_start) / cycle), math.ceil((times[-1] + offset) / cycle) + 1)
         begin = walk_start - offset + k * cycle
         peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), config.pedestrian_rate, rng)

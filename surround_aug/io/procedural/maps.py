@@ -54,9 +54,9 @@ class RoadNetwork:
         map: the :class:`MapData` (scene frame).
         routes: lane-index sequence of each route, entry lane first.
         route_turn: ``(R,)`` int8, ``TURN_STRAIGHT / TURN_LEFT / TURN_RIGHT``.
-        route_group: ``(R,)`` int64, signal group (intersection arm) of the route's approach, -1 if none.
+        route_connector: ``(R,)`` int64, the route's connector lane, -1 if none.
         stop_s: ``(R,)`` float64, m, arc length of the route's stop line (NaN if unsignalized).
-        signal_lane: ``(R,)`` int64, the lane whose light governs the stop line, -1 if none.
+        signal_lane: ``(R,)`` int64, the lane whose light governs the stop line (its connector), -1 if none.
         connector_span: ``(R, 2)`` float64, m, arc-length interval of the route's connector (NaN if none).
         lane_start: ``(R, L)`` float64, m, arc length where each lane starts in each route (NaN if absent).
         lane_length: ``(L,)`` float64, m, centerline length.
@@ -73,19 +73,22 @@ class RoadNetwork:
         crosswalk_center, crosswalk_axis: ``(C, 2)``: centre (m) and unit vector across the road.
         crosswalk_half_length: ``(C,)`` float64, m, half length along the axis (sidewalk ends included).
         crosswalk_road_half_length: ``(C,)`` float64, m, half length of the part on the road.
-        lane_group: ``(L,)`` int64, signal group of each lane (approach lanes and connectors), -1 if none.
+        lane_phase: ``(L,)`` int64, signal phase of each connector, -1 for other lanes.
+        approach_lane: ``(L,)`` int64, for each connector the approach lane it leaves from, -1 for other lanes.
+        connector_conflict: ``(L, L)`` bool, connectors whose areas overlap (crossing or merging), not sharing
+            their approach lane.
         left_lane, right_lane: ``(L,)`` int64, same-direction neighbour lane, -1 if none.
         routes_with_lane: ``(L, M)`` int64, routes through each lane, -1 padded.
         entry_lanes: ``(E,)`` int64, lanes where routes start (the scene border).
         parking: ``(P, 3)`` float64, parking poses ``(x, y, heading)`` off the drivable area.
-        num_groups: number of signal groups.
+        num_phases: number of signal phases (0: unsignalized).
     """
 
     kind: str
     map: MapData
     routes: tuple[tuple[int, ...], ...]
     route_turn: np.ndarray
-    route_group: np.ndarray
+    route_connector: np.ndarray
     stop_s: np.ndarray
     signal_lane: np.ndarray
     connector_span: np.ndarray
@@ -106,13 +109,15 @@ class RoadNetwork:
     crosswalk_axis: np.ndarray
     crosswalk_half_length: np.ndarray
     crosswalk_road_half_length: np.ndarray
-    lane_group: np.ndarray
+    lane_phase: np.ndarray
+    approach_lane: np.ndarray
+    connector_conflict: np.ndarray
     left_lane: np.ndarray
     right_lane: np.ndarray
     routes_with_lane: np.ndarray
     entry_lanes: np.ndarray
     parking: np.ndarray
-    num_groups: int
+    num_phases: int
 
     @property
     def num_routes(self) -> int:
@@ -125,7 +130,8 @@ class _Lane:
     lane_id: str
     speed: float
     connector: bool = False
-    group: int = -1
+    phase: int = -1
+    source: int = -1
     left: int = -1
     right: int = -1
 
@@ -135,13 +141,13 @@ class _Draft:
     """Mutable scratch for building one network (never leaves this module)."""
 
     lanes: list[_Lane]
-    routes: list[tuple[tuple[int, ...], int, int]]  # (lanes, turn, group)
+    routes: list[tuple[tuple[int, ...], int]]  # (lanes, turn)
     crosswalks: list[tuple[np.ndarray, np.ndarray, float, float, float]]  # centre, axis, half len, road half len, half w
     stop_lines: list[tuple[np.ndarray, int]]
     drivable: list[np.ndarray]
     statics: list[tuple[float, float, float, float, float, int]]
     parking: list[tuple[float, float, float]]
-    num_groups: int = 0
+    num_phases: int = 0
 
 
 def _line(p0, p1, spacing: float = 10.0) -> np.ndarray:
@@ -174,12 +180,14 @@ def _link_carriageway(d: _Draft, lanes: list[int]) -> None:
         d.lanes[lanes[k + 1]].left = lanes[k]
 
 
-def _intersection_draft(arm_angles: tuple[float, ...], n_in: int, n_out: int, arm_length: float, speed: float) -> _Draft:
+def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, int], int], n_in: int, n_out: int,
+                        arm_length: float, speed: float) -> _Draft:
+    """Arms at ``arm_angles`` (rad); ``phases[(arm, turn)]`` is the signal phase of that movement."""
     w = LANE_WIDTH
     box = max(n_in, n_out) * w + 1.0  # box edge (m from the centre)
     edge = box + CROSSWALK_WIDTH + 1.0  # stop lines / arm start
     d = _Draft([], [], [], [], [], [], [])
-    d.num_groups = len(arm_angles)
+    d.num_phases = max(phases.values()) + 1
     arm_in, arm_out = [], []
     rng = np.random.default_rng([len(arm_angles), n_in, int(arm_length)])
     for a, phi in enumerate(arm_angles):
@@ -190,7 +198,7 @@ def _intersection_draft(arm_angles: tuple[float, ...], n_in: int, n_out: int, ar
 
         ins = [
             _add_lane(d, _Lane(_line(world(edge + arm_length, (k + 0.5) * w), world(edge, (k + 0.5) * w)), f"arm{a}_in{k}",
-                               speed, group=a))
+                               speed))
             for k in range(n_in)
         ]
         outs = [
@@ -208,7 +216,8 @@ def _intersection_draft(arm_angles: tuple[float, ...], n_in: int, n_out: int, ar
         centre = world(box + CROSSWALK_WIDTH / 2, (n_in - n_out) * w / 2)
         axis = rot @ np.array([0.0, 1.0])
         d.crosswalks.append((centre, axis, half, half - SIDEWALK_EXTENT, CROSSWALK_WIDTH / 2))
-        for x in rng.uniform(edge + 15.0, edge + arm_length - 15.0, size=6):  # parking on the incoming shoulder
+        bay = rng.uniform(edge + 15.0, edge + arm_length - 60.0)  # a parking bay on the incoming shoulder
+        for x in bay + 7.5 * np.arange(6):
             d.parking.append((*world(x, n_in * w + 2.1), phi + np.pi))
         for x in rng.uniform(edge + 10.0, edge + arm_length - 10.0, size=2):
             cx, cy = world(x, n_in * w + 0.9)
@@ -238,8 +247,9 @@ def _intersection_draft(arm_angles: tuple[float, ...], n_in: int, n_out: int, ar
                 p0, p3 = d.lanes[lin].centerline[-1], d.lanes[lout].centerline[0]
                 lateral = abs(float(np.cross(np.array([np.cos(h_in), np.sin(h_in)]), p3 - p0)))
                 curve = _line(p0, p3, 5.0) if turn == TURN_STRAIGHT and lateral < 0.1 else _bezier(p0, h_in, p3, phi_b)
-                conn = _add_lane(d, _Lane(curve, f"conn{a}_{k_in}_to{b}_{k_out}", speed, connector=True, group=a))
-                d.routes.append(((lin, conn, lout), turn, a))
+                conn = _add_lane(d, _Lane(curve, f"conn{a}_{k_in}_to{b}_{k_out}", speed, connector=True,
+                                          phase=phases[(a, turn)], source=lin))
+                d.routes.append(((lin, conn, lout), turn))
     return d
 
 
@@ -260,13 +270,13 @@ def _straight_draft(n: int, road_length: float, speed: float) -> _Draft:
                                _bezier(ramp_start + [20.0, 0.0], 0.0, (merge_x, -(n - 0.5) * w), 0.0, 31)])
     ramp = _add_lane(d, _Lane(ramp_pts, "ramp", min(speed, 13.9)))
     for k in range(n):
-        d.routes.append(((fwd_a[k], fwd_b[k]), TURN_STRAIGHT, -1))
-        d.routes.append(((bwd[k],), TURN_STRAIGHT, -1))
-    d.routes.append(((ramp, fwd_b[n - 1]), TURN_STRAIGHT, -1))
+        d.routes.append(((fwd_a[k], fwd_b[k]), TURN_STRAIGHT))
+        d.routes.append(((bwd[k],), TURN_STRAIGHT))
+    d.routes.append(((ramp, fwd_b[n - 1]), TURN_STRAIGHT))
     rng = np.random.default_rng([n, int(road_length)])
-    for x in rng.uniform(15.0, road_length - 15.0, size=8):
+    for x in rng.uniform(15.0, road_length - 70.0) + 7.5 * np.arange(8):
         d.parking.append((x, n * w + 2.1, np.pi))
-    for x in rng.uniform(merge_x + 20.0, road_length - 15.0, size=5):
+    for x in rng.uniform(merge_x + 20.0, road_length - 60.0) + 7.5 * np.arange(5):
         d.parking.append((x, -(n * w + 2.1), 0.0))
     for x in rng.uniform(10.0, road_length - 10.0, size=3):
         d.statics.append((x, n * w + 0.9, 0.0, 0.4, 0.4, StaticObjectType.TRAFFIC_CONE))
@@ -294,11 +304,25 @@ def _pair_tables(routes, lane_start, lane_length, stop_s):
     return off, lo, hi
 
 
+def _conflicts(map_data: MapData, lanes: list[_Lane]) -> np.ndarray:
+    """Connector pairs whose swept corridors (centerline +- 1.5 m, a truck's half width plus margin)
+    intersect, among connectors that leave from different lanes."""
+    n = len(lanes)
+    out = np.zeros((n, n), bool)
+    conn = [i for i, ln in enumerate(lanes) if ln.connector]
+    polys = {i: shapely.buffer(shapely.LineString(map_data.centerlines[i]), 1.5, cap_style="flat") for i in conn}
+    for x, i in enumerate(conn):
+        for j in conn[x + 1 :]:
+            if lanes[i].source != lanes[j].source and shapely.intersects(polys[i], polys[j]):
+                out[i, j] = out[j, i] = True
+    return out
+
+
 def _finish(kind: str, d: _Draft) -> RoadNetwork:
     lanes = d.lanes
     nl = len(lanes)
     ids = [ln.lane_id for ln in lanes]
-    succ = sorted({(rt[k], rt[k + 1]) for rt, _, _ in d.routes for k in range(len(rt) - 1)})
+    succ = sorted({(rt[k], rt[k + 1]) for rt, _ in d.routes for k in range(len(rt) - 1)})
     left = [(i, ln.left) for i, ln in enumerate(lanes) if ln.left >= 0]
     right = [(i, ln.right) for i, ln in enumerate(lanes) if ln.right >= 0]
     statics = np.asarray(d.statics, float).reshape(-1, 6)
@@ -321,7 +345,7 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
         static_objects=static_objects,
     )
     lane_length = np.array([arc_length(ln.centerline)[-1] for ln in lanes])
-    routes = tuple(rt for rt, _, _ in d.routes)
+    routes = tuple(rt for rt, _ in d.routes)
     nr = len(routes)
     lane_start = np.full((nr, nl), np.nan)
     polys, sample_lanes = [], []
@@ -348,8 +372,8 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
     # v(s)^2 = min over s' >= s of v_c(s')^2 + 2 b (s' - s): a reversed running minimum
     ahead = np.minimum.accumulate((v2 + 2 * CURVE_DECEL * s)[:, ::-1], axis=1)[:, ::-1]
     curve_speed = np.sqrt(np.maximum(ahead - 2 * CURVE_DECEL * s, 0.0))
-    route_turn = np.asarray([t for _, t, _ in d.routes], np.int8)
-    route_group = np.asarray([g for _, _, g in d.routes], np.int64)
+    route_turn = np.asarray([t for _, t in d.routes], np.int8)
+    route_connector = np.full(nr, -1, np.int64)
     stop_s = np.full(nr, np.nan)
     signal_lane = np.full(nr, -1, np.int64)
     connector_span = np.full((nr, 2), np.nan)
@@ -357,9 +381,10 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
         for k, ln in enumerate(rt):
             if lanes[ln].connector:
                 connector_span[i] = lane_start[i, ln], lane_start[i, ln] + lane_length[ln]
-                if lanes[rt[k - 1]].group >= 0:
+                route_connector[i] = ln
+                if lanes[ln].phase >= 0:
                     stop_s[i] = lane_start[i, ln]
-                    signal_lane[i] = rt[k - 1]
+                    signal_lane[i] = ln
     off, lo, hi = _pair_tables(routes, lane_start, lane_length, stop_s)
     nc = len(d.crosswalks)
     crossing_s = np.full((nr, nc), np.nan)
@@ -383,16 +408,17 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
     for ln, m in enumerate(members):
         routes_with_lane[ln, : len(m)] = m
     return RoadNetwork(
-        kind=kind, map=map_data, routes=routes, route_turn=route_turn, route_group=route_group, stop_s=stop_s,
+        kind=kind, map=map_data, routes=routes, route_turn=route_turn, route_connector=route_connector, stop_s=stop_s,
         signal_lane=signal_lane, connector_span=connector_span, lane_start=lane_start, lane_length=lane_length,
         sample_lane=sample_lane, points=points, heading=heading, length=length, speed_limit=speed_limit,
         curve_speed=curve_speed, pair_offset=off, pair_lo=lo, pair_hi=hi, crossing_s=crossing_s,
         crossing_q=crossing_q, crosswalk_center=cw_center, crosswalk_axis=cw_axis, crosswalk_half_length=cw_half,
-        crosswalk_road_half_length=cw_road, lane_group=np.asarray([ln.group for ln in lanes], np.int64),
+        crosswalk_road_half_length=cw_road, lane_phase=np.asarray([ln.phase for ln in lanes], np.int64),
+        approach_lane=np.asarray([ln.source for ln in lanes], np.int64), connector_conflict=_conflicts(map_data, lanes),
         left_lane=np.asarray([ln.left for ln in lanes], np.int64),
         right_lane=np.asarray([ln.right for ln in lanes], np.int64), routes_with_lane=routes_with_lane,
         entry_lanes=np.unique([rt[0] for rt in routes]).astype(np.int64),
-        parking=np.asarray(d.parking, float).reshape(-1, 3), num_groups=d.num_groups,
+        parking=np.asarray(d.parking, float).reshape(-1, 3), num_phases=d.num_phases,
     )
 
 
@@ -407,9 +433,14 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
         arm_length: m, length of each intersection arm, or of the whole straight road.
     """
     if kind == "intersection":
-        draft = _intersection_draft((0.0, np.pi / 2, np.pi, -np.pi / 2), lanes, 2, arm_length, speed_limit)
+        # arms E, N, W, S; phases: E-W through+right, E-W left, N-S through+right, N-S left
+        phases = {(a, t): 2 * (a % 2) + (t == TURN_LEFT) for a in range(4) for t in (TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT)}
+        draft = _intersection_draft((0.0, np.pi / 2, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "tjunction":
-        draft = _intersection_draft((0.0, np.pi, -np.pi / 2), lanes, 2, arm_length, speed_limit)
+        # arms E, W, S (the minor road); phases: the main road through (+ W right), E left, the minor road
+        phases = {(0, TURN_STRAIGHT): 0, (1, TURN_STRAIGHT): 0, (1, TURN_RIGHT): 0, (0, TURN_LEFT): 1,
+                  (2, TURN_LEFT): 2, (2, TURN_RIGHT): 2}
+        draft = _intersection_draft((0.0, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "straight":
         draft = _straight_draft(lanes, arm_length, speed_limit)
     else:

@@ -104,22 +104,23 @@ class SimResult:
     valid: np.ndarray
 
 
-def signal_plan(num_groups: int, green: float, yellow: float, all_red: float, walk: float, clearance: float):
-    """Split phasing: each group in turn gets green, yellow and all-red, then a pedestrian walk phase
+def signal_plan(num_phases: int, green: float, yellow: float, all_red: float, walk: float, clearance: float):
+    """Fixed-time plan: each phase in turn gets green, yellow and all-red, then a pedestrian walk phase
     and its clearance (all vehicles red). Returns ``(cycle, starts)``: cycle length (s) and the
-    ``(G,)`` green start time (s) of each group within it; the walk starts at ``G * (green + yellow + all_red)``."""
+    ``(G,)`` green start time (s) of each phase within it; the walk starts at ``G * (green + yellow + all_red)``."""
     per = green + yellow + all_red
-    return num_groups * per + walk + clearance, np.arange(num_groups) * per
+    return num_phases * per + walk + clearance, np.arange(num_phases) * per
 
 
-def light_states(times: np.ndarray, num_groups: int, offset: float, *, green: float, yellow: float, all_red: float,
+def light_states(times: np.ndarray, num_phases: int, offset: float, *, green: float, yellow: float, all_red: float,
                  walk: float, clearance: float) -> tuple[np.ndarray, np.ndarray]:
-    """Light of each signal group ``(G, T)`` int8 and pedestrian walk flag ``(T,)`` bool at ``times`` (s)."""
-    cycle, starts = signal_plan(num_groups, green, yellow, all_red, walk, clearance)
+    """Light of each signal phase ``(G, T)`` int8 and pedestrian walk flag ``(T,)`` bool at ``times`` (s),
+    the cycle shifted by ``offset`` s."""
+    cycle, starts = signal_plan(num_phases, green, yellow, all_red, walk, clearance)
     tau = np.mod(times[None] + offset - starts[:, None], cycle)
     state = np.where(tau < green, TrafficLight.GREEN, np.where(tau < green + yellow, TrafficLight.YELLOW,
                                                                 TrafficLight.RED)).astype(np.int8)
-    walk_start = num_groups * (green + yellow + all_red)
+    walk_start = num_phases * (green + yellow + all_red)
     walking = (np.mod(times + offset, cycle) >= walk_start) & (np.mod(times + offset, cycle) < walk_start + walk)
     return state, walking
 
@@ -188,7 +189,7 @@ class _RouteView:
     signal_lane: np.ndarray
     span0: np.ndarray
     span1: np.ndarray
-    group: np.ndarray
+    connector: np.ndarray
     length: np.ndarray
 
     @classmethod
@@ -198,7 +199,7 @@ class _RouteView:
         np.fill_diagonal(off, np.nan)
         span = net.connector_span[route]
         return cls(off, net.pair_lo[qi, oj], net.pair_hi[qi, oj], net.stop_s[route], net.signal_lane[route],
-                   span[:, 0], span[:, 1], net.route_group[route], net.length[route])
+                   span[:, 0], span[:, 1], net.route_connector[route], net.length[route])
 
 
 def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: PedestrianPlans, dt: float,
@@ -233,7 +234,8 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
     has_prev = veh.queue_prev >= 0
     prev = np.maximum(veh.queue_prev, 0)
     sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
-    signals = net.num_groups > 0
+    signals = net.num_phases > 0
+    crossing = net.connector_conflict.astype(np.float64)
     yield_peds = len(peds.crosswalk) > 0
     for k in range(coarse):
         now = k * h
@@ -331,8 +333,8 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
         stop_gap = None
         if signals:
             on_conn = active & (front > view.span0) & (s - half_len < view.span1)
-            held = np.bincount(view.group[on_conn], minlength=net.num_groups)
-            blocked = (held.sum() - held)[view.group] > 0
+            held = np.bincount(view.connector[on_conn], minlength=len(crossing)).astype(np.float64)
+            blocked = (crossing @ held)[view.connector] > 0  # a vehicle is on a connector crossing mine
             to_stop = view.stop_s - front
             light = lights[view.signal_lane, step]
             must = (to_stop > -0.3) & (

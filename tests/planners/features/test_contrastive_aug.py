@@ -7,6 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 from feature_scenes import CURRENT, DT, constant_velocity, highway_sample, red_light_sample, sample_from
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planners.collate import collate_contrastive
 from planners.features import PlutoFeaturizer
@@ -17,7 +19,7 @@ from planners.pluto.contrastive import (
     ego_path,
     interaction_labels,
 )
-from surround_aug.datatypes.builders import straight_road
+from surround_aug.datatypes.builders import straight_road, tracks_from_positions
 from surround_aug.datatypes.enums import TrafficLight
 
 FEATURIZER = PlutoFeaturizer()
@@ -144,3 +146,41 @@ def test_positive_noise_within_bounds(seed):
     s = sample_from([constant_velocity(0.0, 0.0, 10.0)], straight_road(1))
     noise = ContrastiveAugmenter().noise(s, np.random.default_rng(seed))
     assert (np.abs(noise) <= [1.0, 0.75, 0.35, 1.0]).all() and np.abs(noise).sum() > 0
+
+
+def naive_labels(tracks, current, horizon, distance):
+    """Per-agent loops over every pair of future steps (the reference for the vectorized kernel)."""
+    from surround_aug.geometry.boxes import box_corners, boxes_overlap
+
+    labels = np.zeros(tracks.num_agents, np.int64)
+    steps = range(current + 1, min(current + 1 + horizon, tracks.num_steps))
+    for a in range(1, tracks.num_agents):
+        best = (np.inf, 0, 0)
+        for i in steps:
+            for j in steps:
+                if tracks.valid[0, i] and tracks.valid[a, j]:
+                    d = float(np.hypot(*(tracks.position[0, i] - tracks.position[a, j])))
+                    if d < best[0]:
+                        best = (d, i, j)
+        d, i, j = best
+        if d < distance:
+            pair = ((0, i), (a, j))
+            box = [box_corners(tracks.position[r, k], tracks.heading[r, k], *tracks.size[r, k]) for r, k in pair]
+            if boxes_overlap(box[0], box[1]):
+                labels[a] = i - j
+    return labels
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_interaction_labels_match_a_naive_double_loop(seed):
+    rng = np.random.default_rng(seed)
+    a, t, cur = 5, 16, 3
+    start = rng.uniform(-15, 15, (a, 1, 2))
+    start[0] = 0
+    vel = rng.uniform(-6, 6, (a, 1, 2))
+    positions = start + vel * np.arange(t)[None, :, None] * DT * 3
+    valid = rng.uniform(size=(a, t)) > 0.2
+    valid[0, cur + 1 :] = True
+    tracks = tracks_from_positions(positions, DT, valid=valid)
+    np.testing.assert_array_equal(interaction_labels(tracks, cur, 8, 4.0), naive_labels(tracks, cur, 8, 4.0))

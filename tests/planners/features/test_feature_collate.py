@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -12,8 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planners.collate import PlutoBatch, collate, collate_contrastive
-from planners.features import ContrastiveFeatures, PlutoFeaturizer
+from planners.features import ContrastiveFeatures, PlutoFeaturizer, SkipInvalid
 from planners.features.types import ARRAY_FIELDS, FIELD_GROUP
+from surround_aug.datatypes.builders import map_from_centerlines
 
 FEATURIZER = PlutoFeaturizer()
 
@@ -106,3 +108,33 @@ def test_random_group_sizes_pad_and_mask(rich, sizes):
         n = item.num_agents
         np.testing.assert_array_equal(batch.agent_target[i, :n].numpy(), item.agent_target)
         assert not batch.agent_target[i, n:].any()
+
+
+def test_dataloader_with_skipping_featurizer_and_pickled_items(items):
+    one_lane = map_from_centerlines([np.asarray([[-100.0, 0.0], [300.0, 0.0]])])
+    backwards = sample_from([constant_velocity(0.0, 0.0, -10.0)], one_lane)
+    samples = [highway_sample(), backwards, highway_sample(ego_speed=5.0)]
+    transform = SkipInvalid(FEATURIZER)
+
+    class Data(torch.utils.data.Dataset):
+        def __len__(self):
+            return len(samples)
+
+        def __getitem__(self, i):
+            return transform(samples[i])
+
+    loader = torch.utils.data.DataLoader(Data(), batch_size=3, collate_fn=collate)
+    (batch,) = list(loader)
+    assert batch.batch_size == 2 and batch.num_skipped == 1
+    a, _ = items
+    again = pickle.loads(pickle.dumps(a))
+    for name in ARRAY_FIELDS:
+        np.testing.assert_array_equal(getattr(again, name), getattr(a, name))
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="pinned memory and device moves need CUDA")
+def test_pin_memory_and_cuda(items):
+    batch = collate(list(items)).pin_memory()
+    assert batch.agent_history.is_pinned()
+    moved = batch.to("cuda")
+    assert moved.agent_history.is_cuda and torch.equal(moved.agent_history.cpu(), batch.agent_history)
