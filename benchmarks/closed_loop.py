@@ -32,7 +32,8 @@ def make_scenarios(count: int, seed: int = 0) -> list[ClosedLoopScenario]:
     rng = np.random.default_rng(seed)
     radii = (np.inf, 400.0, 250.0)
     return [
-        ClosedLoopScenario.from_scene(road_scene(rng, radius=radii[i % 3], scene_id=f"road{i:03d}")) for i in range(count)
+        ClosedLoopScenario.from_scene(road_scene(rng, radius=radii[i % 3], scene_id=f"road{i:03d}"))
+        for i in range(count)
     ]
 
 
@@ -55,7 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
     results: dict = {
-        "host": {"cpu_count": os.cpu_count(), "threads": args.threads, "device": args.device, "platform": platform.platform()},
+        "host": {
+            "cpu_count": os.cpu_count(),
+            "threads": args.threads,
+            "device": args.device,
+            "platform": platform.platform(),
+        },
         "args": {k: str(v) for k, v in vars(args).items()},
     }
     small = make_scenarios(args.ratio_scenarios, seed=1)
@@ -63,20 +69,31 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.policies:
         policy = POLICIES[name]
         rollout(policy(), small[:2], horizon_s=0.5, device=args.device)  # warm-up
-        t_batch, _ = timed(lambda: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device))
-        t_seq, _ = timed(
-            lambda: [rollout(policy(), [s], horizon_s=args.ratio_horizon, device=args.device) for s in small]
+        t_batch, _ = timed(
+            lambda policy=policy: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device)
         )
-        t_big, eps = timed(lambda: rollout(policy(), big, horizon_s=args.horizon, device=args.device))
+        t_seq, _ = timed(
+            lambda policy=policy: [
+                rollout(policy(), [s], horizon_s=args.ratio_horizon, device=args.device) for s in small
+            ]
+        )
+        t_big, eps = timed(lambda policy=policy: rollout(policy(), big, horizon_s=args.horizon, device=args.device))
         steps = sum(e.num_steps - 1 for e in eps)
         results[name] = {
             "ratio_part": {
-                "scenarios": len(small), "horizon_s": args.ratio_horizon, "batched_s": t_batch,
-                "one_at_a_time_s": t_seq, "speedup": t_seq / t_batch,
+                "scenarios": len(small),
+                "horizon_s": args.ratio_horizon,
+                "batched_s": t_batch,
+                "one_at_a_time_s": t_seq,
+                "speedup": t_seq / t_batch,
             },
             "full_part": {
-                "scenarios": len(big), "horizon_s": args.horizon, "wall_s": t_big, "scenario_steps": steps,
-                "s_per_scenario": t_big / len(big), "scenario_steps_per_s": steps / t_big,
+                "scenarios": len(big),
+                "horizon_s": args.horizon,
+                "wall_s": t_big,
+                "scenario_steps": steps,
+                "s_per_scenario": t_big / len(big),
+                "scenario_steps_per_s": steps / t_big,
             },
         }
         print(

@@ -74,7 +74,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--batch-size", type=int, default=32)
     parser.add_argument("--num-workers", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (2 oversubscribes a shared 2-core box)")
     parser.add_argument("--preset", default="cpu", help="preset of the augmentation comparison")
     parser.add_argument("--presets", default="cpu,pluto", help="presets timed on pre-fetched batches")
     parser.add_argument("--device", default="cpu")

@@ -14,9 +14,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 import torch
 
-from planners.features.types import ARRAY_FIELDS, FIELD_GROUP, ContrastiveFeatures, PlutoFeatures
+from planners.features.types import ARRAY_FIELDS, FIELD_GROUP, GROUPS, ContrastiveFeatures, PlutoFeatures
 
-_GROUPS = ("agent", "map", "static", "reference")
+#: One field per padded group, whose leading axis gives the item's row count.
+_GROUP_FIELD = {g: next(n for n in ARRAY_FIELDS if FIELD_GROUP[n] == g) for g in GROUPS}
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,10 +127,9 @@ def collate(items: Sequence[PlutoFeatures | None]) -> PlutoBatch:
     out: dict[str, torch.Tensor] = {}
     for name in ARRAY_FIELDS:
         out[name] = torch.from_numpy(_pad_stack([getattr(it, name) for it in real]))
-    for group in _GROUPS:
-        counts = [next(getattr(it, n) for n in ARRAY_FIELDS if FIELD_GROUP[n] == group).shape[0] for it in real]
-        size = out[next(n for n in ARRAY_FIELDS if FIELD_GROUP[n] == group)].shape[1]
-        out[f"{group}_mask"] = torch.arange(size)[None, :] < torch.as_tensor(counts)[:, None]
+    for group, name in _GROUP_FIELD.items():
+        counts = torch.as_tensor([getattr(it, name).shape[0] for it in real])
+        out[f"{group}_mask"] = torch.arange(out[name].shape[1])[None, :] < counts[:, None]
     out["augmented"] = torch.as_tensor([bool(it.augmented) for it in real])
     return PlutoBatch(**out, scene_id=[it.scene_id for it in real], num_skipped=len(items) - len(real))
 

@@ -26,8 +26,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     status = run_grid(grid, args.out, jobs=args.jobs, only=args.only)
     failed = {k: v for k, v in status.items() if v.startswith("failed")}
-    print(f"{grid.name}: {sum(v == 'done' for v in status.values())} run, "
-          f"{sum(v == 'skipped' for v in status.values())} skipped, {len(failed)} failed")
+    print(
+        f"{grid.name}: {sum(v == 'done' for v in status.values())} run, "
+        f"{sum(v == 'skipped' for v in status.values())} skipped, {len(failed)} failed"
+    )
     for k, v in failed.items():
         print(f"  {k}: {v}")
     return 1 if failed else 0

@@ -76,8 +76,12 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI."""
-    axis_keys = sorted({k for r in rows for k in r} - set(TABLE_COLUMNS) - {f"{k}_std" for k in TABLE_COLUMNS}
-                       - {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"})
+    axis_keys = sorted(
+        {k for r in rows for k in r}
+        - set(TABLE_COLUMNS)
+        - {f"{k}_std" for k in TABLE_COLUMNS}
+        - {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"}
+    )
     head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values()) + ["Δ score (95 % CI)", "wall (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:

@@ -195,20 +195,12 @@ class PlutoFeatures:
 #: Array fields of :class:`PlutoFeatures`, in declaration order.
 ARRAY_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(PlutoFeatures) if f.name not in ("scene_id", "augmented"))
 
-#: Which padded group (mask) the leading axis of each array field belongs to; None = fixed size.
+#: Padded groups: the leading axis of every field with this prefix is padded and masked together.
+GROUPS: tuple[str, ...] = ("agent", "map", "static", "reference")
+
+#: Which padded group the leading axis of each array field belongs to; None = fixed size (ego fields).
 FIELD_GROUP: dict[str, str | None] = {
-    name: (
-        "agent"
-        if name.startswith("agent_")
-        else "map"
-        if name.startswith("map_")
-        else "static"
-        if name.startswith("static_")
-        else "reference"
-        if name.startswith("reference_")
-        else None
-    )
-    for name in ARRAY_FIELDS
+    name: next((g for g in GROUPS if name.startswith(f"{g}_")), None) for name in ARRAY_FIELDS
 }
 
 

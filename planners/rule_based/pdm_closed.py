@@ -33,7 +33,7 @@ from planners.sim.dynamics import bicycle_step
 from planners.sim.rollout import PlannerInput
 from planners.sim.scenarios import ScenarioBatch
 from planners.sim.state import SimState
-from planners.sim.tracker import LQRConfig, lqr_commands, reference_profiles
+from planners.sim.tracker import DEFAULT_LQR, LQRConfig, lqr_commands, reference_profiles
 from surround_aug.datatypes import MapData, TrafficLight
 from surround_aug.geometry.boxes import box_corners_torch
 from surround_aug.geometry.polylines import resample_by_spacing
@@ -227,7 +227,7 @@ def rect_overlap(offset, heading_a, heading_b, length_a, width_a, length_b, widt
 class PDMClosedPolicy:
     """PDM-Closed-style planner (module docstring). Returns ``(B, output_steps + 1, 3)`` rear-axle poses."""
 
-    def __init__(self, config: PDMConfig = PDMConfig(), tracker: LQRConfig = LQRConfig(), score: bool = True) -> None:
+    def __init__(self, config: PDMConfig = PDMConfig(), tracker: LQRConfig = DEFAULT_LQR, score: bool = True) -> None:
         self.config, self.tracker, self.score = config, tracker, score
         self._batch: ScenarioBatch | None = None
         self._paths: RoutePaths | None = None
@@ -246,7 +246,6 @@ class PDMClosedPolicy:
         offsets = torch.tensor(cfg.lateral_offsets, dtype=torch.float64, device=dev)
         fractions = torch.tensor(cfg.speed_fractions, dtype=torch.float64, device=dev)
         n_o, n_f = len(offsets), len(fractions)
-        k = observation.agent_step
 
         s_ego, l_ego = (x[:, 0] for x in project_on_path(state.pose[:, None, :2], paths.points, paths.spacing))
         obstacles = self._obstacles(observation, paths)
@@ -274,7 +273,9 @@ class PDMClosedPolicy:
             lanes = paths.stop_lane[i]
             ok = lanes[1:] >= 0
             if ok.any():
-                lights = torch.as_tensor(spec.scene.traffic_lights[lanes[1:][ok].cpu().numpy(), int(steps[i])], device=batch.device)
+                lights = torch.as_tensor(
+                    spec.scene.traffic_lights[lanes[1:][ok].cpu().numpy(), int(steps[i])], device=batch.device
+                )
                 red[i, 1:][ok] = lights == TrafficLight.RED
         zeros = torch.zeros_like(paths.stop_s)
         return {
@@ -311,7 +312,9 @@ class PDMClosedPolicy:
     def _poses(self, paths, rows, s_ego, l_ego, off, speeds) -> torch.Tensor:
         """``(R, Q, K, 3)`` rear-axle poses along the offset paths for speed profiles ``(R, Q, K)``."""
         cfg = self.config
-        s = s_ego[:, None, None] + torch.cat([torch.zeros_like(speeds[..., :1]), torch.cumsum(speeds[..., 1:] * cfg.dt, -1)], -1)
+        s = s_ego[:, None, None] + torch.cat(
+            [torch.zeros_like(speeds[..., :1]), torch.cumsum(speeds[..., 1:] * cfg.dt, -1)], -1
+        )
         ramp = cfg.lateral_ramp
         u = ((s - s_ego[:, None, None]) / ramp).clamp(0.0, 1.0)
         lat = l_ego[:, None, None] + (off[..., None] - l_ego[:, None, None]) * (3 * u**2 - 2 * u**3)
@@ -390,7 +393,13 @@ class PDMClosedPolicy:
             if len(ib):
                 st = steps[it]
                 ok = rect_overlap(
-                    d[ib, iq, it, ia], hh[ib, iq, it], a_head[ib, ia, st], ego_len, ego_w, a_size[ib, ia, 0], a_size[ib, ia, 1]
+                    d[ib, iq, it, ia],
+                    hh[ib, iq, it],
+                    a_head[ib, ia, st],
+                    ego_len,
+                    ego_w,
+                    a_size[ib, ia, 0],
+                    a_size[ib, ia, 1],
                 )
                 rel = a_pos[ib, ia, st] - sim[ib, iq, st, :2]
                 ang = wrap_angle(torch.atan2(rel[:, 1], rel[:, 0]) - hh[ib, iq, it]).abs()
@@ -399,10 +408,18 @@ class PDMClosedPolicy:
             return out
 
         d0 = center[:, :, 0, None] - a_pos_t[:, None, 0]  # (B, Q, A, 2)
-        overlap_now = rect_overlap(
-            d0, h[:, :, :1].expand_as(d0[..., 0]), a_head[:, None, :, 0].expand_as(d0[..., 0]), ego_len, ego_w,
-            a_size[:, None, :, 0], a_size[:, None, :, 1],
-        ) & a_valid[:, None]
+        overlap_now = (
+            rect_overlap(
+                d0,
+                h[:, :, :1].expand_as(d0[..., 0]),
+                a_head[:, None, :, 0].expand_as(d0[..., 0]),
+                ego_len,
+                ego_w,
+                a_size[:, None, :, 0],
+                a_size[:, None, :, 1],
+            )
+            & a_valid[:, None]
+        )
         all_steps = torch.arange(1, n, device=sim.device)
         fault_step = hits(0.0, math.radians(150.0), all_steps)  # (B, Q, N - 1)
         first = torch.where(fault_step, t[1:], torch.full_like(t[1:], math.inf)).amin(-1)
@@ -439,8 +456,11 @@ class PDMClosedPolicy:
         jerk = torch.diff(acc, dim=-1) / dt
         yaw_acc = torch.diff(yaw, dim=-1) / dt
         comfort = (
-            (acc > LON_ACCEL_BOUNDS[0]).all(-1) & (acc < LON_ACCEL_BOUNDS[1]).all(-1) & (jerk.abs() < MAX_LON_JERK).all(-1)
-            & (yaw.abs() < MAX_YAW_RATE).all(-1) & (yaw_acc.abs() < MAX_YAW_ACCEL).all(-1)
+            (acc > LON_ACCEL_BOUNDS[0]).all(-1)
+            & (acc < LON_ACCEL_BOUNDS[1]).all(-1)
+            & (jerk.abs() < MAX_LON_JERK).all(-1)
+            & (yaw.abs() < MAX_YAW_RATE).all(-1)
+            & (yaw_acc.abs() < MAX_YAW_ACCEL).all(-1)
         ).to(torch.float64)
 
         multiplicative = no_collision * drivable_t.to(torch.float64) * direction

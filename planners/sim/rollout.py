@@ -23,7 +23,7 @@ from planners.sim.scenarios import (
     unknown_lights,
 )
 from planners.sim.state import PACIFICA, STATE_COLUMNS, SimState, VehicleParameters
-from planners.sim.tracker import LQRConfig, lqr_commands, reference_profiles
+from planners.sim.tracker import DEFAULT_LQR, LQRConfig, lqr_commands, reference_profiles
 from surround_aug.datatypes import AgentTracks, Provenance, Sample, SampleWindow, Scene
 
 
@@ -111,10 +111,15 @@ def observation_samples(observation: PlannerInput, future_steps: int = 80) -> li
             heading=np.concatenate([np.concatenate([ego["heading"][i][None], hist.heading]), pad2[..., 0]], 1),
             velocity=np.concatenate([np.concatenate([ego["velocity"][i][None], hist.velocity]), pad2], 1),
             size=np.concatenate(
-                [np.concatenate([np.broadcast_to([veh.length, veh.width], (1, HISTORY_STEPS, 2)), hist.size]),
-                 np.broadcast_to(size_now[:, None], (n, future_steps, 2))], 1
+                [
+                    np.concatenate([np.broadcast_to([veh.length, veh.width], (1, HISTORY_STEPS, 2)), hist.size]),
+                    np.broadcast_to(size_now[:, None], (n, future_steps, 2)),
+                ],
+                1,
             ),
-            valid=np.concatenate([np.concatenate([ego["valid"][i][None], valid]), np.zeros((n, future_steps), bool)], 1),
+            valid=np.concatenate(
+                [np.concatenate([ego["valid"][i][None], valid]), np.zeros((n, future_steps), bool)], 1
+            ),
             agent_type=np.concatenate([tr.agent_type[[spec.expert_row]], tr.agent_type[keep]]),
             track_id=np.concatenate([tr.track_id[[spec.expert_row]], tr.track_id[keep]]),
         )
@@ -160,7 +165,7 @@ def simulate(
     *,
     replan_interval_steps: int = 1,
     keep_plans: bool = False,
-    tracker: LQRConfig = LQRConfig(),
+    tracker: LQRConfig = DEFAULT_LQR,
     vehicle: VehicleParameters = PACIFICA,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     """Run the closed loop on a built batch.
@@ -260,7 +265,7 @@ def rollout(
     replan_interval_steps: int = 1,
     device: str | torch.device = "cpu",
     keep_plans: bool = False,
-    tracker: LQRConfig = LQRConfig(),
+    tracker: LQRConfig = DEFAULT_LQR,
     vehicle: VehicleParameters = PACIFICA,
 ) -> list[ClosedLoopEpisode]:
     """Simulate all ``scenarios`` in lock-step as one batch and return one episode each (input order).
@@ -270,7 +275,11 @@ def rollout(
     """
     batch = build_batch(scenarios, horizon_s, device, vehicle)
     trace, plans = simulate(
-        policy, batch, replan_interval_steps=replan_interval_steps, keep_plans=keep_plans, tracker=tracker,
+        policy,
+        batch,
+        replan_interval_steps=replan_interval_steps,
+        keep_plans=keep_plans,
+        tracker=tracker,
         vehicle=vehicle,
     )
     return episodes_from_trace(batch, trace, plans, vehicle)

@@ -49,16 +49,24 @@ class ClosedLoopScenario:
     def __post_init__(self) -> None:
         sid, file = self.scene.scene_id, self.scene.source_file or None
         if abs(self.scene.dt - SIM_DT) > 1e-6:
-            raise SceneValidationError(sid, "dt", f"closed-loop simulation runs at {SIM_DT} s, the scene has {self.scene.dt} s", file)
+            raise SceneValidationError(
+                sid, "dt", f"closed-loop simulation runs at {SIM_DT} s, the scene has {self.scene.dt} s", file
+            )
         if not 0 <= self.expert_row < self.scene.num_agents:
             raise SceneValidationError(sid, "expert_index", f"expert row {self.expert_row} is not an agent row", file)
         if not 0 <= self.start_step < self.scene.num_steps - 1:
             raise SceneValidationError(
-                sid, "timestamps", f"start step {self.start_step} leaves no step to simulate (T={self.scene.num_steps})", file
+                sid,
+                "timestamps",
+                f"start step {self.start_step} leaves no step to simulate (T={self.scene.num_steps})",
+                file,
             )
         if not self.scene.tracks.valid[self.expert_row, self.start_step]:
             raise SceneValidationError(
-                sid, "tracks.valid", f"expert row {self.expert_row} is not observed at start step {self.start_step}", file
+                sid,
+                "tracks.valid",
+                f"expert row {self.expert_row} is not observed at start step {self.start_step}",
+                file,
             )
 
     @classmethod
@@ -81,7 +89,9 @@ class ClosedLoopScenario:
                 cand = scene.tracks.valid[:, start_step] & (scene.tracks.agent_type == AgentType.VEHICLE)
                 if not cand.any():
                     raise SceneValidationError(
-                        scene.scene_id, "tracks", f"no vehicle observed at step {start_step} to act as the ego",
+                        scene.scene_id,
+                        "tracks",
+                        f"no vehicle observed at step {start_step} to act as the ego",
                         scene.source_file or None,
                     )
                 dist = np.linalg.norm(scene.tracks.position[:, start_step], axis=-1)
@@ -121,7 +131,15 @@ def expert_states(tracks: AgentTracks, row: int, dt: float, vehicle: VehiclePara
         steer = np.arctan(yaw_rate * vehicle.wheel_base / np.abs(speed))
     steer = np.where(np.abs(speed) < 0.2, 0.0, np.clip(steer, -vehicle.max_steering, vehicle.max_steering))
     out = np.stack(
-        [pos[:, 0] - vehicle.rear_to_center * c, pos[:, 1] - vehicle.rear_to_center * s, h, speed, accel, steer, yaw_rate],
+        [
+            pos[:, 0] - vehicle.rear_to_center * c,
+            pos[:, 1] - vehicle.rear_to_center * s,
+            h,
+            speed,
+            accel,
+            steer,
+            yaw_rate,
+        ],
         -1,
     )
     out[~valid] = np.nan
@@ -204,7 +222,9 @@ def build_batch(
     if len(empty):
         s = specs[empty[0]]
         raise SceneValidationError(
-            s.scene.scene_id, "tracks.valid", f"expert row {s.expert_row} is observed only at start step {s.start_step}",
+            s.scene.scene_id,
+            "tracks.valid",
+            f"expert row {s.expert_row} is observed only at start step {s.start_step}",
             s.scene.source_file or None,
         )
     t_max = int(steps.max())
@@ -245,7 +265,11 @@ def build_batch(
         if spec.expert_row == scene.expert_index and len(scene.route_lanes):
             routes.append(scene.route_lanes)
         else:
-            routes.append(match_route(scene.map, tr.position[spec.expert_row, k0 : last + 1], tr.heading[spec.expert_row, k0 : last + 1]))
+            routes.append(
+                match_route(
+                    scene.map, tr.position[spec.expert_row, k0 : last + 1], tr.heading[spec.expert_row, k0 : last + 1]
+                )
+            )
 
     def t(x, dtype=torch.float64):
         return torch.as_tensor(x, dtype=dtype, device=device)

@@ -85,7 +85,9 @@ class SimState:
 
     def where(self, keep: torch.Tensor, other: SimState) -> SimState:
         """Rows of ``self`` where ``keep`` ``(B,)`` is True, else rows of ``other``."""
-        return SimState(**{k: torch.where(keep, getattr(self, k), getattr(other, k)) for k in self.__dataclass_fields__})
+        return SimState(
+            **{k: torch.where(keep, getattr(self, k), getattr(other, k)) for k in self.__dataclass_fields__}
+        )
 
     def index(self, rows: torch.Tensor | slice) -> SimState:
         """The sub-batch ``rows``."""

@@ -60,8 +60,13 @@ def road_scene(
     s = s0[:, None] + speeds[lanes][:, None] * t[None]
     # Arc length along each lane is measured on the reference lane: scale by the lane's radius ratio.
     scale = 1.0 if np.isinf(radius) else radius / (radius - lanes * lane_width)
-    pos, head = zip(*(_lane_pose(s[i] * (scale if np.isscalar(scale) else scale[i]), lanes[i] * lane_width, radius)
-                      for i in range(len(s0))), strict=True)
+    pos, head = zip(
+        *(
+            _lane_pose(s[i] * (scale if np.isscalar(scale) else scale[i]), lanes[i] * lane_width, radius)
+            for i in range(len(s0))
+        ),
+        strict=True,
+    )
     pos, head = np.stack(pos), np.stack(head)
     speed = speeds[lanes][:, None].repeat(num_steps, 1)
     vel = speed[..., None] * np.stack([np.cos(head), np.sin(head)], -1)
@@ -75,4 +80,6 @@ def road_scene(
         agent_type=np.full(a, AgentType.VEHICLE, np.int8),
         track_id=np.asarray([f"v{i}" for i in range(a)]),
     )
-    return scene_from_tracks(tracks, map_data, dt=dt, expert_index=0, scene_id=scene_id, route_lanes=np.asarray([expert_lane]))
+    return scene_from_tracks(
+        tracks, map_data, dt=dt, expert_index=0, scene_id=scene_id, route_lanes=np.asarray([expert_lane])
+    )

@@ -43,6 +43,10 @@ class LQRConfig:
             raise ValueError(f"invalid LQR config {self}: the regularisation penalties must be > 0")
 
 
+#: nuPlan's default tracker settings.
+DEFAULT_LQR = LQRConfig()
+
+
 @dataclass(frozen=True, eq=False)
 class ReferenceProfiles:
     """Fitted profiles of a planned trajectory, one value per displacement (``M = N - 1``).
@@ -79,7 +83,7 @@ def _velocity_fit_operator(m: int, dt: float, jerk_penalty: float) -> np.ndarray
     return (c / dt) @ solution
 
 
-def reference_profiles(poses: torch.Tensor, config: LQRConfig = LQRConfig()) -> ReferenceProfiles:
+def reference_profiles(poses: torch.Tensor, config: LQRConfig = DEFAULT_LQR) -> ReferenceProfiles:
     """Velocity and curvature profiles ``(B, N - 1)`` of planned poses ``(B, N, 3)`` (module docstring)."""
     if poses.ndim != 3 or poses.shape[-1] != 3 or poses.shape[1] < 2:
         raise ValueError(f"planned trajectory must be (B, N >= 2, 3), got {tuple(poses.shape)}")
@@ -88,7 +92,9 @@ def reference_profiles(poses: torch.Tensor, config: LQRConfig = LQRConfig()) -> 
     diff = poses[:, 1:] - poses[:, :-1]
     heading = poses[:, :-1, 2]
     along = torch.cos(heading) * diff[..., 0] + torch.sin(heading) * diff[..., 1]  # (B, M)
-    operator = torch.as_tensor(_velocity_fit_operator(m, dt, config.jerk_penalty), dtype=poses.dtype, device=poses.device)
+    operator = torch.as_tensor(
+        _velocity_fit_operator(m, dt, config.jerk_penalty), dtype=poses.dtype, device=poses.device
+    )
     velocity = along @ operator.T
     # Curvature: A = diag(v) C, minimise ||A x - dpsi||^2 + x^T Q x.
     c = torch.as_tensor(_integration_matrix(m, dt), dtype=poses.dtype, device=poses.device)
@@ -107,7 +113,7 @@ def lqr_commands(
     poses: torch.Tensor,
     profiles: ReferenceProfiles,
     step: int = 0,
-    config: LQRConfig = LQRConfig(),
+    config: LQRConfig = DEFAULT_LQR,
     vehicle: VehicleParameters = PACIFICA,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Commands ``(accel (B,) m/s^2, steering rate (B,) rad/s)`` to track ``poses`` ``(B, N, 3)``.
@@ -164,7 +170,7 @@ def _suffix_sum(x: torch.Tensor) -> torch.Tensor:
 def track(
     state: SimState,
     poses: torch.Tensor,
-    config: LQRConfig = LQRConfig(),
+    config: LQRConfig = DEFAULT_LQR,
     vehicle: VehicleParameters = PACIFICA,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Closed-loop use: fit the profiles of ``poses`` ``(B, N, 3)`` and return the commands at its pose 0."""

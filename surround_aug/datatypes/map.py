@@ -34,7 +34,9 @@ class Polylines:
     def from_list(cls, polylines: Sequence[np.ndarray]) -> Polylines:
         counts = [len(p) for p in polylines]
         offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        points = np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in polylines]) if polylines else np.zeros((0, 2))
+        points = (
+            np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in polylines]) if polylines else np.zeros((0, 2))
+        )
         return cls(points=points, offsets=offsets)
 
     @classmethod
@@ -241,7 +243,9 @@ class MapData:
                 )
         for name, shape in (("is_connector", (n,)), ("speed_limit", (n,))):
             if getattr(self, name).shape != shape:
-                raise SceneValidationError(scene_id, f"map.{name}", f"expected {shape}, got {getattr(self, name).shape}", file)
+                raise SceneValidationError(
+                    scene_id, f"map.{name}", f"expected {shape}, got {getattr(self, name).shape}", file
+                )
         if self.stop_lines.shape[1:] != (2, 2) or len(self.stop_line_lane) != len(self.stop_lines):
             raise SceneValidationError(scene_id, "map.stop_lines", "expected (S, 2, 2) with one lane per line", file)
         if ((self.stop_line_lane < -1) | (self.stop_line_lane >= n)).any():

@@ -131,9 +131,7 @@ def make_sample(scene: Scene, current_step: int, window: SampleWindow, ego: int 
     """
     expert = designate_expert(scene, current_step, window)
     if expert < 0:
-        raise ValueError(
-            f"scene '{scene.scene_id}': no expert is observed over the window around step {current_step}"
-        )
+        raise ValueError(f"scene '{scene.scene_id}': no expert is observed over the window around step {current_step}")
     ego = expert if ego is None else ego
     start, stop = current_step - window.current, current_step + window.future_steps + 1
     present = scene.tracks.valid[:, start:stop].any(axis=1)
@@ -165,5 +163,3 @@ def make_sample(scene: Scene, current_step: int, window: SampleWindow, ego: int 
         source=scene.source,
         tags=scene.tags,
     )
-
-

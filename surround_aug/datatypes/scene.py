@@ -84,7 +84,10 @@ class Scene:
                     f"{steps.max():.6g} s): check the units (s, not ms or us)",
                 )
         if self.traffic_lights.shape != (self.map.num_lanes, t):
-            fail("traffic_lights", f"shape mismatch: expected (L={self.map.num_lanes}, T={t}), got {self.traffic_lights.shape}")
+            fail(
+                "traffic_lights",
+                f"shape mismatch: expected (L={self.map.num_lanes}, T={t}), got {self.traffic_lights.shape}",
+            )
         if not (-1 <= self.expert_index < self.tracks.num_agents):
             fail("expert_index", f"{self.expert_index} is not a row of the {self.tracks.num_agents} agents")
         if ((self.route_lanes < 0) | (self.route_lanes >= self.map.num_lanes)).any():

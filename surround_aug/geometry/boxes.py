@@ -34,14 +34,17 @@ def _overlap(corners_a, corners_b, lib):
         corners_a, corners_b = np.broadcast_arrays(corners_a, corners_b)
     else:
         corners_a, corners_b = torch.broadcast_tensors(corners_a, corners_b)
+
     # Axes: the two edge normals of each box, (..., 4, 2).
     def normals(corners):
         e1 = corners[..., 1, :] - corners[..., 0, :]
         e2 = corners[..., 2, :] - corners[..., 1, :]
         return lib.stack([e1, e2], -2)
 
-    axes = lib.concatenate([normals(corners_a), normals(corners_b)], -2) if lib is np else torch.cat(
-        [normals(corners_a), normals(corners_b)], -2
+    axes = (
+        lib.concatenate([normals(corners_a), normals(corners_b)], -2)
+        if lib is np
+        else torch.cat([normals(corners_a), normals(corners_b)], -2)
     )
     # Projections: (..., 4 axes, 4 corners)
     pa = (corners_a[..., None, :, :] * axes[..., :, None, :]).sum(-1)

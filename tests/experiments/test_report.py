@@ -12,10 +12,18 @@ def _write_cell(root: Path, variant: str, size: int, seed: int, scores: dict[str
     d.mkdir(parents=True)
     mean = sum(scores.values()) / len(scores)
     summary = {"score": mean, "collisions": 0.9, "ttc": 0.8, "drivable": 1.0, "comfort": 0.7, "progress": 0.6}
-    (d / "result.json").write_text(json.dumps({
-        "cell_id": cell_id, "variant": variant, "axes": {"size": size, "seed": seed}, "summary": summary,
-        "timing": {"total_s": 10.0}, "hardware": {"cpu": "test"},
-    }))
+    (d / "result.json").write_text(
+        json.dumps(
+            {
+                "cell_id": cell_id,
+                "variant": variant,
+                "axes": {"size": size, "seed": seed},
+                "summary": summary,
+                "timing": {"total_s": 10.0},
+                "hardware": {"cpu": "test"},
+            }
+        )
+    )
     with (d / "scenarios.csv").open("w") as fh:
         fh.write("scenario_id,score\n" + "".join(f"{k},{v}\n" for k, v in scores.items()))
 

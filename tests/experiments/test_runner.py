@@ -21,7 +21,14 @@ def test_expand_grid_is_the_full_product():
     ids = {c.cell_id for c in grid.cells}
     assert "aug__size20__seed1" in ids and len(ids) == 8
     aug = next(c for c in grid.cells if c.cell_id == "aug__size10__seed0")
-    assert aug.params == {"preset": "cpu", "size": 10, "seed": 0, "augment": True, "tau": float("inf"), "variant": "aug"}
+    assert aug.params == {
+        "preset": "cpu",
+        "size": 10,
+        "seed": 0,
+        "augment": True,
+        "tau": float("inf"),
+        "variant": "aug",
+    }
 
 
 def test_bad_grids_name_the_key():

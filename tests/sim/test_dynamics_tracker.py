@@ -16,7 +16,9 @@ DT = 0.1
 
 
 def _state(**kw) -> SimState:
-    base = dict(x=0.0, y=0.0, heading=0.0, velocity=0.0, acceleration=0.0, steering=0.0, yaw_rate=0.0, steering_rate=0.0)
+    base = dict(
+        x=0.0, y=0.0, heading=0.0, velocity=0.0, acceleration=0.0, steering=0.0, yaw_rate=0.0, steering_rate=0.0
+    )
     base.update(kw)
     return SimState(**{k: torch.tensor([v], dtype=torch.float64) for k, v in base.items()})
 

@@ -207,11 +207,11 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
     busy = set()
     green = np.flatnonzero((net.lane_phase >= 0) & (lights0 == TrafficLight.GREEN))
     for src in np.unique(net.approach_lane[green]).tolist():
-        if rng.random() < 0.6 and src != first:
+        if rng.random() < 0.9 and src != first:
             conn = int(rng.choice(green[net.approach_lane[green] == src]))
             r = _route_choice(net, conn, config.turn_weights, rng, 1)
             routes.append(int(r[0]))
-            ss.append(float(net.lane_start[r[0], conn] + rng.uniform(3.0, 0.45 * net.lane_length[conn])))
+            ss.append(float(net.lane_start[r[0], conn] + rng.uniform(3.0, max(3.5, 0.25 * net.lane_length[conn]))))
             kinds.append(0)
             arrivals.append(0.0)
             prev.append(-1)

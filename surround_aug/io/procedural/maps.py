@@ -231,13 +231,18 @@ def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, i
     d.drivable.append(np.asarray(hull.exterior.coords)[:-1])
     for a, phi_a in enumerate(arm_angles):
         h_in = phi_a + np.pi
+        turns = {b: float(wrap_angle(phi_b - h_in)) for b, phi_b in enumerate(arm_angles) if b != a}
+        has_left = any(t > 0.3 for t in turns.values())
+        # lane 0 is a dedicated left-turn lane where the approach has a left turn; the others go straight,
+        # aligned on the rightmost exit lanes, and the rightmost one may also turn right
+        through = [k for k in range(n_in) if not (has_left and k == 0)][-n_out:]
         for b, phi_b in enumerate(arm_angles):
             if a == b:
                 continue
-            turn_angle = float(wrap_angle(phi_b - h_in))
+            turn_angle = turns[b]
             if abs(turn_angle) < 0.3:
                 turn = TURN_STRAIGHT
-                pairs = [(k, min(k - (n_in == 3), n_out - 1)) for k in range(1 if n_in == 3 else 0, n_in)]
+                pairs = [(k, j + n_out - len(through)) for j, k in enumerate(through)]
             elif turn_angle > 0:
                 turn, pairs = TURN_LEFT, [(0, 0)]
             else:

@@ -300,7 +300,8 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
         # leader of every vehicle among the active ones, on any route sharing a lane with its own
         due = ~active & ~done & ~entered & (~has_prev | entered[prev]) & (now + h >= veh.arrival)
         gap = s[None] + view.off - s[:, None]
-        ok = (gap > 0) & (s[None] >= view.lo) & (s[None] <= view.hi) & active[None]
+        ahead = (gap > 0) | ((gap >= 0) & due[:, None])  # a waiting arrival sees a vehicle still at the border
+        ok = ahead & (s[None] >= view.lo) & (s[None] <= view.hi) & active[None]
         bumper = np.where(ok, gap - half_sum, np.inf)
         kk = bumper.argmin(1)
         lead_gap = bumper[np.arange(a), kk]

@@ -184,3 +184,13 @@ def test_interaction_labels_match_a_naive_double_loop(seed):
     valid[0, cur + 1 :] = True
     tracks = tracks_from_positions(positions, DT, valid=valid)
     np.testing.assert_array_equal(interaction_labels(tracks, cur, 8, 4.0), naive_labels(tracks, cur, 8, 4.0))
+
+
+def test_insertion_copies_the_ego_when_no_agent_drives_at_its_speed():
+    s = sample_from([constant_velocity(0.0, 0.0, 15.0), constant_velocity(-30.0, 3.5, 5.0)], straight_road(2))
+    _, negative = ContrastiveAugmenter()(s, np.random.default_rng(1))
+    assert negative.tracks.track_id[-1] == "inserted:0"
+    ratio = np.linalg.norm(negative.tracks.velocity[-1], axis=-1) / 15.0  # the ego's constant speed, scaled
+    assert np.ptp(ratio) < 1e-9 and 0.0 <= ratio[0] <= 0.8
+    size = negative.tracks.size[-1, CURRENT] / s.tracks.size[0, CURRENT]
+    assert abs(size[0] - size[1]) < 1e-12 and 0.9 <= size[0] <= 1.1

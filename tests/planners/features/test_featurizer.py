@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from feature_scenes import CURRENT, DT, T, constant_velocity, highway_sample, line, sample_from
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planners.collate import collate
 from planners.features import NoReferenceLineError, PlutoFeatureConfig, PlutoFeaturizer, SkipInvalid
@@ -16,6 +18,12 @@ from surround_aug.geometry.se2 import make_transform
 from surround_aug.reframe import reframe
 
 FEATURIZER = PlutoFeaturizer()
+# map points 20 m apart from x = -97.3: none falls on the validity square's edge (|x| = 120), where rounding decides
+SAMPLE = sample_from(
+    [constant_velocity(0.0, 0.0, 10.0), constant_velocity(16.0, 0.0, 8.0), constant_velocity(-15.0, 3.5, 12.0)],
+    straight_road(2, x0=-97.3),
+)
+REFERENCE = FEATURIZER(SAMPLE)
 
 EXPECTED_DTYPES = {
     "agent_type": np.int64,
@@ -206,11 +214,13 @@ def test_no_reference_line_raises_and_skip_invalid_counts():
     assert batch.batch_size == 1 and batch.num_skipped == 1
 
 
-def test_featurizer_does_not_mutate_and_is_frame_invariant():
-    s = highway_sample()
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-1e4, 1e4), st.floats(-1e4, 1e4), st.floats(-np.pi, np.pi))
+def test_featurizer_does_not_mutate_and_is_frame_invariant(x, y, theta):
+    """Features depend only on the scene, not on the frame it is stored in."""
+    s = SAMPLE
     before = s.tracks.position.copy()
-    a = FEATURIZER(s)
-    b = FEATURIZER(reframe(s, make_transform(-7.0, 3.0, 2.0)))
+    b = FEATURIZER(reframe(s, make_transform(x, y, theta)))
     np.testing.assert_array_equal(s.tracks.position, before)
     for name in ARRAY_FIELDS:
-        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=2e-4, err_msg=name)
+        np.testing.assert_allclose(getattr(REFERENCE, name), getattr(b, name), atol=2e-4, err_msg=name)

@@ -93,6 +93,9 @@ def test_featurizer_reference_lines_on_the_t_junction():
     # polygons: lanes 0, 3, 4 typed 0 and connectors 1, 2 typed 1; route flags
     np.testing.assert_array_equal(f.map_polygon_type, [0, 1, 1, 0, 0])
     np.testing.assert_array_equal(f.map_polygon_on_route, [True, True, False, True, False])
+    one = PlutoFeaturizer(PlutoFeatureConfig(max_ref_lines=1))(s)
+    assert one.num_reference_lines == 1
+    np.testing.assert_array_equal(one.reference_position, f.reference_position[:1])
 
 
 def test_crosswalk_rectangle_midline_and_edges():
