@@ -19,7 +19,7 @@ import numpy as np
 
 from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
 from surround_aug.geometry.se2 import wrap_angle
-from surround_aug.io.procedural.maps import KINDS, SPACING, RoadNetwork, build_network
+from surround_aug.io.procedural.maps import KINDS, SPACING, TURN_LEFT, TURN_STRAIGHT, RoadNetwork, build_network
 from surround_aug.io.procedural.traffic import PedestrianPlans, Vehicles, light_states, pedestrian_plans, signal_plan, simulate
 
 #: Map variants per kind: (lanes, speed limit m/s) pairs drawn uniformly.
@@ -95,23 +95,23 @@ class ProceduralConfig:
     """
 
     kinds: tuple[str, ...] = KINDS
-    kind_weights: tuple[float, ...] = (0.5, 0.25, 0.25)
+    kind_weights: tuple[float, ...] = (0.5, 0.3, 0.2)
     duration_s: float = 12.0
     dt: float = 0.1
     sim_dt: float = 0.2
-    vehicle_gap_m: float = 22.0
+    vehicle_gap_m: float = 35.0
     arrival_rate: float = 0.08
-    turn_weights: tuple[float, float, float] = (0.5, 0.25, 0.25)
+    turn_weights: tuple[float, float, float] = (0.4, 0.3, 0.3)
     lane_change_prob: float = 0.3
     truck_prob: float = 0.07
     bicycle_prob: float = 0.1
     pedestrian_rate: float = 1.5
     parked_prob: float = 0.3
-    green_s: float = 9.0
+    green_s: float = 6.0
     yellow_s: float = 3.0
-    all_red_s: float = 1.5
-    walk_s: float = 7.0
-    clearance_s: float = 4.0
+    all_red_s: float = 1.0
+    walk_s: float = 6.0
+    clearance_s: float = 3.0
     noise: NoiseConfig = field(default_factory=NoiseConfig)
 
     def __post_init__(self) -> None:
@@ -157,13 +157,21 @@ def arm_length(kind: str, speed_limit: float, duration_s: float) -> float:
     return float(max(100.0, 20.0 * math.ceil(need / 20.0)))
 
 
-def _route_choice(net: RoadNetwork, lane: int, turn_weights, rng, n: int, bicycle: bool = False) -> np.ndarray:
+def _route_choice(net: RoadNetwork, lane: int, turn_weights, rng, n: int, kind: int = 0) -> np.ndarray | None:
+    """``n`` routes through ``lane`` drawn by turn weight; bicycles (kind 2) never turn left and trucks
+    (kind 1, whose rigid 8-12.5 m box would sweep the next lane in a tight turn) only go straight.
+    None if no route through the lane suits the kind."""
     options = net.routes_with_lane[lane]
     options = options[options >= 0]
-    w = np.asarray(turn_weights, float)[net.route_turn[options]]
-    if bicycle:
-        w = w * (net.route_turn[options] != 1)
+    turn = net.route_turn[options]
+    w = np.asarray(turn_weights, float)[turn]
+    if kind == 1:
+        w = w * (turn == TURN_STRAIGHT)
+    elif kind == 2:
+        w = w * (turn != TURN_LEFT)
     if w.sum() <= 0:
+        if kind != 0:
+            return None
         w = np.ones(len(options))
     return rng.choice(options, size=n, p=w / w.sum())
 
@@ -235,10 +243,12 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
         if lane == first:
             keep &= np.abs(u - expert_s) > (size + TRUCK_LENGTH[1]) / 2 + 3.0
         u, kind, size = u[keep], kind[keep], size[keep]
-        for k in (0, 1, 2):
+        for k in (1, 2, 0):
             sel = kind == k
-            if sel.any():
-                r = _route_choice(net, lane, config.turn_weights, rng, int(sel.sum()), bicycle=k == 2)
+            r = _route_choice(net, lane, config.turn_weights, rng, int(sel.sum()), k) if sel.any() else None
+            if r is None and sel.any():  # no suitable route for a truck/bicycle here: make them cars
+                kind[sel] = 0
+            elif r is not None:
                 routes.extend(r.tolist())
                 ss.extend((net.lane_start[r, lane] + u[sel]).tolist())
                 kinds.extend([k] * int(sel.sum()))
@@ -251,8 +261,10 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
         times = times[times < config.duration_s]
         if not len(times):
             continue
-        kind = np.where(rng.random(len(times)) < config.truck_prob, 1, 0)
+        kind = np.zeros(len(times), np.int64)
         r = _route_choice(net, lane, config.turn_weights, rng, len(times))
+        straight = net.route_turn[r] == TURN_STRAIGHT
+        kind[straight & (rng.random(len(times)) < config.truck_prob)] = 1
         base = len(routes)
         routes.extend(r.tolist())
         ss.extend([0.0] * len(times))
