@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from surround_aug.datatypes import Scene
-from surround_aug.io import argoverse2, commonroad, scene_cache
+from surround_aug.io import argoverse2, commonroad, nuplan, pluto_cache, scene_cache
 
 log = logging.getLogger(__name__)
 
@@ -58,6 +58,13 @@ LOADERS: dict[str, Loader] = {
     "commonroad": Loader("commonroad", _is_commonroad, lambda p: [commonroad.load_commonroad(p)]),
     "argoverse2": Loader(
         "argoverse2", argoverse2.is_argoverse2, lambda p: [argoverse2.load_argoverse2(p)], argoverse2.is_argoverse2_map
+    ),
+    "nuplan": Loader(
+        "nuplan", nuplan.is_nuplan_db, lambda p: nuplan.load_nuplan(p, scenario_filter=nuplan.DEFAULT_FILTER)
+    ),
+    "pluto_cache": Loader(
+        "pluto_cache", pluto_cache.is_pluto_feature, lambda p: [pluto_cache.load_pluto_scene(p)],
+        pluto_cache.is_pluto_trajectory,
     ),
 }
 

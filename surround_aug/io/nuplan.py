@@ -443,5 +443,5 @@ def load_nuplan(
         return
     root = default_maps_root(path) if maps_root is None else Path(maps_root)
     city = read_nuplan_map(find_map_file(root, nlog.map_name), nlog.map_name)
-    for row, kind in zip(rows.tolist(), types.tolist()):
+    for row, kind in zip(rows.tolist(), types.tolist(), strict=True):
         yield build_scene(nlog, row, kind, city, map_radius)

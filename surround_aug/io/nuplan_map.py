@@ -70,7 +70,9 @@ _GPKG_ENVELOPE_BYTES = {0: 0, 1: 32, 2: 48, 3: 48, 4: 64}
 # ---- projection -------------------------------------------------------------------------------------------------
 
 
-def utm_forward(lon_deg: np.ndarray, lat_deg: np.ndarray, zone: int, north: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def utm_forward(
+    lon_deg: np.ndarray, lat_deg: np.ndarray, zone: int, north: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """WGS84 lon/lat (deg) -> UTM easting, northing (m) in ``zone`` (Krüger's series to n^3, Karney 2011 §4)."""
     lon = np.radians(np.asarray(lon_deg, float))
     lat = np.radians(np.asarray(lat_deg, float))
@@ -93,7 +95,7 @@ def utm_forward(lon_deg: np.ndarray, lat_deg: np.ndarray, zone: int, north: bool
 
 
 def parse_utm_crs(text: str, file: str) -> tuple[int, int, bool]:
-    """``(epsg, zone, north)`` of a UTM CRS given as ``EPSG:326NN``/``327NN`` or a proj string ``+proj=utm +zone=NN``."""
+    """``(epsg, zone, north)`` of a UTM CRS: ``EPSG:326NN`` / ``327NN`` or a proj string ``+proj=utm +zone=NN``."""
     s = str(text).strip().lower()
     m = re.search(r"(?:epsg:)?\b(32[67])(\d{2})\b", s)
     if m:
@@ -103,7 +105,9 @@ def parse_utm_crs(text: str, file: str) -> tuple[int, int, bool]:
     if "+proj=utm" in s and m:
         zone, north = int(m.group(1)), "+south" not in s
         return (32600 if north else 32700) + zone, zone, north
-    raise DataFormatError(file, "meta.projectedCoordSystem", f"{text!r} is not a UTM CRS (EPSG:326NN/327NN or +proj=utm)")
+    raise DataFormatError(
+        file, "meta.projectedCoordSystem", f"{text!r} is not a UTM CRS (EPSG:326NN/327NN or +proj=utm)"
+    )
 
 
 # ---- GeoPackage access ------------------------------------------------------------------------------------------
@@ -150,7 +154,8 @@ class _GeoPackage:
             raise DataFormatError(self.file, "meta.projectedCoordSystem", "key missing (the map's UTM zone)")
         self.epsg, self.zone, self.north = parse_utm_crs(meta["projectedCoordSystem"], self.file)
         self.geom = {
-            t: (c, int(s)) for t, c, s in self.con.execute("SELECT table_name, column_name, srs_id FROM gpkg_geometry_columns")
+            t: (c, int(s))
+            for t, c, s in self.con.execute("SELECT table_name, column_name, srs_id FROM gpkg_geometry_columns")
         }
 
     def has(self, table: str) -> bool:
@@ -354,7 +359,8 @@ def _read_cached(path: str, name: str) -> NuPlanMap:
     file = gp.file
     lanes = gp.layer("lanes_polygons", REQUIRED_LAYERS["lanes_polygons"])
     conns = gp.layer("lane_connectors", REQUIRED_LAYERS["lane_connectors"])
-    cpoly = gp.layer("gen_lane_connectors_scaled_width_polygons", REQUIRED_LAYERS["gen_lane_connectors_scaled_width_polygons"])
+    cp_name = "gen_lane_connectors_scaled_width_polygons"
+    cpoly = gp.layer(cp_name, REQUIRED_LAYERS[cp_name])
     base = gp.layer("baseline_paths", REQUIRED_LAYERS["baseline_paths"])
     bounds = gp.layer("boundaries", ())
 
@@ -429,7 +435,7 @@ def _read_cached(path: str, name: str) -> NuPlanMap:
         stop_lane[s_idx[first]] = l_idx[first]
     speed = np.where(np.isfinite(speed) & (speed > 0), speed, np.nan)
     mapdata = MapData(
-        lane_ids=np.asarray([f"{r}:{f}" for r, f in zip(roadblock.tolist(), fid.tolist())]),
+        lane_ids=np.asarray([f"{r}:{f}" for r, f in zip(roadblock.tolist(), fid.tolist(), strict=True)]),
         centerlines=centers,
         left_boundaries=left,
         right_boundaries=right,
@@ -469,5 +475,7 @@ def find_map_file(maps_root: str | Path, map_name: str) -> Path:
         return path
     found = sorted((root / map_name).glob("*/map.gpkg"))
     if not found:
-        raise FileNotFoundError(f"no nuPlan map '{map_name}' under '{root}' (expected {root}/{map_name}/<version>/map.gpkg)")
+        raise FileNotFoundError(
+            f"no nuPlan map '{map_name}' under '{root}' (expected {root}/{map_name}/<version>/map.gpkg)"
+        )
     return found[-1]

@@ -222,7 +222,7 @@ def feature_to_sample(data: dict, token: str = "", scenario_type: str = "", file
     )
     k = pts.shape[2]
     mapdata = MapData(
-        lane_ids=np.asarray([f"{b}:{m}" for b, m in zip(block[lanes].tolist(), lanes.tolist())]),
+        lane_ids=np.asarray([f"{b}:{m}" for b, m in zip(block[lanes].tolist(), lanes.tolist(), strict=True)]),
         centerlines=Polylines(center.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
         left_boundaries=Polylines(left.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
         right_boundaries=Polylines(right.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
@@ -468,7 +468,8 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
     near = np.linalg.norm(objs.position - centre, axis=-1) <= MAP_RADIUS
     if near.any():
         corners = box_corners(objs.position[near], objs.heading[near], objs.size[near, 0], objs.size[near, 1])
-        near[np.flatnonzero(near)] = s.map.drivable_mask(np.concatenate([corners, objs.position[near, None]], 1)).any(-1)
+        probe = np.concatenate([corners, objs.position[near, None]], 1)
+        near[np.flatnonzero(near)] = s.map.drivable_mask(probe).any(-1)
     # reference lines and the ego's GT projection on them
     cfg = PlutoFeatureConfig()
     lines = build_reference_lines(s.map, s.route_lanes, cfg)

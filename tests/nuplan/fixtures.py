@@ -1,4 +1,4 @@
-"""Builders of small nuPlan fixture files (log ``.db`` and ``map.gpkg``) to the published schema (NUPLAN_SCHEMA.md §1-2).
+"""Builders of small nuPlan fixture files (log ``.db``, ``map.gpkg``) to the published schema (NUPLAN_SCHEMA.md §1-2).
 
 :func:`write_log_and_map` converts a :class:`Scene` (a real NGSIM scene in the tests) into a nuPlan log
 database at 20 Hz (10 Hz steps at even rows, linear interpolation at odd rows) with one vehicle as the ego,

@@ -75,7 +75,8 @@ def test_scenarios_types_and_filters(nuplan_fixture):
     only = list(load_nuplan(fx.db, scenario_filter=ScenarioFilter(scenario_types=("near_multiple_vehicles",))))
     assert [s.tags for s in only] == [("near_multiple_vehicles",)]  # the allowed type wins on a shared frame
     by_token = ScenarioFilter(scenario_tokens=(fx.tag_tokens["stationary_in_traffic"],))
-    assert [s.scene_id for s in load_nuplan(fx.db, scenario_filter=by_token)] == [fx.tag_tokens["stationary_in_traffic"]]
+    got = [s.scene_id for s in load_nuplan(fx.db, scenario_filter=by_token)]
+    assert got == [fx.tag_tokens["stationary_in_traffic"]]
     assert list(load_nuplan(fx.db, scenario_filter=ScenarioFilter(log_names=("other",)))) == []
 
 

@@ -98,7 +98,7 @@ class ProceduralConfig:
     kind_weights: tuple[float, ...] = (0.5, 0.3, 0.2)
     duration_s: float = 12.0
     dt: float = 0.1
-    sim_dt: float = 0.2
+    sim_dt: float = 0.3
     vehicle_gap_m: float = 35.0
     arrival_rate: float = 0.08
     turn_weights: tuple[float, float, float] = (0.4, 0.3, 0.3)

@@ -235,6 +235,7 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
     prev = np.maximum(veh.queue_prev, 0)
     sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
     signals = net.num_phases > 0
+    red, yellow = int(TrafficLight.RED), int(TrafficLight.YELLOW)
     crossing = net.connector_conflict.astype(np.float64)
     yield_peds = len(peds.crosswalk) > 0
     for k in range(coarse):
@@ -300,7 +301,9 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
         # leader of every vehicle among the active ones, on any route sharing a lane with its own
         due = ~active & ~done & ~entered & (~has_prev | entered[prev]) & (now + h >= veh.arrival)
         gap = s[None] + view.off - s[:, None]
-        ahead = (gap > 0) | ((gap >= 0) & due[:, None])  # a waiting arrival sees a vehicle still at the border
+        ahead = gap > 0
+        if due.any():  # a waiting arrival also sees a vehicle still at the border
+            ahead |= (gap >= 0) & due[:, None]
         ok = ahead & (s[None] >= view.lo) & (s[None] <= view.hi) & active[None]
         bumper = np.where(ok, gap - half_sum, np.inf)
         kk = bumper.argmin(1)
@@ -339,7 +342,7 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             to_stop = view.stop_s - front
             light = lights[view.signal_lane, step]
             must = (to_stop > -0.3) & (
-                (light == TrafficLight.RED) | ((light == TrafficLight.YELLOW) & (to_stop > v * v * (0.5 / YELLOW_DECEL)))
+                (light == red) | ((light == yellow) & (to_stop > v * v * (0.5 / YELLOW_DECEL)))
                 | blocked
             )
             stop_gap = np.where(must, to_stop, np.inf)  # NaN stop_s (no signal) compares False
