@@ -18,11 +18,12 @@ from torch.utils.data import DataLoader, Dataset
 from planners.collate import collate, collate_contrastive
 from planners.features.pluto import PlutoFeaturizer, SkipInvalid
 from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
+from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
 from surround_aug.dataset import SurroundAugDataset
 from surround_aug.datasets import SceneSampleDataset
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
-from surround_aug.policies import PerEgo, PerScene
+from surround_aug.policies import Adaptive, PerEgo, PerScene
 from surround_aug.rng import DATASET_DRAW, generator_for
 from surround_aug.selection.candidates import SelectionConfig
 from surround_aug.selection.filters import FilterConfig
@@ -61,15 +62,14 @@ def _sample_key(sample: Sample) -> int:
 
 
 class ContrastiveTransform:
-    """Sample -> :class:`ContrastiveFeatures` (anchor, positive, negative) with PLUTO's contrastive augmenter.
+    """Sample -> :class:`ContrastiveFeatures` with :func:`planners.pluto.contrastive.contrastive_features`.
 
     The augmenter's generator is ``generator_for(seed, epoch, key(sample))`` so each item's draw depends only on
-    (seed, epoch, the sample's identity). Samples without a reference line in the anchor or positive give None.
+    (seed, epoch, the sample's identity). An anchor or positive without a reference line gives None (dropped and
+    counted by ``collate_contrastive``); a negative without one gives ``negative_valid=False``.
     """
 
     def __init__(self, featurizer: PlutoFeaturizer, seed: int) -> None:
-        from planners.pluto.contrastive import ContrastiveAugmenter
-
         self.featurizer = featurizer
         self.augmenter = ContrastiveAugmenter()
         self.seed = seed
@@ -81,13 +81,9 @@ class ContrastiveTransform:
     def __call__(self, sample: Sample) -> ContrastiveFeatures | None:
         rng = generator_for(self.seed, self.epoch, _sample_key(sample))
         try:
-            anchor = self.featurizer(sample)
-            positive_sample, negative_sample = self.augmenter(sample, rng)
-            positive = self.featurizer(positive_sample)
-            negative = anchor if negative_sample is None else self.featurizer(negative_sample)
+            return contrastive_features(sample, self.featurizer, self.augmenter, rng)
         except NoReferenceLineError:
             return None
-        return ContrastiveFeatures(anchor, positive, negative, negative_sample is not None)
 
 
 class DrivingDataModule(L.LightningDataModule):
@@ -103,10 +99,13 @@ class DrivingDataModule(L.LightningDataModule):
         val_fraction, test_fraction: scene split (:func:`scene_split`).
         batch_size, num_workers: DataLoader settings.
         augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
-        policy: ``per_scene`` (``n_s`` vehicles per sample) or ``per_ego`` (``n_e`` over the dataset, None = one
+        policy: ``per_scene`` (``n_s`` vehicles per sample), ``adaptive`` (beyond the paper: ``n_s`` to ``n_s_max``
+            per sample, more where the expert's behaviour is rare) or ``per_ego`` (``n_e`` over the dataset, None = one
             per expert sample); ``tau`` is the softmax temperature of the heading-deviation weights.
         filters: comma list of ``disp``, ``comf``, ``ttc`` ('' for none); ``d_min`` (m), ``k_comf``, ``k_ttc``,
-            ``comfort_mode`` their thresholds; ``selection_radius`` (m) the eligibility radius.
+            ``comfort_mode`` their thresholds; ``selection_radius`` (m) the eligibility radius;
+            ``selection_weight`` the softmax score (the paper's ``heading_deviation``, or, beyond the paper,
+            ``jerk`` / ``interaction``).
         contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL).
         max_agents, map_radius, max_polygons, points_per_polyline, ref_line_length, ref_line_spacing, max_ref_points,
             max_ref_lines: feature sizes (:class:`~planners.features.types.PlutoFeatureConfig`).
@@ -126,16 +125,18 @@ class DrivingDataModule(L.LightningDataModule):
         batch_size: int = 32,
         num_workers: int = 0,
         augment: bool = False,
-        policy: Literal["per_scene", "per_ego"] = "per_scene",
+        policy: Literal["per_scene", "per_ego", "adaptive"] = "per_scene",
         n_s: int = 1,
         tau: float = 0.5,
         n_e: int | None = None,
+        n_s_max: int = 2,
         filters: str = "",
         d_min: float = 3.0,
         k_comf: int = 5,
         k_ttc: int = 0,
         comfort_mode: Literal["any", "all"] = "any",
         selection_radius: float = 50.0,
+        selection_weight: Literal["heading_deviation", "jerk", "interaction"] = "heading_deviation",
         contrastive: bool = False,
         max_agents: int = 48,
         map_radius: float = 120.0,
@@ -161,9 +162,14 @@ class DrivingDataModule(L.LightningDataModule):
         self.featurizer = PlutoFeaturizer(self.feature_config)
         self.selection = SelectionConfig(
             radius=selection_radius,
+            weight=selection_weight,
             filters=FilterConfig.parse(filters, d_min=d_min, k_comf=k_comf, k_ttc=k_ttc, comfort_mode=comfort_mode),
         )
-        self.policy = PerScene(n_s, tau) if policy == "per_scene" else PerEgo(n_e, tau)
+        self.policy = {
+            "per_scene": lambda: PerScene(n_s, tau),
+            "per_ego": lambda: PerEgo(n_e, tau),
+            "adaptive": lambda: Adaptive(n_min=n_s, n_max=n_s_max, tau=tau),
+        }[policy]()
         self._scenes: dict[Split, list[Scene]] | None = None
         self.datasets: dict[Split, Dataset] = {}
 
@@ -201,6 +207,16 @@ class DrivingDataModule(L.LightningDataModule):
     def test_scenes(self) -> list[Scene]:
         """The held-out scenes for the closed-loop test loop."""
         return self.split_scenes()["test"]
+
+    @property
+    def dt(self) -> float:
+        """Sampling period (s) shared by every scene; raises if the scenes disagree (the model's labels assume one)."""
+        periods = {round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values()
+                   for scene in split}
+        if len(periods) != 1:
+            raise ValueError(f"{self.hparams.source} data: scenes have several sampling periods "
+                             f"{sorted(periods)} s (e.g. scenes {sorted(periods.values())[:4]})")
+        return next(iter(periods))
 
     # ---- datasets ---------------------------------------------------------------------------------------------
 

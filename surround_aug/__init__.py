@@ -44,13 +44,14 @@ from surround_aug.dataset import SurroundAugDataset  # noqa: E402
 from surround_aug.datasets import CachedSceneDataset, SceneSampleDataset  # noqa: E402
 from surround_aug.ego_state import ego_current_state, ego_current_states  # noqa: E402
 from surround_aug.index import SelectionIndex  # noqa: E402
-from surround_aug.policies import DrawPlan, PerEgo, PerScene  # noqa: E402
+from surround_aug.policies import Adaptive, DrawPlan, PerEgo, PerScene  # noqa: E402
 from surround_aug.reframe import recenter_on, reframe, to_scene_frame  # noqa: E402
 from surround_aug.rng import generator_for  # noqa: E402
 
 __all__ += [
     "CachedSceneDataset",
     "DrawPlan",
+    "Adaptive",
     "PerEgo",
     "PerScene",
     "SceneSampleDataset",

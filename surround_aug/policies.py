@@ -5,7 +5,8 @@ sample's own softmax (paper Eq. 4); :class:`PerEgo` draws ``N_e`` vehicles
 without replacement from one softmax pooled over every filter-passing vehicle
 of the dataset. A plan is three flat arrays; it is a pure function of
 ``(seed, epoch)`` and the index, and each per-scene draw depends only on
-``(seed, epoch, base index)``.
+``(seed, epoch, base index)``. :class:`Adaptive` (beyond the paper) is per-scene
+with ``N_s`` raised for samples whose expert behaviour is rare in the dataset.
 """
 
 from __future__ import annotations
@@ -64,19 +65,62 @@ class PerScene:
 
     def plan(self, index: SelectionIndex, seed: int, epoch: int) -> DrawPlan:
         """Each sample ``i`` with a non-empty passing pool: ``SWR(p_tau, n_s)``, ``generator_for(seed, epoch, i)``."""
-        todo = np.flatnonzero(passing_counts(index) > 0) if self.n_s > 0 else np.zeros(0, np.int64)
-        base, rows, probs = [], [], []
-        for i in todo.tolist():
-            a, b = index.offsets[i], index.offsets[i + 1]
-            keep = index.passes_filters[a:b]
-            p = selection_probabilities(index.selection_weight[a:b][keep], self.tau)
-            picks = sample_without_replacement(p, self.n_s, generator_for(seed, epoch, i))
-            rows.append(index.rows[a:b][keep][picks])
-            probs.append(p[picks])
-            base.append(np.full(len(picks), i, np.int64))
-        if not base:
-            return DrawPlan(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
-        return DrawPlan(np.concatenate(base), np.concatenate(rows).astype(np.int64), np.concatenate(probs))
+        return _per_sample_plan(index, np.full(len(index), self.n_s, np.int64), self.tau, seed, epoch)
+
+
+def _per_sample_plan(index: SelectionIndex, counts: np.ndarray, tau: float, seed: int, epoch: int) -> DrawPlan:
+    """Draw ``counts[i]`` vehicles from sample ``i``'s passing pool (softmax of the weight / tau), without
+    replacement, with ``generator_for(seed, epoch, i)``; samples with an empty pool or a zero count add nothing."""
+    todo = np.flatnonzero((passing_counts(index) > 0) & (counts > 0))
+    base, rows, probs = [], [], []
+    for i in todo.tolist():
+        a, b = index.offsets[i], index.offsets[i + 1]
+        keep = index.passes_filters[a:b]
+        p = selection_probabilities(index.selection_weight[a:b][keep], tau)
+        picks = sample_without_replacement(p, int(counts[i]), generator_for(seed, epoch, i))
+        rows.append(index.rows[a:b][keep][picks])
+        probs.append(p[picks])
+        base.append(np.full(len(picks), i, np.int64))
+    if not base:
+        return DrawPlan(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+    return DrawPlan(np.concatenate(base), np.concatenate(rows).astype(np.int64), np.concatenate(probs))
+
+
+@dataclass(frozen=True)
+class Adaptive:
+    """Beyond the paper: ``N_s`` rises where the experts' data is scarce.
+
+    The dataset's expert heading deviations are binned ``bin_width`` (rad) wide; a sample whose expert's ``h`` falls in
+    a bin holding a share ``f`` of the samples gets ``N_s = n_min + round((n_max - n_min)
+    * (1 - f / f_max))``: routine behaviour (the most common bin) gets ``n_min``
+    augmentations, the rarest behaviour up to ``n_max``. The paper found ``N_s = 2``
+    best at 1K scenarios and ``N_s = 1`` at 10K; this spends the extra draws where
+    the expert data is thinnest. Draws are then per-scene (paper Eq. 4).
+    """
+
+    n_min: int = 1
+    n_max: int = 2
+    tau: float = 0.5
+    bin_width: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.n_min <= self.n_max:
+            raise ValueError(f"need 0 <= n_min <= n_max, got {self.n_min}, {self.n_max}")
+        if not self.bin_width > 0:
+            raise ValueError(f"bin_width must be > 0 rad, got {self.bin_width}")
+        _check_tau(self.tau)
+
+    def counts(self, index: SelectionIndex) -> np.ndarray:
+        """``(N,)`` int64 ``N_s`` of each sample."""
+        if len(index) == 0:
+            return np.zeros(0, np.int64)
+        bins = np.floor(np.asarray(index.expert_heading_deviation) / self.bin_width).astype(np.int64)
+        _, inverse, freq = np.unique(bins, return_inverse=True, return_counts=True)
+        share = freq[inverse] / freq.max()
+        return (self.n_min + np.round((self.n_max - self.n_min) * (1.0 - share))).astype(np.int64)
+
+    def plan(self, index: SelectionIndex, seed: int, epoch: int) -> DrawPlan:
+        return _per_sample_plan(index, self.counts(index), self.tau, seed, epoch)
 
 
 @dataclass(frozen=True)

@@ -12,12 +12,31 @@ import torch.nn.functional as F
 PADDED_SCORE = -1e6
 
 
+def projection_endpoint(ego_target_valid: torch.Tensor, steps_per_second: int, num_endpoints: int) -> torch.Tensor:
+    """``(B,)`` int64 slot of ``reference_future_projection`` used for the label; -1 when no slot is usable.
+
+    The featurizer fills slot ``k`` (second ``k + 1``) from future step ``(k + 1) * steps_per_second - 1`` when that
+    step lies inside the window and is valid, and writes 0 otherwise. The endpoint is the last filled slot among
+    the ``n_seconds = min(num_endpoints, F // steps_per_second)`` whole seconds of the window; for a valid prefix
+    of ``n_valid`` steps this is ``clamp(n_valid // steps_per_second - 1, 0, n_seconds - 1)``.
+    """
+    future = ego_target_valid.shape[1]
+    n_seconds = min(num_endpoints, future // steps_per_second)
+    if n_seconds < 1:
+        raise ValueError(f"a future of {future} steps at {steps_per_second} steps/s holds no whole second")
+    steps = torch.arange(1, n_seconds + 1, device=ego_target_valid.device) * steps_per_second - 1
+    filled = ego_target_valid[:, steps]  # (B, n_seconds)
+    slots = torch.arange(n_seconds, device=ego_target_valid.device)
+    return torch.where(filled, slots, -1).max(dim=-1).values
+
+
 def assign_labels(
     future_projection: torch.Tensor,
     reference_mask: torch.Tensor,
     ego_target_valid: torch.Tensor,
     num_modes: int,
     mode_bin_width: float,
+    steps_per_second: int = 10,
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Winner-takes-all target (line, mode) of each sample.
 
@@ -25,24 +44,25 @@ def assign_labels(
         future_projection: ``(B, R, E, 2)`` (arc length m, lateral distance m) of the ego GT future at the E
             endpoints (1..8 s) on each reference line.
         reference_mask: ``(B, R)`` bool, True = real line.
-        ego_target_valid: ``(B, F)`` bool; the endpoint used is the last whole second inside the valid prefix,
-            ``e = clamp(n_valid // (F / E) - 1, 0, E - 1)`` (the 8 s point for a fully valid future).
+        ego_target_valid: ``(B, F)`` bool; the endpoint is :func:`projection_endpoint` (whole seconds: the 8 s
+            point for a fully valid 8 s future, the 3 s point for a fully valid 3 s future).
         num_modes: K longitudinal modes; mode ``m`` covers arc lengths ``[m w, (m + 1) w)``, ``w = mode_bin_width``.
+        steps_per_second: ``round(1 / dt)`` of the data.
 
     Returns:
-        ``line (B,)`` int64 = argmin over real lines of ``|lateral|`` at ``e``; ``mode (B,)`` int64 =
-        ``clamp(floor(s / w), 0, K - 1)``; ``valid (B,)`` bool = the sample has a real line and a valid future step.
+        ``line (B,)`` int64 = argmin over real lines of ``|lateral|`` at the endpoint; ``mode (B,)`` int64 =
+        ``clamp(floor(s / w), 0, K - 1)``; ``valid (B,)`` bool = the sample has a real line and a filled endpoint
+        (a future with less than one whole valid second gives no label).
     """
     b, _, num_endpoints, _ = future_projection.shape
-    steps_per_endpoint = max(ego_target_valid.shape[1] // num_endpoints, 1)
-    n_valid = ego_target_valid.sum(-1)
-    endpoint = (n_valid // steps_per_endpoint - 1).clamp(0, num_endpoints - 1)
-    at = future_projection[torch.arange(b, device=future_projection.device), :, endpoint]  # (B, R, 2)
+    endpoint = projection_endpoint(ego_target_valid, steps_per_second, num_endpoints)
+    index = torch.arange(b, device=future_projection.device)
+    at = future_projection[index, :, endpoint.clamp(min=0)]  # (B, R, 2)
     lateral = at[..., 1].abs().masked_fill(~reference_mask, float("inf"))
     line = lateral.argmin(dim=-1)
-    arc = at[torch.arange(b, device=at.device), line, 0]
+    arc = at[index, line, 0]
     mode = torch.floor(arc / mode_bin_width).long().clamp(0, num_modes - 1)
-    valid = reference_mask.any(-1) & (n_valid > 0)
+    valid = reference_mask.any(-1) & (endpoint >= 0)
     return line, mode, valid
 
 

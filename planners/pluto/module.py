@@ -65,6 +65,8 @@ class PlutoModule(L.LightningModule):
         history_steps: H, steps of history including the current one (must match the data window).
         future_steps: F, planned steps (must match the data window).
         ref_length: reference-line length (m); mode bin width = ``ref_length / num_modes``.
+        dt: sampling period of the data (s); the label endpoint is in whole seconds of ``round(1 / dt)`` steps
+            (checked against ``DrivingDataModule.dt`` at setup).
         lr, weight_decay, warmup_epochs, max_epochs, min_lr: AdamW and the warm-up + cosine schedule (per epoch).
         reg_weight, cls_weight, prediction_weight, contrastive_weight: loss weights; 0 switches a term off.
         contrastive_temperature: InfoNCE temperature.
@@ -79,6 +81,7 @@ class PlutoModule(L.LightningModule):
         history_steps: int = 21,
         future_steps: int = 80,
         ref_length: float = 120.0,
+        dt: float = 0.1,
         lr: float = 1e-3,
         weight_decay: float = 1e-4,
         warmup_epochs: int = 3,
@@ -108,6 +111,18 @@ class PlutoModule(L.LightningModule):
             setattr(self, f"{stage}_min_fde", MinFDE(top_k))
             setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
 
+    @property
+    def steps_per_second(self) -> int:
+        """Future steps per second, ``round(1 / dt)``."""
+        return max(round(1.0 / self.hparams.dt), 1)
+
+    def setup(self, stage: str) -> None:
+        """Refuse data whose sampling period differs from ``dt`` (the labels would pick the wrong second)."""
+        data_dt = getattr(getattr(self.trainer, "datamodule", None), "dt", None) if self._trainer else None
+        if data_dt is not None and abs(data_dt - self.hparams.dt) > 1e-6:
+            raise ValueError(f"model.dt = {self.hparams.dt} s but the data are sampled every {data_dt} s; "
+                             "set model.dt to match")
+
     def forward(self, batch: PlutoBatch) -> PlutoOutput:
         return self.net(batch)
 
@@ -134,6 +149,7 @@ class PlutoModule(L.LightningModule):
             batch.ego_target_valid,
             config.num_modes,
             config.mode_bin_width,
+            self.steps_per_second,
         )
         reg, cls = planning_losses(
             out.trajectory, out.score, batch.ego_target, batch.ego_target_valid, line, mode, valid

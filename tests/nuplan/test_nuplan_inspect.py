@@ -28,3 +28,15 @@ def test_inspect_db_and_cache(nuplan_fixture, tmp_path, capsys):
     by_id = {(r["source"], r["scene_id"]): r for r in rows[:-1]}
     cached = by_id[("pluto_cache", scene.scene_id)]
     assert cached["steps"] == 101 and cached["lanes"] == by_id[("nuplan", scene.scene_id)]["lanes"]
+
+
+def test_datamodule_trains_on_a_nuplan_log(nuplan_fixture):
+    """The DataModule reads .db files through load_scenes (``source: cache`` until ``nuplan`` joins its Literal)."""
+    from planners.datamodule import DrivingDataModule
+
+    dm = DrivingDataModule(source="cache", paths=[str(nuplan_fixture.db)], val_fraction=0.0, test_fraction=0.0,
+                           augment=True, n_s=2, batch_size=4, stride=10)
+    dm.setup("fit")
+    assert dm.summary()["train_scenes"] == 2
+    batch = next(iter(dm.train_dataloader()))
+    assert batch is not None and len(dm.datasets["train"]) > 2  # originals plus augmented vehicles

@@ -255,22 +255,29 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             cand &= u >= 5.0
             ci = np.flatnonzero(cand)
             if len(ci):
+                # gaps on the target lane, through the route tables (so vehicles still on a predecessor or
+                # connector of the target lane count), for the route the vehicle would switch to
+                tl = target[ci]
+                n_opts = (net.routes_with_lane[tl] >= 0).sum(1)
+                new_r = net.routes_with_lane[tl, (veh.lc_pick[ci] * n_opts).astype(np.int64)]
+                new_s = net.lane_start[new_r, tl] + u[ci]
                 occ = np.flatnonzero(active)
-                occ_lane, occ_u = lane[occ], u[occ]
+                occ_r, occ_s = route[occ], s[occ]
                 ch = np.flatnonzero(changing)
                 if len(ch):
-                    o_idx = np.clip(((s[ch] + origin_delta[ch]) / SPACING).astype(np.int64), 0, n_samples - 1)
                     occ = np.concatenate([occ, ch])
-                    occ_lane = np.concatenate([occ_lane, net.sample_lane[origin_route[ch], o_idx]])
-                    occ_u = np.concatenate([occ_u, u[ch]])
-                same = (occ_lane[None] == target[ci][:, None]) & (occ[None] != ci[:, None])
-                du = occ_u[None] - u[ci][:, None]
+                    occ_r = np.concatenate([occ_r, origin_route[ch]])
+                    occ_s = np.concatenate([occ_s, s[ch] + origin_delta[ch]])
+                qi, oj = new_r[:, None], occ_r[None]
+                g = occ_s[None] + net.pair_offset[qi, oj] - new_s[:, None]
+                front_j = occ_s[None] + half_len[occ][None]
+                rel = (front_j >= net.pair_lo[qi, oj]) & (occ_s[None] <= net.pair_hi[qi, oj]) & (occ[None] != ci[:, None])
                 half = half_len[ci][:, None] + half_len[occ][None]
                 rows = np.arange(len(ci))
-                lead = np.where(same & (du >= 0), du - half, np.inf)
+                lead = np.where(rel & (g >= 0), g - half, np.inf)
                 kl = lead.argmin(1)
                 lead_gap = lead[rows, kl]
-                fol = np.where(same & (du < 0), -du - half, np.inf)
+                fol = np.where(rel & (g < 0), -g - half, np.inf)
                 kf = fol.argmin(1)
                 fol_gap = fol[rows, kf]
                 f = occ[kf]
@@ -279,32 +286,30 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
                 ok_lead = lead_gap >= LC_GAP + LC_HEADWAY * vi + 1.5 * closing
                 f_acc = idm_accel(fv, 15.0, fol_gap, fv - vi, veh.a_max[f], veh.b_comf[f], veh.s0[f], veh.headway[f])
                 ok_fol = ~np.isfinite(fol_gap) | ((fol_gap >= LC_GAP + LC_HEADWAY * fv) & (f_acc >= -LC_SAFE_DECEL))
-                acc_i = ci[ok_lead & ok_fol]
-                if len(acc_i):
-                    _, first = np.unique(target[acc_i], return_index=True)  # one change into a lane per step
-                    acc_i = acc_i[first]
-                    tl = target[acc_i]
-                    n_opts = (net.routes_with_lane[tl] >= 0).sum(1)
-                    new_r = net.routes_with_lane[tl, (veh.lc_pick[acc_i] * n_opts).astype(np.int64)]
-                    new_s = net.lane_start[new_r, tl] + u[acc_i]
-                    origin_route[acc_i], origin_delta[acc_i] = route[acc_i], s[acc_i] - new_s
-                    lc_offset0[acc_i] = np.where(tl == net.right_lane[lane[acc_i]], LANE_WIDTH, -LANE_WIDTH)
-                    route[acc_i], s[acc_i] = new_r, new_s
+                accept = np.flatnonzero(ok_lead & ok_fol)
+                if len(accept):
+                    _, first = np.unique(tl[accept], return_index=True)  # one change into a lane per step
+                    accept = accept[first]
+                    acc_i = ci[accept]
+                    origin_route[acc_i], origin_delta[acc_i] = route[acc_i], s[acc_i] - new_s[accept]
+                    lc_offset0[acc_i] = np.where(tl[accept] == net.right_lane[lane[acc_i]], LANE_WIDTH, -LANE_WIDTH)
+                    route[acc_i], s[acc_i] = new_r[accept], new_s[accept]
                     lc_start[acc_i] = now
                     changed[acc_i] = True
                     changing[acc_i] = True
-                    idx[acc_i] = np.clip((new_s / SPACING).astype(np.int64), 0, n_samples - 1)
+                    idx[acc_i] = np.clip((new_s[accept] / SPACING).astype(np.int64), 0, n_samples - 1)
                     view = _RouteView.build(net, route)
         rec_route[:, k], rec_s[:, k], rec_v[:, k], rec_active[:, k] = route, s, v, active
         if k == coarse - 1:
             break
         # leader of every vehicle among the active ones, on any route sharing a lane with its own
         due = ~active & ~done & ~entered & (~has_prev | entered[prev]) & (now + h >= veh.arrival)
+        front = s + half_len
         gap = s[None] + view.off - s[:, None]
         ahead = gap > 0
         if due.any():  # a waiting arrival also sees a vehicle still at the border
             ahead |= (gap >= 0) & due[:, None]
-        ok = ahead & (s[None] >= view.lo) & (s[None] <= view.hi) & active[None]
+        ok = ahead & (front[None] >= view.lo) & (s[None] <= view.hi) & active[None]
         bumper = np.where(ok, gap - half_sum, np.inf)
         kk = bumper.argmin(1)
         lead_gap = bumper[np.arange(a), kk]
@@ -315,7 +320,7 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             o_r = origin_route[ch]
             # others behind it on the origin lane
             g_in = o_s[None] + net.pair_offset[route[:, None], o_r[None]] - s[:, None]
-            ok_in = (g_in > 0) & (o_s[None] >= net.pair_lo[route[:, None], o_r[None]])
+            ok_in = (g_in > 0) & (o_s[None] + half_len[ch][None] >= net.pair_lo[route[:, None], o_r[None]])
             ok_in &= (o_s[None] <= net.pair_hi[route[:, None], o_r[None]]) & (np.arange(a)[:, None] != ch[None])
             b_in = np.where(ok_in, g_in - half_len[:, None] - half_len[ch][None], np.inf)
             kin = b_in.argmin(1)
@@ -324,7 +329,7 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             lead_gap, lead_v = np.where(better, b_best, lead_gap), np.where(better, v[ch[kin]], lead_v)
             # its own leader on the origin lane
             g_out = s[None] + net.pair_offset[o_r[:, None], route[None]] - o_s[:, None]
-            ok_out = (g_out > 0) & (s[None] >= net.pair_lo[o_r[:, None], route[None]])
+            ok_out = (g_out > 0) & (front[None] >= net.pair_lo[o_r[:, None], route[None]])
             ok_out &= (s[None] <= net.pair_hi[o_r[:, None], route[None]]) & active[None] & (np.arange(a)[None] != ch[:, None])
             b_out = np.where(ok_out, g_out - half_len[ch][:, None] - half_len[None], np.inf)
             kout = b_out.argmin(1)
@@ -333,7 +338,6 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             lead_gap[ch] = np.where(better, b_best, lead_gap[ch])
             lead_v[ch] = np.where(better, v[kout], lead_v[ch])
         # stop points: signals, an intersection held by another approach, pedestrians on a crosswalk ahead
-        front = s + half_len
         stop_gap = None
         if signals:
             on_conn = active & (front > view.span0) & (s - half_len < view.span1)

@@ -1,0 +1,55 @@
+"""``surround-aug generate``: write procedural scenes to a scene cache and print a summary."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections import Counter
+
+import numpy as np
+
+from surround_aug.datatypes import AgentType
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from surround_aug.io.procedural import KINDS
+
+    parser.add_argument("--out", required=True, help="folder for the <scene_id>.scene.npz files (created)")
+    parser.add_argument("-n", type=int, required=True, help="number of scenes (indices 0 .. n-1)")
+    parser.add_argument("--seed", type=int, default=0, help="stream seed (default 0)")
+    parser.add_argument("--duration", type=float, default=12.0, help="scene length in s (default 12; 17+ for closed loop)")
+    parser.add_argument("--kinds", default=",".join(KINDS), help=f"comma-separated map kinds (default {','.join(KINDS)})")
+    parser.add_argument("--noise", action="store_true", help="sensor-like noise on the non-expert agents")
+    parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, cache_scenes
+    from surround_aug.io.scene_cache import read_scene
+
+    if args.n < 0:
+        raise SystemExit("surround-aug generate: -n must be >= 0")
+    kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+    try:
+        config = ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig())
+        config = config.with_kinds(kinds)
+    except ValueError as err:
+        raise SystemExit(f"surround-aug generate: {err}") from err
+    start = time.perf_counter()
+    paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers)
+    elapsed = time.perf_counter() - start
+    kinds_seen: Counter[str] = Counter()
+    agents: Counter[str] = Counter()
+    for path in paths:
+        scene = read_scene(path)
+        kinds_seen[scene.tags[0]] += 1
+        types = scene.tracks.agent_type
+        for t in AgentType:
+            agents[t.name.lower()] += int(np.sum(types == t))
+    print(f"wrote {len(paths)} scenes to {args.out} in {elapsed:.2f} s ({len(paths) / max(elapsed, 1e-9):.0f} scenes/s)")
+    print(f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {args.seed}, "
+          f"noise {'on' if config.noise.enabled else 'off'}")
+    print("  kinds: " + ", ".join(f"{k} {c}" for k, c in sorted(kinds_seen.items())))
+    n = max(len(paths), 1)
+    print("  agents per scene: " + ", ".join(f"{k} {agents[k] / n:.1f}" for k in ("vehicle", "pedestrian", "bicycle")))
+    return 0
