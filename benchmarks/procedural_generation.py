@@ -1,8 +1,8 @@
 """Procedural generation speed: scenes/s of ``generate_scene`` on one core, median of several runs.
 
-Also times the parts side by side (map variants are cached, so a run measures placement,
-simulation and assembly). Run: ``python benchmarks/procedural_generation.py [--scenes 200]
-[--runs 5] [--duration 12] [--out PATH]``.
+Default config and the same with sensor-like noise, side by side in one run (map variants are
+cached after the warm-up, so a run measures placement, simulation and assembly).
+Run: ``python benchmarks/procedural_generation.py [--scenes 200] [--runs 5] [--duration 12] [--out PATH]``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from surround_aug.io.procedural import ProceduralConfig, generate_scene
+from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, generate_scene
 
 
 def time_run(n: int, seed: int, config: ProceduralConfig) -> float:
@@ -37,23 +37,32 @@ def main(argv: list[str] | None = None) -> int:
     results = {}
     for label, config in (
         ("default", ProceduralConfig(duration_s=args.duration)),
-        ("noise", ProceduralConfig(duration_s=args.duration).__class__(duration_s=args.duration,
-                                                                        noise=__import__("surround_aug.io.procedural",
-                                                                                         fromlist=["NoiseConfig"])
-                                                                        .NoiseConfig.sensor_like())),
+        ("noise", ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like())),
     ):
         time_run(20, 1000, config)  # warm the map cache
         times = [time_run(args.scenes, run, config) for run in range(args.runs)]
         rates = [args.scenes / t for t in times]
-        results[label] = {"scenes_per_s_median": float(np.median(rates)), "scenes_per_s_runs": rates,
-                          "ms_per_scene_median": float(1e3 * np.median(times) / args.scenes)}
-        print(f"{label:8s} {np.median(rates):7.1f} scenes/s (median of {args.runs} runs x {args.scenes} scenes, "
-              f"{1e3 * np.median(times) / args.scenes:.2f} ms/scene, {args.duration:g} s scenes)")
+        results[label] = {
+            "scenes_per_s_median": float(np.median(rates)),
+            "scenes_per_s_runs": rates,
+            "ms_per_scene_median": float(1e3 * np.median(times) / args.scenes),
+        }
+        print(
+            f"{label:8s} {np.median(rates):7.1f} scenes/s (median of {args.runs} runs x {args.scenes} scenes, "
+            f"{1e3 * np.median(times) / args.scenes:.2f} ms/scene, {args.duration:g} s scenes)"
+        )
     ratio = results["default"]["scenes_per_s_median"] / results["noise"]["scenes_per_s_median"]
     print(f"default / noise speed ratio: {ratio:.2f}")
-    payload = {"benchmark": "procedural_generation", "scenes": args.scenes, "runs": args.runs,
-               "duration_s": args.duration, "machine": platform.processor() or platform.machine(),
-               "load_average_1min": os.getloadavg()[0], "results": results, "default_over_noise": ratio}
+    payload = {
+        "benchmark": "procedural_generation",
+        "scenes": args.scenes,
+        "runs": args.runs,
+        "duration_s": args.duration,
+        "machine": platform.processor() or platform.machine(),
+        "load_average_1min": os.getloadavg()[0],
+        "results": results,
+        "default_over_noise": ratio,
+    }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(payload, indent=2))

@@ -91,7 +91,8 @@ class DrivingDataModule(L.LightningDataModule):
 
     Args:
         source: ``procedural`` (generated, ``num_scenes`` with ``seed``), or ``commonroad`` / ``argoverse2`` /
-            ``cache`` files under ``paths`` (any format :func:`surround_aug.io.load.load_scenes` reads).
+            ``nuplan`` / ``pluto_cache`` / ``cache`` files under ``paths`` (any format
+            :func:`surround_aug.io.load.load_scenes` reads; the name documents the intent, detection is per file).
         paths: files or folders for the file sources.
         num_scenes: procedural scenes to generate.
         seed: procedural generation, augmentation draws and contrastive draws.
@@ -113,7 +114,7 @@ class DrivingDataModule(L.LightningDataModule):
 
     def __init__(
         self,
-        source: Literal["procedural", "commonroad", "argoverse2", "cache"] = "procedural",
+        source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache"] = "procedural",
         paths: list[str] | None = None,
         num_scenes: int = 40,
         seed: int = 0,

@@ -17,8 +17,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="folder for the <scene_id>.scene.npz files (created)")
     parser.add_argument("-n", type=int, required=True, help="number of scenes (indices 0 .. n-1)")
     parser.add_argument("--seed", type=int, default=0, help="stream seed (default 0)")
-    parser.add_argument("--duration", type=float, default=12.0, help="scene length in s (default 12; 17+ for closed loop)")
-    parser.add_argument("--kinds", default=",".join(KINDS), help=f"comma-separated map kinds (default {','.join(KINDS)})")
+    parser.add_argument(
+        "--duration", type=float, default=12.0, help="scene length in s (default 12; 17+ for closed loop)"
+    )
+    parser.add_argument(
+        "--kinds", default=",".join(KINDS), help=f"comma-separated map kinds (default {','.join(KINDS)})"
+    )
     parser.add_argument("--noise", action="store_true", help="sensor-like noise on the non-expert agents")
     parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
 
@@ -31,7 +35,9 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit("surround-aug generate: -n must be >= 0")
     kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
     try:
-        config = ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig())
+        config = ProceduralConfig(
+            duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig()
+        )
         config = config.with_kinds(kinds)
     except ValueError as err:
         raise SystemExit(f"surround-aug generate: {err}") from err
@@ -46,9 +52,13 @@ def run(args: argparse.Namespace) -> int:
         types = scene.tracks.agent_type
         for t in AgentType:
             agents[t.name.lower()] += int(np.sum(types == t))
-    print(f"wrote {len(paths)} scenes to {args.out} in {elapsed:.2f} s ({len(paths) / max(elapsed, 1e-9):.0f} scenes/s)")
-    print(f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {args.seed}, "
-          f"noise {'on' if config.noise.enabled else 'off'}")
+    print(
+        f"wrote {len(paths)} scenes to {args.out} in {elapsed:.2f} s ({len(paths) / max(elapsed, 1e-9):.0f} scenes/s)"
+    )
+    print(
+        f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {args.seed}, "
+        f"noise {'on' if config.noise.enabled else 'off'}"
+    )
     print("  kinds: " + ", ".join(f"{k} {c}" for k, c in sorted(kinds_seen.items())))
     n = max(len(paths), 1)
     print("  agents per scene: " + ", ".join(f"{k} {agents[k] / n:.1f}" for k in ("vehicle", "pedestrian", "bicycle")))

@@ -61,5 +61,5 @@ def test_broken_cache_is_reported_not_skipped(tree):
 
 
 def test_registry_names():
-    assert set(LOADERS) == {"scene_cache", "commonroad", "argoverse2"}
+    assert set(LOADERS) == {"scene_cache", "commonroad", "argoverse2", "nuplan", "pluto_cache"}
     assert all(loader.name == name for name, loader in LOADERS.items())

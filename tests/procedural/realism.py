@@ -35,7 +35,9 @@ def vehicle_behaviours(scene: Scene) -> dict[str, np.ndarray]:
         lanes, dist = nearest_lanes(scene.map, tr.position[i, sub], tr.heading[i, sub])
         lanes = lanes[(lanes >= 0) & (dist < 2.5)]
         change = lanes[1:] != lanes[:-1]
-        out["lane_change"][n] = any((a, b) in lane_pairs for a, b in zip(lanes[:-1][change], lanes[1:][change]))
+        out["lane_change"][n] = any(
+            (a, b) in lane_pairs for a, b in zip(lanes[:-1][change], lanes[1:][change], strict=True)
+        )
     return out
 
 
@@ -53,7 +55,7 @@ def overlapping_pairs(scene: Scene) -> list[tuple[int, int, int]]:
     corners_i = box_corners(pos[i, t], tr.heading[rows][i, t], tr.size[rows][i, t, 0], tr.size[rows][i, t, 1])
     corners_j = box_corners(pos[j, t], tr.heading[rows][j, t], tr.size[rows][j, t, 0], tr.size[rows][j, t, 1])
     hit = boxes_overlap(corners_i, corners_j)
-    return [(int(rows[a]), int(rows[b]), int(c)) for a, b, c in zip(i[hit], j[hit], t[hit])]
+    return [(int(rows[a]), int(rows[b]), int(c)) for a, b, c in zip(i[hit], j[hit], t[hit], strict=True)]
 
 
 def off_drivable(scene: Scene, tolerance: float = 0.5) -> np.ndarray:

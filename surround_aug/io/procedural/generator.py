@@ -20,7 +20,13 @@ import numpy as np
 from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
 from surround_aug.geometry.se2 import wrap_angle
 from surround_aug.io.procedural.maps import KINDS, SPACING, TURN_LEFT, TURN_STRAIGHT, RoadNetwork, build_network
-from surround_aug.io.procedural.traffic import PedestrianPlans, Vehicles, light_states, pedestrian_plans, signal_plan, simulate
+from surround_aug.io.procedural.traffic import (
+    Vehicles,
+    light_states,
+    pedestrian_plans,
+    signal_plan,
+    simulate,
+)
 
 #: Map variants per kind: (lanes, speed limit m/s) pairs drawn uniformly.
 VARIANTS: dict[str, tuple[tuple[int, float], ...]] = {
@@ -119,7 +125,9 @@ class ProceduralConfig:
         if unknown or not self.kinds:
             raise ValueError(f"kinds must be a non-empty subset of {KINDS}, got {self.kinds}")
         if len(self.kind_weights) != len(self.kinds) or min(self.kind_weights) < 0 or sum(self.kind_weights) <= 0:
-            raise ValueError(f"kind_weights {self.kind_weights} must give one non-negative weight per kind {self.kinds}")
+            raise ValueError(
+                f"kind_weights {self.kind_weights} must give one non-negative weight per kind {self.kinds}"
+            )
         if not (self.dt > 0 and self.duration_s >= self.dt):
             raise ValueError(f"need dt > 0 and duration_s >= dt, got dt={self.dt}, duration_s={self.duration_s}")
         if self.substeps < 1 or abs(self.substeps * self.dt - self.sim_dt) > 1e-9:
@@ -140,7 +148,7 @@ class ProceduralConfig:
 
     def with_kinds(self, kinds: tuple[str, ...]) -> ProceduralConfig:
         """The same config restricted to ``kinds``, keeping their relative weights."""
-        weights = dict(zip(self.kinds, self.kind_weights))
+        weights = dict(zip(self.kinds, self.kind_weights, strict=True))
         return _replace(self, kinds=tuple(kinds), kind_weights=tuple(weights.get(k, 1.0) for k in kinds))
 
 
@@ -180,8 +188,11 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) ->
     """Sizes and IDM parameters for ``kind`` (0 car, 1 truck/bus, 2 bicycle), ``(n,)`` arrays."""
     n = len(kind)
     car, truck, bike = kind == 0, kind == 1, kind == 2
-    length = np.where(truck, rng.uniform(*TRUCK_LENGTH, n), np.where(bike, BIKE_LENGTH, np.clip(rng.normal(4.7, 0.35, n),
-                                                                                               *CAR_LENGTH)))
+    length = np.where(
+        truck,
+        rng.uniform(*TRUCK_LENGTH, n),
+        np.where(bike, BIKE_LENGTH, np.clip(rng.normal(4.7, 0.35, n), *CAR_LENGTH)),
+    )
     width = np.where(truck, 2.5, np.where(bike, 0.7, rng.uniform(1.75, 2.05, n)))
     return {
         "length": length,
@@ -198,8 +209,9 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) ->
     }
 
 
-def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, limit: float,
-                    rng: np.random.Generator) -> tuple[Vehicles, np.ndarray]:
+def _place_vehicles(
+    net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, limit: float, rng: np.random.Generator
+) -> tuple[Vehicles, np.ndarray]:
     """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert.
     Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck, 2 bicycle)."""
     lanes = net.map
@@ -278,7 +290,9 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
     s = np.asarray(ss, float)
     n = len(route)
     idx = np.clip((s / SPACING).astype(np.int64), 0, net.points.shape[1] - 1)
-    v = np.minimum(p["speed_factor"] * net.speed_limit[route, idx], np.minimum(net.curve_speed[route, idx], p["speed_cap"]))
+    v = np.minimum(
+        p["speed_factor"] * net.speed_limit[route, idx], np.minimum(net.curve_speed[route, idx], p["speed_cap"])
+    )
     v = v * p["v_init_factor"]
     # slow enough to stop comfortably behind the next vehicle on the same lane, or at a red/yellow stop line
     lane = net.sample_lane[route, idx]
@@ -294,11 +308,24 @@ def _place_vehicles(net: RoadNetwork, config: ProceduralConfig, lights0: np.ndar
     is_car = kind == 0
     wants = is_car & (rng.random(n) < config.lane_change_prob)
     veh = Vehicles(
-        route=route, s=s, v=np.where(arrival > 0, 0.0, v), length=p["length"], width=p["width"],
-        speed_factor=p["speed_factor"], speed_cap=p["speed_cap"], lateral_bias=p["lateral_bias"], a_max=p["a_max"],
-        b_comf=p["b_comf"], s0=p["s0"], headway=p["headway"], arrival=arrival, queue_prev=np.asarray(prev, np.int64),
-        lc_time=np.where(wants, rng.uniform(-3.0, config.duration_s, n), np.inf), lc_left=rng.random(n) < 0.5,
-        lc_pick=rng.random(n), lc_duration=rng.uniform(3.0, 5.0, n),
+        route=route,
+        s=s,
+        v=np.where(arrival > 0, 0.0, v),
+        length=p["length"],
+        width=p["width"],
+        speed_factor=p["speed_factor"],
+        speed_cap=p["speed_cap"],
+        lateral_bias=p["lateral_bias"],
+        a_max=p["a_max"],
+        b_comf=p["b_comf"],
+        s0=p["s0"],
+        headway=p["headway"],
+        arrival=arrival,
+        queue_prev=np.asarray(prev, np.int64),
+        lc_time=np.where(wants, rng.uniform(-3.0, config.duration_s, n), np.inf),
+        lc_left=rng.random(n) < 0.5,
+        lc_pick=rng.random(n),
+        lc_duration=rng.uniform(3.0, 5.0, n),
     )
     return veh, kind
 
@@ -360,8 +387,13 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
     t_num, dt = config.num_steps, config.dt
     times = np.arange(t_num) * dt
     lights = np.full((net.map.num_lanes, t_num), TrafficLight.UNKNOWN, np.int8)
-    timing = {"green": config.green_s, "yellow": config.yellow_s, "all_red": config.all_red_s,
-              "walk": config.walk_s, "clearance": config.clearance_s}
+    timing = {
+        "green": config.green_s,
+        "yellow": config.yellow_s,
+        "all_red": config.all_red_s,
+        "walk": config.walk_s,
+        "clearance": config.clearance_s,
+    }
     if net.num_phases:
         cycle, _ = signal_plan(net.num_phases, **timing)
         offset = rng.uniform(0.0, cycle)
@@ -382,8 +414,9 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
     seen = sim.valid.any(1)
     seen[0] = True
     rows = np.flatnonzero(seen)
-    position, heading, velocity = _poses_from_sim(net, sim.route[rows], sim.s[rows], sim.lateral[rows],
-                                                  sim.lateral_rate[rows], sim.v[rows])
+    position, heading, velocity = _poses_from_sim(
+        net, sim.route[rows], sim.s[rows], sim.lateral[rows], sim.lateral_rate[rows], sim.v[rows]
+    )
     vsize = np.broadcast_to(np.stack([veh.length[rows], veh.width[rows]], -1)[:, None], (len(rows), t_num, 2))
     vtype = np.where(vkind[rows] == 2, AgentType.BICYCLE, AgentType.VEHICLE)
     spots = net.parking[rng.random(len(net.parking)) < config.parked_prob]
@@ -394,13 +427,16 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         position=np.concatenate([position, np.broadcast_to(spots[:, None, :2], (n_park, t_num, 2)), peds.position]),
         heading=np.concatenate([heading, np.broadcast_to(spots[:, None, 2], (n_park, t_num)), peds.heading]),
         velocity=np.concatenate([velocity, np.zeros((n_park, t_num, 2)), peds.velocity]),
-        size=np.concatenate([vsize, np.broadcast_to(park_size[:, None], (n_park, t_num, 2)),
-                             np.full((n_ped, t_num, 2), 0.6)]),
+        size=np.concatenate(
+            [vsize, np.broadcast_to(park_size[:, None], (n_park, t_num, 2)), np.full((n_ped, t_num, 2), 0.6)]
+        ),
         valid=np.concatenate([sim.valid[rows], np.ones((n_park, t_num), bool), peds.valid]),
-        agent_type=np.concatenate([vtype, np.full(n_park, AgentType.VEHICLE), np.full(n_ped, AgentType.PEDESTRIAN)])
-        .astype(np.int8),
-        track_id=np.asarray([f"veh{i}" for i in rows] + [f"parked{i}" for i in range(n_park)]
-                            + [f"ped{i}" for i in range(n_ped)]),
+        agent_type=np.concatenate(
+            [vtype, np.full(n_park, AgentType.VEHICLE), np.full(n_ped, AgentType.PEDESTRIAN)]
+        ).astype(np.int8),
+        track_id=np.asarray(
+            [f"veh{i}" for i in rows] + [f"parked{i}" for i in range(n_park)] + [f"ped{i}" for i in range(n_ped)]
+        ),
     )
     tracks = tracks.replace(heading=wrap_angle(tracks.heading))
     if config.noise.enabled:
@@ -437,8 +473,9 @@ def _cache_chunk(args) -> list[Path]:
     return [write_scene(generate_scene(seed, i, config), folder) for i in indices]
 
 
-def cache_scenes(folder: str | Path, n: int, seed: int, config: ProceduralConfig | None = None,
-                 workers: int = 1) -> list[Path]:
+def cache_scenes(
+    folder: str | Path, n: int, seed: int, config: ProceduralConfig | None = None, workers: int = 1
+) -> list[Path]:
     """Generate scenes ``0 .. n - 1`` of ``seed`` and write them to ``folder/<scene_id>.scene.npz``.
 
     ``workers > 1`` splits the indices over processes; the files are the same either way.
@@ -454,6 +491,6 @@ def cache_scenes(folder: str | Path, n: int, seed: int, config: ProceduralConfig
     with ProcessPoolExecutor(workers) as pool:
         parts = list(pool.map(_cache_chunk, chunks))
     by_index = {}
-    for (_, _, indices, _), paths in zip(chunks, parts):
-        by_index.update(zip(indices, paths))
+    for (_, _, indices, _), paths in zip(chunks, parts, strict=True):
+        by_index.update(zip(indices, paths, strict=True))
     return [by_index[i] for i in range(n)]

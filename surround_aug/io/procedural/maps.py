@@ -142,7 +142,9 @@ class _Draft:
 
     lanes: list[_Lane]
     routes: list[tuple[tuple[int, ...], int]]  # (lanes, turn)
-    crosswalks: list[tuple[np.ndarray, np.ndarray, float, float, float]]  # centre, axis, half len, road half len, half w
+    crosswalks: list[
+        tuple[np.ndarray, np.ndarray, float, float, float]
+    ]  # centre, axis, half len, road half len, half w
     stop_lines: list[tuple[np.ndarray, int]]
     drivable: list[np.ndarray]
     statics: list[tuple[float, float, float, float, float, int]]
@@ -180,8 +182,14 @@ def _link_carriageway(d: _Draft, lanes: list[int]) -> None:
         d.lanes[lanes[k + 1]].left = lanes[k]
 
 
-def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, int], int], n_in: int, n_out: int,
-                        arm_length: float, speed: float) -> _Draft:
+def _intersection_draft(
+    arm_angles: tuple[float, ...],
+    phases: dict[tuple[int, int], int],
+    n_in: int,
+    n_out: int,
+    arm_length: float,
+    speed: float,
+) -> _Draft:
     """Arms at ``arm_angles`` (rad); ``phases[(arm, turn)]`` is the signal phase of that movement."""
     w = LANE_WIDTH
     box = max(n_in, n_out) * w + 1.0  # box edge (m from the centre)
@@ -197,13 +205,23 @@ def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, i
             return np.asarray([x, y], float) @ rot.T
 
         ins = [
-            _add_lane(d, _Lane(_line(world(edge + arm_length, (k + 0.5) * w), world(edge, (k + 0.5) * w)), f"arm{a}_in{k}",
-                               speed))
+            _add_lane(
+                d,
+                _Lane(
+                    _line(world(edge + arm_length, (k + 0.5) * w), world(edge, (k + 0.5) * w)), f"arm{a}_in{k}", speed
+                ),
+            )
             for k in range(n_in)
         ]
         outs = [
-            _add_lane(d, _Lane(_line(world(edge, -(k + 0.5) * w), world(edge + arm_length, -(k + 0.5) * w)),
-                               f"arm{a}_out{k}", speed))
+            _add_lane(
+                d,
+                _Lane(
+                    _line(world(edge, -(k + 0.5) * w), world(edge + arm_length, -(k + 0.5) * w)),
+                    f"arm{a}_out{k}",
+                    speed,
+                ),
+            )
             for k in range(n_out)
         ]
         _link_carriageway(d, ins)
@@ -225,8 +243,14 @@ def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, i
         bx, by = world(rng.uniform(edge + 10.0, edge + arm_length - 10.0), -(n_out * w + 1.0))
         d.statics.append((bx, by, phi, 2.0, 0.5, StaticObjectType.BARRIER))
     hull = shapely.MultiPoint(
-        [world_pt for a, phi in enumerate(arm_angles)
-         for world_pt in (np.array([edge, n_in * w]) @ rotation_matrix(phi).T, np.array([edge, -n_out * w]) @ rotation_matrix(phi).T)]
+        [
+            world_pt
+            for a, phi in enumerate(arm_angles)
+            for world_pt in (
+                np.array([edge, n_in * w]) @ rotation_matrix(phi).T,
+                np.array([edge, -n_out * w]) @ rotation_matrix(phi).T,
+            )
+        ]
     ).convex_hull
     d.drivable.append(np.asarray(hull.exterior.coords)[:-1])
     for a, phi_a in enumerate(arm_angles):
@@ -252,8 +276,17 @@ def _intersection_draft(arm_angles: tuple[float, ...], phases: dict[tuple[int, i
                 p0, p3 = d.lanes[lin].centerline[-1], d.lanes[lout].centerline[0]
                 lateral = abs(float(np.cross(np.array([np.cos(h_in), np.sin(h_in)]), p3 - p0)))
                 curve = _line(p0, p3, 5.0) if turn == TURN_STRAIGHT and lateral < 0.1 else _bezier(p0, h_in, p3, phi_b)
-                conn = _add_lane(d, _Lane(curve, f"conn{a}_{k_in}_to{b}_{k_out}", speed, connector=True,
-                                          phase=phases[(a, turn)], source=lin))
+                conn = _add_lane(
+                    d,
+                    _Lane(
+                        curve,
+                        f"conn{a}_{k_in}_to{b}_{k_out}",
+                        speed,
+                        connector=True,
+                        phase=phases[(a, turn)],
+                        source=lin,
+                    ),
+                )
                 d.routes.append(((lin, conn, lout), turn))
     return d
 
@@ -262,17 +295,27 @@ def _straight_draft(n: int, road_length: float, speed: float) -> _Draft:
     w = LANE_WIDTH
     d = _Draft([], [], [], [], [], [], [])
     merge_x = 0.45 * road_length
-    fwd_a = [_add_lane(d, _Lane(_line((0.0, -(k + 0.5) * w), (merge_x, -(k + 0.5) * w)), f"fwd{k}a", speed))
-             for k in range(n)]
-    fwd_b = [_add_lane(d, _Lane(_line((merge_x, -(k + 0.5) * w), (road_length, -(k + 0.5) * w)), f"fwd{k}b", speed))
-             for k in range(n)]
-    bwd = [_add_lane(d, _Lane(_line((road_length, (k + 0.5) * w), (0.0, (k + 0.5) * w)), f"bwd{k}", speed))
-           for k in range(n)]
+    fwd_a = [
+        _add_lane(d, _Lane(_line((0.0, -(k + 0.5) * w), (merge_x, -(k + 0.5) * w)), f"fwd{k}a", speed))
+        for k in range(n)
+    ]
+    fwd_b = [
+        _add_lane(d, _Lane(_line((merge_x, -(k + 0.5) * w), (road_length, -(k + 0.5) * w)), f"fwd{k}b", speed))
+        for k in range(n)
+    ]
+    bwd = [
+        _add_lane(d, _Lane(_line((road_length, (k + 0.5) * w), (0.0, (k + 0.5) * w)), f"bwd{k}", speed))
+        for k in range(n)
+    ]
     for group in (fwd_a, fwd_b, bwd):
         _link_carriageway(d, group)
     ramp_start = np.array([merge_x - 110.0, -(n - 0.5) * w - 16.0])
-    ramp_pts = np.concatenate([_line(ramp_start, ramp_start + [20.0, 0.0], 5.0)[:-1],
-                               _bezier(ramp_start + [20.0, 0.0], 0.0, (merge_x, -(n - 0.5) * w), 0.0, 31)])
+    ramp_pts = np.concatenate(
+        [
+            _line(ramp_start, ramp_start + [20.0, 0.0], 5.0)[:-1],
+            _bezier(ramp_start + [20.0, 0.0], 0.0, (merge_x, -(n - 0.5) * w), 0.0, 31),
+        ]
+    )
     ramp = _add_lane(d, _Lane(ramp_pts, "ramp", min(speed, 13.9)))
     for k in range(n):
         d.routes.append(((fwd_a[k], fwd_b[k]), TURN_STRAIGHT))
@@ -332,17 +375,28 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
     right = [(i, ln.right) for i, ln in enumerate(lanes) if ln.right >= 0]
     statics = np.asarray(d.statics, float).reshape(-1, 6)
     static_objects = StaticObjects(
-        position=statics[:, :2].copy(), heading=statics[:, 2].copy(), size=statics[:, 3:5].copy(),
+        position=statics[:, :2].copy(),
+        heading=statics[:, 2].copy(),
+        size=statics[:, 3:5].copy(),
         object_type=statics[:, 5].astype(np.int8),
     )
     crosswalk_polys = []
     for centre, axis, half, _, half_w in d.crosswalks:
         normal = np.array([-axis[1], axis[0]])
-        crosswalk_polys.append(np.stack([centre + sa * half * axis + sn * half_w * normal
-                                         for sa, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))]))
+        crosswalk_polys.append(
+            np.stack(
+                [centre + sa * half * axis + sn * half_w * normal for sa, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+            )
+        )
     map_data = map_from_centerlines(
-        [ln.centerline for ln in lanes], width=LANE_WIDTH, successors=succ, left_neighbors=left, right_neighbors=right,
-        speed_limit=[ln.speed for ln in lanes], is_connector=[ln.connector for ln in lanes], lane_ids=ids,
+        [ln.centerline for ln in lanes],
+        width=LANE_WIDTH,
+        successors=succ,
+        left_neighbors=left,
+        right_neighbors=right,
+        speed_limit=[ln.speed for ln in lanes],
+        is_connector=[ln.connector for ln in lanes],
+        lane_ids=ids,
         crosswalks=Polylines.from_list(crosswalk_polys) if crosswalk_polys else Polylines.empty(),
         stop_lines=np.asarray([s for s, _ in d.stop_lines], float).reshape(-1, 2, 2),
         stop_line_lane=np.asarray([lane for _, lane in d.stop_lines], np.int64),
@@ -383,7 +437,7 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
     signal_lane = np.full(nr, -1, np.int64)
     connector_span = np.full((nr, 2), np.nan)
     for i, rt in enumerate(routes):
-        for k, ln in enumerate(rt):
+        for ln in rt:
             if lanes[ln].connector:
                 connector_span[i] = lane_start[i, ln], lane_start[i, ln] + lane_length[ln]
                 route_connector[i] = ln
@@ -413,17 +467,40 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
     for ln, m in enumerate(members):
         routes_with_lane[ln, : len(m)] = m
     return RoadNetwork(
-        kind=kind, map=map_data, routes=routes, route_turn=route_turn, route_connector=route_connector, stop_s=stop_s,
-        signal_lane=signal_lane, connector_span=connector_span, lane_start=lane_start, lane_length=lane_length,
-        sample_lane=sample_lane, points=points, heading=heading, length=length, speed_limit=speed_limit,
-        curve_speed=curve_speed, pair_offset=off, pair_lo=lo, pair_hi=hi, crossing_s=crossing_s,
-        crossing_q=crossing_q, crosswalk_center=cw_center, crosswalk_axis=cw_axis, crosswalk_half_length=cw_half,
-        crosswalk_road_half_length=cw_road, lane_phase=np.asarray([ln.phase for ln in lanes], np.int64),
-        approach_lane=np.asarray([ln.source for ln in lanes], np.int64), connector_conflict=_conflicts(map_data, lanes),
+        kind=kind,
+        map=map_data,
+        routes=routes,
+        route_turn=route_turn,
+        route_connector=route_connector,
+        stop_s=stop_s,
+        signal_lane=signal_lane,
+        connector_span=connector_span,
+        lane_start=lane_start,
+        lane_length=lane_length,
+        sample_lane=sample_lane,
+        points=points,
+        heading=heading,
+        length=length,
+        speed_limit=speed_limit,
+        curve_speed=curve_speed,
+        pair_offset=off,
+        pair_lo=lo,
+        pair_hi=hi,
+        crossing_s=crossing_s,
+        crossing_q=crossing_q,
+        crosswalk_center=cw_center,
+        crosswalk_axis=cw_axis,
+        crosswalk_half_length=cw_half,
+        crosswalk_road_half_length=cw_road,
+        lane_phase=np.asarray([ln.phase for ln in lanes], np.int64),
+        approach_lane=np.asarray([ln.source for ln in lanes], np.int64),
+        connector_conflict=_conflicts(map_data, lanes),
         left_lane=np.asarray([ln.left for ln in lanes], np.int64),
-        right_lane=np.asarray([ln.right for ln in lanes], np.int64), routes_with_lane=routes_with_lane,
+        right_lane=np.asarray([ln.right for ln in lanes], np.int64),
+        routes_with_lane=routes_with_lane,
         entry_lanes=np.unique([rt[0] for rt in routes]).astype(np.int64),
-        parking=np.asarray(d.parking, float).reshape(-1, 3), num_phases=d.num_phases,
+        parking=np.asarray(d.parking, float).reshape(-1, 3),
+        num_phases=d.num_phases,
     )
 
 
@@ -439,12 +516,20 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
     """
     if kind == "intersection":
         # arms E, N, W, S; phases: E-W through+right, E-W left, N-S through+right, N-S left
-        phases = {(a, t): 2 * (a % 2) + (t == TURN_LEFT) for a in range(4) for t in (TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT)}
+        phases = {
+            (a, t): 2 * (a % 2) + (t == TURN_LEFT) for a in range(4) for t in (TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT)
+        }
         draft = _intersection_draft((0.0, np.pi / 2, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "tjunction":
         # arms E, W, S (the minor road); phases: the main road through (+ W right), E left, the minor road
-        phases = {(0, TURN_STRAIGHT): 0, (1, TURN_STRAIGHT): 0, (1, TURN_RIGHT): 0, (0, TURN_LEFT): 1,
-                  (2, TURN_LEFT): 2, (2, TURN_RIGHT): 2}
+        phases = {
+            (0, TURN_STRAIGHT): 0,
+            (1, TURN_STRAIGHT): 0,
+            (1, TURN_RIGHT): 0,
+            (0, TURN_LEFT): 1,
+            (2, TURN_LEFT): 2,
+            (2, TURN_RIGHT): 2,
+        }
         draft = _intersection_draft((0.0, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "straight":
         draft = _straight_draft(lanes, arm_length, speed_limit)

@@ -112,21 +112,32 @@ def signal_plan(num_phases: int, green: float, yellow: float, all_red: float, wa
     return num_phases * per + walk + clearance, np.arange(num_phases) * per
 
 
-def light_states(times: np.ndarray, num_phases: int, offset: float, *, green: float, yellow: float, all_red: float,
-                 walk: float, clearance: float) -> tuple[np.ndarray, np.ndarray]:
+def light_states(
+    times: np.ndarray,
+    num_phases: int,
+    offset: float,
+    *,
+    green: float,
+    yellow: float,
+    all_red: float,
+    walk: float,
+    clearance: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """Light of each signal phase ``(G, T)`` int8 and pedestrian walk flag ``(T,)`` bool at ``times`` (s),
     the cycle shifted by ``offset`` s."""
     cycle, starts = signal_plan(num_phases, green, yellow, all_red, walk, clearance)
     tau = np.mod(times[None] + offset - starts[:, None], cycle)
-    state = np.where(tau < green, TrafficLight.GREEN, np.where(tau < green + yellow, TrafficLight.YELLOW,
-                                                                TrafficLight.RED)).astype(np.int8)
+    state = np.where(
+        tau < green, TrafficLight.GREEN, np.where(tau < green + yellow, TrafficLight.YELLOW, TrafficLight.RED)
+    ).astype(np.int8)
     walk_start = num_phases * (green + yellow + all_red)
     walking = (np.mod(times + offset, cycle) >= walk_start) & (np.mod(times + offset, cycle) < walk_start + walk)
     return state, walking
 
 
-def pedestrian_plans(net: RoadNetwork, times: np.ndarray, walk_windows: np.ndarray, rate: float,
-                     rng: np.random.Generator) -> PedestrianPlans:
+def pedestrian_plans(
+    net: RoadNetwork, times: np.ndarray, walk_windows: np.ndarray, rate: float, rng: np.random.Generator
+) -> PedestrianPlans:
     """Closed-form crossings: per crosswalk and walk window, ``Poisson(rate)`` pedestrians wait at a
     random end (1-10 s), cross at 1.0-1.7 m/s once the walk starts (start spread over the window)
     and walk on 2 s past the far end. ``walk_windows`` ``(W, 2)`` s."""
@@ -138,8 +149,15 @@ def pedestrian_plans(net: RoadNetwork, times: np.ndarray, walk_windows: np.ndarr
     t_num = len(times)
     if p == 0:
         z = np.zeros((0, t_num))
-        return PedestrianPlans(np.zeros((0, t_num, 2)), np.zeros((0, t_num, 2)), z, z.astype(bool),
-                               np.zeros(0, np.int64), z, z.astype(bool))
+        return PedestrianPlans(
+            np.zeros((0, t_num, 2)),
+            np.zeros((0, t_num, 2)),
+            z,
+            z.astype(bool),
+            np.zeros(0, np.int64),
+            z,
+            z.astype(bool),
+        )
     start = rng.uniform(walk_windows[win, 0], walk_windows[win, 1])
     wait = rng.uniform(1.0, 10.0, p)
     speed = rng.uniform(1.0, 1.7, p)
@@ -198,12 +216,28 @@ class _RouteView:
         off = net.pair_offset[qi, oj]
         np.fill_diagonal(off, np.nan)
         span = net.connector_span[route]
-        return cls(off, net.pair_lo[qi, oj], net.pair_hi[qi, oj], net.stop_s[route], net.signal_lane[route],
-                   span[:, 0], span[:, 1], net.route_connector[route], net.length[route])
+        return cls(
+            off,
+            net.pair_lo[qi, oj],
+            net.pair_hi[qi, oj],
+            net.stop_s[route],
+            net.signal_lane[route],
+            span[:, 0],
+            span[:, 1],
+            net.route_connector[route],
+            net.length[route],
+        )
 
 
-def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: PedestrianPlans, dt: float,
-             num_steps: int, substeps: int = 1) -> SimResult:
+def simulate(
+    net: RoadNetwork,
+    veh: Vehicles,
+    lights: np.ndarray,
+    peds: PedestrianPlans,
+    dt: float,
+    num_steps: int,
+    substeps: int = 1,
+) -> SimResult:
     """Roll the traffic forward to ``num_steps`` output steps of ``dt`` s; ``lights``: ``(L, T)`` int8.
 
     Decisions and accelerations are updated every ``substeps * dt`` s (constant acceleration in
@@ -271,7 +305,9 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
                 qi, oj = new_r[:, None], occ_r[None]
                 g = occ_s[None] + net.pair_offset[qi, oj] - new_s[:, None]
                 front_j = occ_s[None] + half_len[occ][None]
-                rel = (front_j >= net.pair_lo[qi, oj]) & (occ_s[None] <= net.pair_hi[qi, oj]) & (occ[None] != ci[:, None])
+                rel = (
+                    (front_j >= net.pair_lo[qi, oj]) & (occ_s[None] <= net.pair_hi[qi, oj]) & (occ[None] != ci[:, None])
+                )
                 half = half_len[ci][:, None] + half_len[occ][None]
                 rows = np.arange(len(ci))
                 lead = np.where(rel & (g >= 0), g - half, np.inf)
@@ -330,7 +366,9 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             # its own leader on the origin lane
             g_out = s[None] + net.pair_offset[o_r[:, None], route[None]] - o_s[:, None]
             ok_out = (g_out > 0) & (front[None] >= net.pair_lo[o_r[:, None], route[None]])
-            ok_out &= (s[None] <= net.pair_hi[o_r[:, None], route[None]]) & active[None] & (np.arange(a)[None] != ch[:, None])
+            ok_out &= (
+                (s[None] <= net.pair_hi[o_r[:, None], route[None]]) & active[None] & (np.arange(a)[None] != ch[:, None])
+            )
             b_out = np.where(ok_out, g_out - half_len[ch][:, None] - half_len[None], np.inf)
             kout = b_out.argmin(1)
             b_best = b_out[np.arange(len(ch)), kout]
@@ -346,8 +384,7 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             to_stop = view.stop_s - front
             light = lights[view.signal_lane, step]
             must = (to_stop > -0.3) & (
-                (light == red) | ((light == yellow) & (to_stop > v * v * (0.5 / YELLOW_DECEL)))
-                | blocked
+                (light == red) | ((light == yellow) & (to_stop > v * v * (0.5 / YELLOW_DECEL))) | blocked
             )
             stop_gap = np.where(must, to_stop, np.inf)  # NaN stop_s (no signal) compares False
         if yield_peds:
@@ -355,12 +392,15 @@ def simulate(net: RoadNetwork, veh: Vehicles, lights: np.ndarray, peds: Pedestri
             if len(walking):
                 cw = peds.crosswalk[walking]
                 s_in = net.crossing_s[route[:, None], cw[None]]
-                conflict = np.abs(peds.q[walking, step][None] - net.crossing_q[route[:, None], cw[None]]) < YIELD_DISTANCE
+                conflict = (
+                    np.abs(peds.q[walking, step][None] - net.crossing_q[route[:, None], cw[None]]) < YIELD_DISTANCE
+                )
                 conflict &= front[:, None] < s_in - 0.2
                 ped_gap = np.where(conflict, s_in - 1.0 - front[:, None], np.inf).min(1)
                 stop_gap = ped_gap if stop_gap is None else np.minimum(stop_gap, ped_gap)
-        v0 = np.minimum(np.minimum(veh.speed_factor * net.speed_limit[route, idx], net.curve_speed[route, idx]),
-                        veh.speed_cap)
+        v0 = np.minimum(
+            np.minimum(veh.speed_factor * net.speed_limit[route, idx], net.curve_speed[route, idx]), veh.speed_cap
+        )
         free = np.maximum(1.0 - (v / np.maximum(v0, 0.1)) ** 4, -2.0)
         vt = v * veh.headway
         s_lead = veh.s0 + np.maximum(0.0, vt + v * (v - lead_v) / sqrt_ab2)
