@@ -3,8 +3,9 @@
     python benchmarks/closed_loop.py [--ratio-scenarios 32] [--ratio-horizon 3] [--scenarios 280] [--horizon 15]
 
 Part 1 runs the same planner on the same scenarios batched (one rollout) and one at a time (a rollout each) and
-prints the ratio. Part 2 times a ``--scenarios`` x ``--horizon`` run. Both for log replay and PDM-Closed; the learned
-planner is timed when ``--checkpoint`` names a PlutoModule checkpoint (not run by default). JSON goes to ``--out``.
+prints the ratio. Part 2 times a ``--scenarios`` x ``--horizon`` run. Both for log replay and PDM-Closed; ``--policies
+learned`` times the learned planner (PlutoModule, cpu preset, the baseline config's feature sizes; untrained weights
+unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not). JSON goes to ``--out``.
 """
 
 from __future__ import annotations
@@ -24,7 +25,27 @@ from planners.rule_based.pdm_closed import PDMClosedPolicy
 from planners.sim import ClosedLoopScenario, rollout
 from planners.sim.synthetic import road_scene
 
-POLICIES = {"log_replay": LogReplayPolicy, "pdm_closed": PDMClosedPolicy}
+#: The baseline config's feature sizes (examples/configs/baseline.yaml).
+LEARNED_FEATURES = dict(max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0,
+                        max_ref_points=60, max_ref_lines=4)
+
+
+def learned_factory(checkpoint: Path | None):
+    """A factory of the learned planner's policy (eval mode, CPU), the featurizer of the baseline config."""
+    from planners.closed_loop.loop import learned_policy
+    from planners.datamodule import DrivingDataModule
+    from planners.pluto.module import PlutoModule
+
+    if checkpoint:
+        module = PlutoModule.load_from_checkpoint(checkpoint, map_location="cpu")
+    else:
+        module = PlutoModule(preset="cpu")
+    module.eval()
+    datamodule = DrivingDataModule(**LEARNED_FEATURES)
+    return lambda: learned_policy(module, datamodule)
+
+
+POLICIES = {"log_replay": LogReplayPolicy, "pdm_closed": PDMClosedPolicy, "learned": None}
 
 
 def make_scenarios(count: int, seed: int = 0) -> list[ClosedLoopScenario]:
@@ -49,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--ratio-horizon", type=float, default=3.0, help="s, for the batched vs one-at-a-time part")
     p.add_argument("--scenarios", type=int, default=280)
     p.add_argument("--horizon", type=float, default=15.0, help="s, for the full-size part")
-    p.add_argument("--policies", nargs="+", default=list(POLICIES), choices=list(POLICIES))
+    p.add_argument("--policies", nargs="+", default=["log_replay", "pdm_closed"], choices=list(POLICIES))
+    p.add_argument("--checkpoint", type=Path, default=None, help="PlutoModule checkpoint for --policies learned")
     p.add_argument("--device", default="cpu")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", type=Path, default=Path("benchmarks/results/closed_loop.json"))
@@ -67,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     small = make_scenarios(args.ratio_scenarios, seed=1)
     big = make_scenarios(args.scenarios, seed=2)
     for name in args.policies:
-        policy = POLICIES[name]
+        policy = POLICIES[name] or learned_factory(args.checkpoint)
         rollout(policy(), small[:2], horizon_s=0.5, device=args.device)  # warm-up
         t_batch, _ = timed(
             lambda policy=policy: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device)

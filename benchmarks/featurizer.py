@@ -3,6 +3,8 @@
 Samples: procedural scenes (2 s + 8 s windows, expert ego) and, when ``--data`` holds them, CommonRoad NGSIM
 scenes (2 s + 3 s windows: most NGSIM scenes are shorter than 10 s). Samples are re-centred on the ego before
 timing (the dataset does that in its workers), so the numbers are the featurizer alone.
+The drivable-area SDF (cost map of the collision loss) is timed alone, at 100 x 100 px / 1 m (the CPU default)
+and at PLUTO's 600 x 600 px / 0.2 m.
 Run: ``python benchmarks/featurizer.py [--scenes 12] [--repeats 5] [--out PATH]``.
 """
 
@@ -18,6 +20,7 @@ import numpy as np
 
 from planners.collate import collate
 from planners.features import NoReferenceLineError, PlutoFeaturizer
+from planners.features.cost_map import drivable_sdf
 from planners.features.pluto import ego_centred
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
 from surround_aug.datatypes import SampleWindow, make_sample, sample_steps
@@ -64,6 +67,8 @@ def measure(name: str, samples, repeats: int) -> dict:
     for _ in range(repeats):
         collate(batch)
     collate_ms = (time.perf_counter() - t0) / repeats * 1e3
+    sdf_100_ms, _ = median_ms(lambda s: drivable_sdf(s.map, 100, 1.0), samples, repeats)
+    sdf_600_ms, _ = median_ms(lambda s: drivable_sdf(s.map, 600, 0.2), samples[: max(1, len(samples) // 3)], 1)
     sizes = np.asarray([(f.num_agents, f.num_polygons, f.num_reference_lines) for f in items])
     row = {
         "samples": len(samples),
@@ -71,6 +76,8 @@ def measure(name: str, samples, repeats: int) -> dict:
         "featurize_median_ms": round(feat_ms, 3),
         "contrastive_item_median_ms": round(contrastive_ms, 3),
         "collate_batch32_ms": round(collate_ms, 3),
+        "cost_map_100px_1m_median_ms": round(sdf_100_ms, 3),
+        "cost_map_600px_0.2m_median_ms": round(sdf_600_ms, 3),
         "median_agents": float(np.median(sizes[:, 0])),
         "median_polygons": float(np.median(sizes[:, 1])),
         "median_reference_lines": float(np.median(sizes[:, 2])),

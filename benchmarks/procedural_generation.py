@@ -1,6 +1,7 @@
 """Procedural generation speed: scenes/s of ``generate_scene`` on one core, median of several runs.
 
-Default config and the same with sensor-like noise, side by side in one run (map variants are
+Wall-clock and CPU time (CPU time is the robust number on a shared machine). Default config
+and the same with sensor-like noise, side by side in one run (map variants are
 cached after the warm-up, so a run measures placement, simulation and assembly).
 Run: ``python benchmarks/procedural_generation.py [--scenes 200] [--runs 5] [--duration 12] [--out PATH]``.
 """
@@ -19,11 +20,12 @@ import numpy as np
 from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, generate_scene
 
 
-def time_run(n: int, seed: int, config: ProceduralConfig) -> float:
-    start = time.perf_counter()
+def time_run(n: int, seed: int, config: ProceduralConfig) -> tuple[float, float]:
+    """Wall-clock and CPU (process) seconds to generate scenes ``0 .. n - 1`` of ``seed``."""
+    wall, cpu = time.perf_counter(), time.process_time()
     for i in range(n):
         generate_scene(seed, i, config)
-    return time.perf_counter() - start
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -40,16 +42,19 @@ def main(argv: list[str] | None = None) -> int:
         ("noise", ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like())),
     ):
         time_run(20, 1000, config)  # warm the map cache
-        times = [time_run(args.scenes, run, config) for run in range(args.runs)]
-        rates = [args.scenes / t for t in times]
+        runs = [time_run(args.scenes, run, config) for run in range(args.runs)]
+        wall = np.median([w for w, _ in runs])
+        cpu = np.median([c for _, c in runs])
         results[label] = {
-            "scenes_per_s_median": float(np.median(rates)),
-            "scenes_per_s_runs": rates,
-            "ms_per_scene_median": float(1e3 * np.median(times) / args.scenes),
+            "scenes_per_s_median": float(args.scenes / wall),
+            "cpu_scenes_per_s_median": float(args.scenes / cpu),
+            "scenes_per_s_runs": [args.scenes / w for w, _ in runs],
+            "ms_per_scene_median": float(1e3 * wall / args.scenes),
         }
         print(
-            f"{label:8s} {np.median(rates):7.1f} scenes/s (median of {args.runs} runs x {args.scenes} scenes, "
-            f"{1e3 * np.median(times) / args.scenes:.2f} ms/scene, {args.duration:g} s scenes)"
+            f"{label:8s} {args.scenes / wall:7.1f} scenes/s wall, {args.scenes / cpu:7.1f} scenes/s CPU "
+            f"(median of {args.runs} runs x {args.scenes} scenes, {1e3 * wall / args.scenes:.2f} ms/scene, "
+            f"{args.duration:g} s scenes)"
         )
     ratio = results["default"]["scenes_per_s_median"] / results["noise"]["scenes_per_s_median"]
     print(f"default / noise speed ratio: {ratio:.2f}")

@@ -5,13 +5,21 @@ under ``runs/<experiment>/version_<n>/``, a progress bar, ``seed_everything 0``.
 reference-line length are linked into the model (``data.future_steps -> model.future_steps``,
 ``data.history_steps -> model.history_steps``, ``data.ref_line_length -> model.ref_length``), so the label bin
 width and the decoder horizon always match the features.
+
+``test`` is the closed loop (``planners.closed_loop``). Its extra arguments: ``--render K`` (the K lowest-CLS-NR
+scenarios rendered, = ``--model.render K``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``; a
+config whose ``model`` section names a ``planner`` runs that reference planner (``ReferencePlannerModule``, no
+checkpoint), ``learned`` (the default) runs ``PlutoModule``.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
 from lightning.pytorch.cli import LightningArgumentParser, LightningCLI
 
+from planners.closed_loop.planners import REFERENCE_PLANNERS, ReferencePlannerModule
 from planners.datamodule import DrivingDataModule
 from planners.pluto.module import PlutoModule
 
@@ -23,6 +31,10 @@ TRAINER_DEFAULTS = {
         for name, save_dir in (("TensorBoardLogger", "runs"), ("CSVLogger", "runs/csv"))
     ],
 }
+
+
+#: PlutoModule arguments that are closed-loop test settings: the config / command line wins over a checkpoint's.
+TEST_TIME_OPTIONS = ("closed_loop_horizon_s", "replan_interval_steps", "render", "render_format", "closed_loop_out")
 
 
 def default_callbacks() -> list:
@@ -37,7 +49,22 @@ def default_callbacks() -> list:
 class PlutoCLI(LightningCLI):
     """LightningCLI with the data -> model argument links."""
 
+    def parse_arguments(self, parser: LightningArgumentParser, args) -> None:
+        """Parse, and remember the closed-loop test settings given (the checkpoint's saved ones must not win)."""
+        super().parse_arguments(parser, args)
+        sub = self.config.get("subcommand")
+        self._test_time = {k: self.config.get(f"{sub}.model.{k}") for k in TEST_TIME_OPTIONS} if sub else {}
+
+    def before_instantiate_classes(self) -> None:
+        """Put back the test-time settings that ``--ckpt_path`` replaced with the checkpoint's hyperparameters."""
+        sub = self.config.get("subcommand")
+        for key, value in self._test_time.items():
+            if self.config.get(f"{sub}.model.{key}", value) != value:
+                self.config[f"{sub}.model.{key}"] = value
+
     def add_arguments_to_parser(self, parser: LightningArgumentParser) -> None:
+        if not issubclass(self._model_class, PlutoModule):
+            return
         parser.link_arguments("data.future_steps", "model.future_steps")
         parser.link_arguments("data.history_steps", "model.history_steps")
         parser.link_arguments("data.ref_line_length", "model.ref_length")
@@ -45,8 +72,9 @@ class PlutoCLI(LightningCLI):
 
 def lightning_main(argv: list[str]) -> int:
     """Run ``fit`` / ``validate`` / ``test`` (``argv[0]``) with LightningCLI; returns the exit status."""
+    argv, planner = closed_loop_arguments(argv)
     PlutoCLI(
-        PlutoModule,
+        PlutoModule if planner == "learned" else ReferencePlannerModule,
         DrivingDataModule,
         args=argv,
         trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
@@ -55,3 +83,61 @@ def lightning_main(argv: list[str]) -> int:
         parser_kwargs={"prog": "surround-aug"},
     )
     return 0
+
+
+def _pop_option(argv: list[str], name: str) -> tuple[list[str], str | None]:
+    """``argv`` without ``name VALUE`` / ``name=VALUE`` (the last one wins), and that value."""
+    out, value, i = [], None, 0
+    while i < len(argv):
+        arg = argv[i]
+        if arg == name:
+            if i + 1 >= len(argv):
+                raise SystemExit(f"surround-aug: {name} needs a value")
+            value, i = argv[i + 1], i + 2
+            continue
+        if arg.startswith(name + "="):
+            value = arg.split("=", 1)[1]
+        else:
+            out.append(arg)
+        i += 1
+    return out, value
+
+
+def _config_planner(argv: list[str]) -> str | None:
+    """``model.planner`` of the last ``--config`` file that sets it, or a ``--model.planner`` argument."""
+    import yaml
+
+    planner = None
+    for i, arg in enumerate(argv):
+        path = argv[i + 1] if arg == "--config" and i + 1 < len(argv) else (
+            arg.split("=", 1)[1] if arg.startswith("--config=") else None)
+        if path is not None:
+            doc = yaml.safe_load(Path(path).read_text()) or {}
+            model = doc.get("model") if isinstance(doc, dict) else None
+            if isinstance(model, dict) and model.get("planner"):
+                planner = str(model["planner"])
+        elif arg == "--model.planner" and i + 1 < len(argv):
+            planner = argv[i + 1]
+        elif arg.startswith("--model.planner="):
+            planner = arg.split("=", 1)[1]
+    return planner
+
+
+def closed_loop_arguments(argv: list[str]) -> tuple[list[str], str]:
+    """Resolve the ``test`` extras: ``--render K`` -> ``--model.render K``; ``--planner NAME`` (or a config's
+    ``model.planner``) -> which module runs. Returns the LightningCLI argv and ``learned`` or a reference name."""
+    if not argv or argv[0] != "test":
+        return argv, "learned"
+    argv, render = _pop_option(argv, "--render")
+    argv, planner = _pop_option(argv, "--planner")
+    if render is not None:
+        argv += ["--model.render", render]
+    planner = planner or _config_planner(argv) or "learned"
+    choices = ["learned", *REFERENCE_PLANNERS]
+    if planner not in choices:
+        raise SystemExit(f"surround-aug test: --planner must be one of {choices}, got {planner!r}")
+    if planner != "learned":
+        argv += ["--model.planner", planner]
+    elif _config_planner(argv):
+        raise SystemExit("surround-aug test: --planner learned, but the config's model section names a planner")
+    return argv, planner

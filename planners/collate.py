@@ -27,6 +27,8 @@ class PlutoBatch:
     Each array field has the shape, dtype and meaning of the feature field of the same name with a leading
     ``B`` (float32, int64 or bool). Padded rows are zero; ``*_mask`` says which rows are real.
     ``num_skipped`` counts the items of this batch dropped as invalid (no reference line).
+    ``cost_map (B, C, C)`` float32 (m) and ``cost_map_resolution (B,)`` (m per pixel) are the drivable-area SDFs
+    of :mod:`planners.features.cost_map`, or None when the features have none.
     """
 
     ego_state: torch.Tensor
@@ -70,6 +72,8 @@ class PlutoBatch:
     augmented: torch.Tensor
     scene_id: list[str]
     num_skipped: int = 0
+    cost_map: torch.Tensor | None = None
+    cost_map_resolution: torch.Tensor | None = None
 
     @property
     def batch_size(self) -> int:
@@ -131,6 +135,12 @@ def collate(items: Sequence[PlutoFeatures | None]) -> PlutoBatch:
         counts = torch.as_tensor([getattr(it, name).shape[0] for it in real])
         out[f"{group}_mask"] = torch.arange(out[name].shape[1])[None, :] < counts[:, None]
     out["augmented"] = torch.as_tensor([bool(it.augmented) for it in real])
+    with_map = [it.cost_map is not None for it in real]
+    if any(with_map):
+        if not all(with_map):
+            raise ValueError(f"collate: {sum(with_map)} of {len(real)} items have a cost map; all or none must")
+        out["cost_map"] = torch.from_numpy(np.stack([it.cost_map for it in real]))
+        out["cost_map_resolution"] = torch.as_tensor([it.cost_map_resolution for it in real], dtype=torch.float32)
     return PlutoBatch(**out, scene_id=[it.scene_id for it in real], num_skipped=len(items) - len(real))
 
 

@@ -15,6 +15,7 @@ import lightning as L
 import torch
 from torch.utils.data import DataLoader, Dataset
 
+from planners.closed_loop.data import ScenarioSet, scenario_loader, scenarios_from_scenes, scenarios_from_split
 from planners.collate import collate, collate_contrastive
 from planners.features.pluto import PlutoFeaturizer, SkipInvalid
 from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
@@ -110,6 +111,14 @@ class DrivingDataModule(L.LightningDataModule):
         contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL).
         max_agents, map_radius, max_polygons, points_per_polyline, ref_line_length, ref_line_spacing, max_ref_points,
             max_ref_lines: feature sizes (:class:`~planners.features.types.PlutoFeatureConfig`).
+        cost_map_size, cost_map_resolution: drivable-area SDF per sample (pixels per side, m per pixel; 0 = none),
+            needed by ``model.collision_weight > 0``.
+        test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
+            (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training) or files under
+            ``test_paths``.
+        test_split: a ``curate-hard`` split YAML; its scenarios are looked up among the ``test_source`` scenes
+            (all scenes of ``source`` when ``test_source`` is None). Without it: one scenario per test scene.
+        test_batch_size: scenarios simulated together per test batch (one planner call per step for all).
     """
 
     def __init__(
@@ -147,18 +156,29 @@ class DrivingDataModule(L.LightningDataModule):
         ref_line_spacing: float = 1.0,
         max_ref_points: int = 120,
         max_ref_lines: int | None = None,
+        cost_map_size: int = 0,
+        cost_map_resolution: float = 1.0,
+        test_source: Literal["procedural", "commonroad", "argoverse2", "cache"] | None = None,
+        test_paths: list[str] | None = None,
+        test_num_scenes: int = 20,
+        test_seed: int = 1,
+        test_split: str | None = None,
+        test_batch_size: int = 16,
     ) -> None:
         super().__init__()
         if source != "procedural" and not paths:
             raise ValueError(f"source '{source}' needs paths")
         if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
+        if test_source not in (None, "procedural") and not test_paths:
+            raise ValueError(f"test_source '{test_source}' needs test_paths")
         self.save_hyperparameters()
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
             max_agents=max_agents, map_radius=map_radius, max_polygons=max_polygons, static_radius=map_radius,
             points_per_polyline=points_per_polyline, ref_line_length=ref_line_length,
             ref_line_spacing=ref_line_spacing, max_ref_points=max_ref_points, max_ref_lines=max_ref_lines,
+            cost_map_size=cost_map_size, cost_map_resolution=cost_map_resolution,
         )
         self.featurizer = PlutoFeaturizer(self.feature_config)
         self.selection = SelectionConfig(
@@ -172,6 +192,7 @@ class DrivingDataModule(L.LightningDataModule):
             "adaptive": lambda: Adaptive(n_min=n_s, n_max=n_s_max, tau=tau),
         }[policy]()
         self._scenes: dict[Split, list[Scene]] | None = None
+        self._test_scenarios: ScenarioSet | None = None
         self.datasets: dict[Split, Dataset] = {}
 
     # ---- scenes -----------------------------------------------------------------------------------------------
@@ -206,8 +227,33 @@ class DrivingDataModule(L.LightningDataModule):
         return self._scenes
 
     def test_scenes(self) -> list[Scene]:
-        """The held-out scenes for the closed-loop test loop."""
+        """The held-out scenes for the closed-loop test loop (``test_source``, else the ``test`` split)."""
+        hp = self.hparams
+        if hp.test_source == "procedural":
+            from surround_aug.io.procedural.generator import generate_scenes
+
+            return list(generate_scenes(hp.test_num_scenes, hp.test_seed))
+        if hp.test_source is not None:
+            from surround_aug.io.load import load_scenes
+
+            return list(load_scenes(hp.test_paths))
         return self.split_scenes()["test"]
+
+    def test_scenarios(self) -> ScenarioSet:
+        """The closed-loop test set (built once): the ``test_split`` entries, or one scenario per test scene."""
+        if self._test_scenarios is None:
+            hp = self.hparams
+            if hp.test_split:
+                pool = self.test_scenes() if hp.test_source is not None else self._load_scenes()
+                self._test_scenarios = scenarios_from_split(hp.test_split, pool)
+            else:
+                source = f"{hp.test_source} seed {hp.test_seed}" if hp.test_source == "procedural" else (
+                    hp.test_source or f"the test split of {hp.source}")
+                self._test_scenarios = scenarios_from_scenes(self.test_scenes(), source=source)
+            print(self._test_scenarios.describe())
+            if not len(self._test_scenarios):
+                raise ValueError(f"no closed-loop test scenario: {self._test_scenarios.describe()}")
+        return self._test_scenarios
 
     @property
     def dt(self) -> float:
@@ -227,7 +273,7 @@ class DrivingDataModule(L.LightningDataModule):
         return SkipInvalid(self.featurizer)
 
     def setup(self, stage: str | None = None) -> None:
-        if self.datasets:
+        if stage == "test" or self.datasets:  # the closed-loop test set is built by test_scenarios()
             return
         scenes = self.split_scenes()
         hp = self.hparams
@@ -283,7 +329,8 @@ class DrivingDataModule(L.LightningDataModule):
         return self._loader("val", shuffle=False)
 
     def test_dataloader(self) -> DataLoader:
-        return self._loader("test", shuffle=False)
+        """Batches (lists) of ``test_batch_size`` closed-loop scenarios, each scenario on exactly one DDP rank."""
+        return scenario_loader(self.test_scenarios(), self.hparams.test_batch_size)
 
 
 def _loader_generator(seed: int) -> torch.Generator:

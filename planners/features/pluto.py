@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from planners.features.cost_map import drivable_sdf
 from planners.features.map_polygons import (
     MapPolygons,
     crosswalk_polygons,
@@ -163,6 +164,7 @@ class PlutoFeaturizer:
             lines, tracks.position[0, cur + 1 :], tracks.valid[0, cur + 1 :], sample.dt
         )
         prov = sample.provenance
+        cost_map = drivable_sdf(sample.map, cfg.cost_map_size, cfg.cost_map_resolution) if cfg.cost_map_size else None
         return PlutoFeatures(
             ego_state=ego_state.astype(_F32),
             agent_history=history_differences(
@@ -202,6 +204,8 @@ class PlutoFeaturizer:
             reference_future_projection=projection,
             scene_id=prov.scene_id,
             augmented=bool(prov.augmented),
+            cost_map=cost_map,
+            cost_map_resolution=cfg.cost_map_resolution if cost_map is not None else 0.0,
         )
 
     def _static_objects(self, sample: Sample, lanes: MapPolygons) -> tuple[np.ndarray, ...]:

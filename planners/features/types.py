@@ -58,6 +58,9 @@ class PlutoFeatureConfig:
         ref_merge_gap: two lines closer than this everywhere over their common length are merged.
         ref_short_ratio: lines shorter than ``ref_short_ratio * ref_line_length`` are dropped if some are longer.
         max_ref_paths: cap on depth-first-search paths (guards maps with dense branching).
+        cost_map_size: pixels per side of the drivable-area SDF (0: no cost map); see
+            :mod:`planners.features.cost_map`. PLUTO: 600 (cropped to 500).
+        cost_map_resolution: m per pixel of the cost map. PLUTO: 0.2.
     """
 
     max_agents: int = 48
@@ -76,6 +79,8 @@ class PlutoFeatureConfig:
     ref_merge_gap: float = 0.5
     ref_short_ratio: float = 0.8
     max_ref_paths: int = 64
+    cost_map_size: int = 0
+    cost_map_resolution: float = 1.0
 
     def __post_init__(self) -> None:
         if self.max_agents < 0 or self.points_per_polyline < 3 or self.max_ref_points < 2 or self.num_modes < 1:
@@ -85,6 +90,8 @@ class PlutoFeatureConfig:
             raise ValueError(f"{positive} must be positive, got {self}")
         if self.ref_max_start_distance < self.ref_start_distance:
             raise ValueError("ref_max_start_distance must be >= ref_start_distance")
+        if self.cost_map_size < 0 or self.cost_map_size == 1 or self.cost_map_resolution <= 0:
+            raise ValueError(f"cost map needs size 0 (off) or >= 2 and resolution > 0, got {self}")
 
     @property
     def mode_bin_width(self) -> float:
@@ -136,6 +143,9 @@ class PlutoFeatures:
             at 1..8 s on each line; 0 where that future step is missing or invalid.
         scene_id: source scene id.
         augmented: True when the ego is a surrounding vehicle (not the scene's expert).
+        cost_map: ``(C, C)`` float32 drivable-area signed distance (m, positive on the drivable area), pixel
+            ``[i, j]`` centred at ``((j - (C-1)/2) res, (i - (C-1)/2) res)``; None when ``cost_map_size`` is 0.
+        cost_map_resolution: ``res``, m per pixel (0 without a cost map).
     """
 
     ego_state: np.ndarray
@@ -174,6 +184,8 @@ class PlutoFeatures:
     reference_future_projection: np.ndarray
     scene_id: str = ""
     augmented: bool = False
+    cost_map: np.ndarray | None = None
+    cost_map_resolution: float = 0.0
 
     @property
     def num_agents(self) -> int:
@@ -193,7 +205,10 @@ class PlutoFeatures:
 
 
 #: Array fields of :class:`PlutoFeatures`, in declaration order.
-ARRAY_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(PlutoFeatures) if f.name not in ("scene_id", "augmented"))
+#: (The optional cost map is stacked separately.)
+ARRAY_FIELDS: tuple[str, ...] = tuple(
+    f.name for f in fields(PlutoFeatures) if f.name not in ("scene_id", "augmented", "cost_map", "cost_map_resolution")
+)
 
 #: Padded groups: the leading axis of every field with this prefix is padded and masked together.
 GROUPS: tuple[str, ...] = ("agent", "map", "static", "reference")

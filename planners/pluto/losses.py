@@ -124,6 +124,63 @@ def contrastive_loss(
     return (ce * negative_valid).sum() / count.clamp(min=1)
 
 
+#: Ego footprint of the collision loss: nuPlan's Chrysler Pacifica (spec §7.2), m.
+EGO_WIDTH = 2.297
+EGO_LENGTH = 5.176
+#: Subtracted from the circle radius (PLUTO's ESDF loss), m.
+CIRCLE_MARGIN = 0.2
+#: Circle centres beyond this fraction of the cost map's half size are ignored (PLUTO).
+COST_MAP_EXTENT = 0.95
+
+
+def footprint_circles(
+    width: float = EGO_WIDTH, length: float = EGO_LENGTH, margin: float = CIRCLE_MARGIN
+) -> tuple[tuple[float, float, float], float]:
+    """Three circles covering the ego box: centre offsets (m) along the heading from the BOX CENTRE (our frame
+    origin) and their radius (m).
+
+    The length is cut into 3 intervals ``L / 3``; the circles sit at the interval centres, ``(-L/3, 0, L/3)`` from the
+    box centre (PLUTO: ``-rear + L/3 (i + 1/2)`` from the rear axle, the same points), and
+    ``radius = sqrt(w^2 + (L/3)^2) / 2 - margin`` (1.236 m for the Pacifica).
+    """
+    interval = length / 3.0
+    radius = (width**2 + interval**2) ** 0.5 / 2.0 - margin
+    return (-interval, 0.0, interval), radius
+
+
+def collision_loss(
+    trajectory: torch.Tensor, cost_map: torch.Tensor, resolution: torch.Tensor, sample_valid: torch.Tensor
+) -> torch.Tensor:
+    """PLUTO's drivable-area (ESDF) auxiliary loss on the WTA trajectory (spec §3 ``L_collision``).
+
+    Args:
+        trajectory: ``(B, F, 6)`` [x, y, cos, sin, vx, vy], ego frame (origin = ego box centre), m.
+        cost_map: ``(B, C, C)`` signed distance (m, positive on the drivable area), pixel ``[i, j]`` centred at
+            ``((j - (C-1)/2) res, (i - (C-1)/2) res)`` (:mod:`planners.features.cost_map`).
+        resolution: ``(B,)`` m per pixel.
+        sample_valid: ``(B,)`` bool; samples whose ego box centre is off the drivable area are skipped as well.
+
+    Returns:
+        ``sum(relu(radius - sdf)) / (#positive costs + 1e-6)`` over the 3 footprint circles of every step, the SDF
+        sampled bilinearly (``grid_sample``, ``align_corners=True``); circle centres beyond 95% of the map's half
+        size are ignored. 0 when no cost is positive.
+    """
+    b, f, _ = trajectory.shape
+    offsets, radius = footprint_circles()
+    offset = torch.as_tensor(offsets, dtype=trajectory.dtype, device=trajectory.device)  # (3,)
+    yaw = torch.atan2(trajectory[..., 3], trajectory[..., 2])
+    direction = torch.stack([yaw.cos(), yaw.sin()], dim=-1)  # (B, F, 2)
+    centres = trajectory[..., None, :2] + offset[:, None] * direction[..., None, :]  # (B, F, 3, 2)
+    half = (cost_map.shape[-1] - 1) / 2.0 * resolution.to(trajectory.dtype)  # (B,) m, first/last pixel centre
+    grid = centres / half[:, None, None, None]
+    image = cost_map.to(trajectory.dtype).unsqueeze(1)  # (B, 1, C, C)
+    sdf = F.grid_sample(image, grid, mode="bilinear", align_corners=True).squeeze(1)  # (B, F, 3)
+    origin = F.grid_sample(image, grid.new_zeros(b, 1, 1, 2), align_corners=True).reshape(b)
+    keep = (grid.abs() <= COST_MAP_EXTENT).all(-1) & (sample_valid & (origin > 0))[:, None, None]
+    cost = torch.relu(radius - sdf) * keep
+    return cost.sum() / ((cost > 0).sum() + 1e-6)
+
+
 def heading_from_trajectory(trajectory: torch.Tensor) -> torch.Tensor:
     """``(..., F, 6)`` [x, y, cos, sin, vx, vy] -> ``(..., F, 3)`` [x, y, yaw], yaw = atan2(sin, cos)."""
     return torch.cat([trajectory[..., :2], torch.atan2(trajectory[..., 3], trajectory[..., 2]).unsqueeze(-1)], -1)

@@ -44,11 +44,12 @@ class PlutoConfig:
 
 
 #: Size presets. ``pluto``: the paper's planner (~4 M parameters). ``cpu``: small enough to train on 2 cores
-#: (no dropout: on CPU the dropout masks cost ~10% of a step).
+#: (no dropout: on CPU the dropout masks cost ~10% of a step; no attention block in the agent-history encoder:
+#: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
-        dim=64, encoder_depth=2, decoder_depth=2, history_depth=1, num_modes=6, num_freq=16, drop_path=0.0,
+        dim=64, encoder_depth=2, decoder_depth=2, history_depth=0, num_modes=6, num_freq=16, drop_path=0.0,
         dropout=0.0,
     ),
 }

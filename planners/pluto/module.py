@@ -2,28 +2,33 @@
 
 Training uses PLUTO's losses (WTA regression, line x mode classification, agent prediction, and the contrastive
 term when the batch is a :class:`~planners.collate.ContrastiveBatch`), AdamW with PLUTO's weight-decay split and a
-per-epoch warm-up + cosine schedule. The closed-loop ``test_step`` belongs to the simulator, which calls
-:meth:`PlutoModule.plan`.
+per-epoch warm-up + cosine schedule. ``test`` is the closed loop (``planners.closed_loop``): each test batch is a
+list of scenarios simulated with :meth:`PlutoModule.plan` as the policy.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import lightning as L
 import torch
 from torch import nn
 
+from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learned_policy
 from planners.collate import ContrastiveBatch, PlutoBatch
 from planners.metrics.open_loop import MinADE, MinFDE, MissRate
 from planners.pluto.losses import (
     assign_labels,
+    collision_loss,
     contrastive_loss,
     heading_from_trajectory,
     planning_losses,
     prediction_loss,
 )
 from planners.pluto.model import PlutoNet, PlutoOutput, preset_config
+from planners.sim.learned import LearnedPlannerPolicy
+from planners.sim.scenarios import ClosedLoopScenario
 
 #: Module types whose ``*weight`` parameters get weight decay (PLUTO: Linear/Conv/MHA); everything else gets 0.
 DECAY_MODULES = (nn.Linear, nn.Conv1d, nn.MultiheadAttention)
@@ -69,9 +74,15 @@ class PlutoModule(L.LightningModule):
             (checked against ``DrivingDataModule.dt`` at setup).
         lr, weight_decay, warmup_epochs, max_epochs, min_lr: AdamW and the warm-up + cosine schedule (per epoch).
         reg_weight, cls_weight, prediction_weight, contrastive_weight: loss weights; 0 switches a term off.
+        collision_weight: weight of the drivable-area (ESDF) auxiliary loss on the WTA trajectory; 0 (default) =
+            off, > 0 needs batches with a cost map (``data.cost_map_size > 0``).
         contrastive_temperature: InfoNCE temperature.
         top_k: candidates for minADE/minFDE/miss rate.
         miss_threshold: miss-rate FDE threshold (m).
+        closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out: the closed-loop
+            ``test`` settings (:class:`~planners.closed_loop.loop.ClosedLoopConfig`): simulated seconds (clipped to
+            each log), planner call interval in 0.1 s steps, K worst scenarios to render, ``png``/``gif``, and the
+            output folder (None = the trainer's log dir).
     """
 
     def __init__(
@@ -91,9 +102,15 @@ class PlutoModule(L.LightningModule):
         cls_weight: float = 1.0,
         prediction_weight: float = 1.0,
         contrastive_weight: float = 1.0,
+        collision_weight: float = 0.0,
         contrastive_temperature: float = 0.1,
         top_k: int = 6,
         miss_threshold: float = 2.0,
+        closed_loop_horizon_s: float = 15.0,
+        replan_interval_steps: int = 1,
+        render: int = 0,
+        render_format: Literal["png", "gif"] = "png",
+        closed_loop_out: str | None = None,
     ) -> None:
         super().__init__()
         self.save_hyperparameters(ignore=["net"])
@@ -105,11 +122,17 @@ class PlutoModule(L.LightningModule):
             "cls": cls_weight,
             "prediction": prediction_weight,
             "contrastive": contrastive_weight,
+            "collision": collision_weight,
         }
         for stage in ("train", "val"):
             setattr(self, f"{stage}_min_ade", MinADE(top_k))
             setattr(self, f"{stage}_min_fde", MinFDE(top_k))
             setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
+        self.closed_loop = ClosedLoopTester(
+            ClosedLoopConfig(closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out,
+                             name="pluto")
+        )
+        self.closed_loop_policy: LearnedPlannerPolicy | None = None
 
     @property
     def steps_per_second(self) -> int:
@@ -155,7 +178,13 @@ class PlutoModule(L.LightningModule):
             out.trajectory, out.score, batch.ego_target, batch.ego_target_valid, line, mode, valid
         )
         pred = prediction_loss(out.prediction, batch.agent_target, batch.agent_target_valid, batch.agent_mask)
-        return {"reg": reg, "cls": cls, "prediction": pred}
+        losses = {"reg": reg, "cls": cls, "prediction": pred}
+        if self.weights["collision"] != 0:
+            if batch.cost_map is None:
+                raise ValueError("model.collision_weight > 0 needs cost maps in the batch: set data.cost_map_size > 0")
+            wta = out.trajectory[torch.arange(len(line), device=line.device), line, mode]  # (B, F, 6)
+            losses["collision"] = collision_loss(wta, batch.cost_map, batch.cost_map_resolution, valid)
+        return losses
 
     def _update_metrics(self, stage: str, batch: PlutoBatch, out: PlutoOutput) -> None:
         b = out.score.shape[0]
@@ -221,6 +250,24 @@ class PlutoModule(L.LightningModule):
         )
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "epoch"}}
 
+    def on_test_epoch_start(self) -> None:
+        """Closed-loop test: the learned policy with the datamodule's featurizer (``planners.closed_loop``)."""
+        self.closed_loop.reset()
+        self.closed_loop_policy = learned_policy(self, getattr(self.trainer, "datamodule", None))
+
+    def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
+        """One batched closed-loop rollout of the batch's scenarios with the argmax-scored plan."""
+        rows = self.closed_loop.step(self.closed_loop_policy, batch)
+        self.log("test/batch_cls_nr", float(sum(r["score"] for r in rows) / len(rows)), batch_size=len(rows),
+                 on_step=True, on_epoch=False, prog_bar=True)
+
+    def on_test_epoch_end(self) -> None:
+        fallbacks = self.closed_loop_policy.num_fallbacks
+        self.log("test/fallbacks", float(fallbacks), sync_dist=False)
+        self.closed_loop.finish(self, {"planner": "pluto", "constant_velocity_fallback_steps": fallbacks})
+
     def transfer_batch_to_device(self, batch, device: torch.device, dataloader_idx: int):
+        if isinstance(batch, list):  # closed-loop scenarios stay on the host
+            return batch
         return batch.to(device)
 

@@ -1,7 +1,9 @@
 """Synthetic multi-lane road scenes with logged traffic, for the simulator's tests and benchmarks.
 
 Lanes follow a circular arc of radius ``radius`` (``inf``: straight along +x); every vehicle keeps its lane at a
-constant speed, all vehicles of one lane share it, so the log itself is collision-free.
+constant speed, all vehicles of one lane share it, so the log itself is collision-free. The road spans at most
+0.9 of a full circle (a longer road would overlap itself on tight curves: self-intersecting lane
+polygons and ambiguous projections); vehicles are invalid (off the map) outside it.
 """
 
 from __future__ import annotations
@@ -35,8 +37,11 @@ def road_scene(
     scene_id: str = "synthetic",
 ) -> Scene:
     """A road scene; the expert (row 0) drives lane ``expert_lane`` from s = 0 m, others lead and follow it."""
-    length = 800.0
-    s_line = np.linspace(-100.0, length, 181)
+    s_lo, s_hi = -100.0, 800.0
+    if np.isfinite(radius):  # reference-lane arc length of 0.9 of a full circle
+        span = 0.9 * 2.0 * np.pi * radius
+        s_lo, s_hi = max(s_lo, -0.15 * span), min(s_hi, 0.85 * span)
+    s_line = np.linspace(s_lo, s_hi, 181)
     centers = [_lane_pose(s_line, k * lane_width, radius)[0] for k in range(num_lanes)]
     left = [(k, k + 1) for k in range(num_lanes - 1)]
     right = [(k + 1, k) for k in range(num_lanes - 1)]
@@ -60,11 +65,9 @@ def road_scene(
     s = s0[:, None] + speeds[lanes][:, None] * t[None]
     # Arc length along each lane is measured on the reference lane: scale by the lane's radius ratio.
     scale = 1.0 if np.isinf(radius) else radius / (radius - lanes * lane_width)
+    s_ref = s * (scale if np.isscalar(scale) else scale[:, None])
     pos, head = zip(
-        *(
-            _lane_pose(s[i] * (scale if np.isscalar(scale) else scale[i]), lanes[i] * lane_width, radius)
-            for i in range(len(s0))
-        ),
+        *(_lane_pose(s_ref[i], lanes[i] * lane_width, radius) for i in range(len(s0))),
         strict=True,
     )
     pos, head = np.stack(pos), np.stack(head)
@@ -76,7 +79,7 @@ def road_scene(
         heading=head,
         velocity=vel,
         size=np.broadcast_to([4.8, 2.0], (a, num_steps, 2)).copy(),
-        valid=np.ones((a, num_steps), bool),
+        valid=(s_ref >= s_lo) & (s_ref <= s_hi),
         agent_type=np.full(a, AgentType.VEHICLE, np.int8),
         track_id=np.asarray([f"v{i}" for i in range(a)]),
     )

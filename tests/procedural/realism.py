@@ -14,11 +14,20 @@ TURN_ANGLE = np.deg2rad(45.0)
 
 
 def vehicle_behaviours(scene: Scene) -> dict[str, np.ndarray]:
-    """Per moving-capable vehicle (type VEHICLE, not parked) of a scene: boolean flags ``(V,)``."""
+    """Per moving-capable vehicle (type VEHICLE, not parked) of a scene, boolean flags ``(V,)``:
+
+    - ``turn``: |heading change| between the first and last observed step > 45 deg;
+    - ``lane_change``: the heading-compatible nearest lane (every 1 s, within 2.5 m) switches to a
+      same-direction neighbour of the previous one;
+    - ``stop``: speed < 0.5 m/s for >= 1 s after having exceeded 2 m/s;
+    - ``static``: displacement between the first and last observed step < 3 m.
+    """
     tr = scene.tracks
-    rows = np.flatnonzero(tr.agent_type == AgentType.VEHICLE)
-    rows = np.setdiff1d(rows, parked_rows(scene))
+    rows = np.setdiff1d(np.flatnonzero(tr.agent_type == AgentType.VEHICLE), parked_rows(scene))
     out = {k: np.zeros(len(rows), bool) for k in ("turn", "lane_change", "stop", "static")}
+    sub = np.arange(0, tr.num_steps, 10)
+    lanes, dist = nearest_lanes(scene.map, tr.position[rows][:, sub].reshape(-1, 2), tr.heading[rows][:, sub].ravel())
+    lanes = np.where(dist < 2.5, lanes, -1).reshape(len(rows), len(sub))
     lane_pairs = {tuple(e) for e in np.concatenate([scene.map.left_neighbors, scene.map.right_neighbors]).tolist()}
     for n, i in enumerate(rows):
         steps = np.flatnonzero(tr.valid[i])
@@ -27,16 +36,12 @@ def vehicle_behaviours(scene: Scene) -> dict[str, np.ndarray]:
         p = tr.position[i, steps]
         out["static"][n] = np.linalg.norm(p[-1] - p[0]) < 3.0
         speed = tr.speed[i, steps]
-        moved = np.maximum.accumulate(speed > 2.0)
-        slow = (speed < 0.5) & moved
-        run = np.convolve(slow.astype(int), np.ones(10, int), mode="valid") if len(slow) >= 10 else np.zeros(1)
-        out["stop"][n] = (run >= 10).any()
-        sub = steps[::5]
-        lanes, dist = nearest_lanes(scene.map, tr.position[i, sub], tr.heading[i, sub])
-        lanes = lanes[(lanes >= 0) & (dist < 2.5)]
-        change = lanes[1:] != lanes[:-1]
+        slow = (speed < 0.5) & np.maximum.accumulate(speed > 2.0)
+        out["stop"][n] = len(slow) >= 10 and (np.convolve(slow, np.ones(10), mode="valid") >= 10).any()
+        seq = lanes[n][tr.valid[i, sub] & (lanes[n] >= 0)]
+        change = seq[1:] != seq[:-1]
         out["lane_change"][n] = any(
-            (a, b) in lane_pairs for a, b in zip(lanes[:-1][change], lanes[1:][change], strict=True)
+            (a, b) in lane_pairs for a, b in zip(seq[:-1][change], seq[1:][change], strict=True)
         )
     return out
 

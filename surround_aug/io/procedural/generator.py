@@ -12,14 +12,22 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
 from surround_aug.geometry.se2 import wrap_angle
-from surround_aug.io.procedural.maps import KINDS, SPACING, TURN_LEFT, TURN_STRAIGHT, RoadNetwork, build_network
+from surround_aug.io.procedural.maps import (
+    KINDS,
+    LANE_WIDTH,
+    SPACING,
+    TURN_LEFT,
+    TURN_STRAIGHT,
+    RoadNetwork,
+    build_network,
+)
 from surround_aug.io.procedural.traffic import (
     Vehicles,
     light_states,
@@ -104,7 +112,7 @@ class ProceduralConfig:
     kind_weights: tuple[float, ...] = (0.5, 0.3, 0.2)
     duration_s: float = 12.0
     dt: float = 0.1
-    sim_dt: float = 0.3
+    sim_dt: float = 0.4
     vehicle_gap_m: float = 35.0
     arrival_rate: float = 0.08
     turn_weights: tuple[float, float, float] = (0.4, 0.3, 0.3)
@@ -149,13 +157,7 @@ class ProceduralConfig:
     def with_kinds(self, kinds: tuple[str, ...]) -> ProceduralConfig:
         """The same config restricted to ``kinds``, keeping their relative weights."""
         weights = dict(zip(self.kinds, self.kind_weights, strict=True))
-        return _replace(self, kinds=tuple(kinds), kind_weights=tuple(weights.get(k, 1.0) for k in kinds))
-
-
-def _replace(config, **changes):
-    from dataclasses import replace
-
-    return replace(config, **changes)
+        return replace(self, kinds=tuple(kinds), kind_weights=tuple(weights.get(k, 1.0) for k in kinds))
 
 
 def arm_length(kind: str, speed_limit: float, duration_s: float) -> float:
@@ -181,10 +183,11 @@ def _route_choice(net: RoadNetwork, lane: int, turn_weights, rng, n: int, kind: 
         if kind != 0:
             return None
         w = np.ones(len(options))
-    return rng.choice(options, size=n, p=w / w.sum())
+    cdf = np.cumsum(w / w.sum())
+    return options[np.minimum(np.searchsorted(cdf, rng.random(n), side="right"), len(options) - 1)]
 
 
-def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) -> dict[str, np.ndarray]:
+def _vehicle_params(kind: np.ndarray, rng: np.random.Generator) -> dict[str, np.ndarray]:
     """Sizes and IDM parameters for ``kind`` (0 car, 1 truck/bus, 2 bicycle), ``(n,)`` arrays."""
     n = len(kind)
     car, truck, bike = kind == 0, kind == 1, kind == 2
@@ -199,18 +202,17 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator, limit: float) ->
         "width": width,
         "speed_factor": np.where(truck, rng.uniform(0.8, 0.95, n), rng.uniform(0.85, MAX_SPEED_FACTOR, n)),
         "speed_cap": np.where(bike, rng.uniform(4.0, 6.5, n), np.inf),
-        "lateral_bias": np.where(bike, -(1.75 - 0.6), 0.0),
+        "lateral_bias": np.where(bike, -(LANE_WIDTH / 2 - 0.6), 0.0),  # bicycles: 0.6 m from the right edge
         "a_max": np.where(car, rng.uniform(1.2, 2.0, n), rng.uniform(0.8, 1.1, n)),
         "b_comf": np.where(car, rng.uniform(1.8, 2.8, n), 1.8),
         "s0": rng.uniform(1.5, 2.5, n),
         "headway": rng.uniform(1.0, 1.8, n),
         "v_init_factor": rng.uniform(0.7, 1.0, n),
-        "kind": kind,
     }
 
 
 def _place_vehicles(
-    net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, limit: float, rng: np.random.Generator
+    net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, rng: np.random.Generator
 ) -> tuple[Vehicles, np.ndarray]:
     """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert.
     Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck, 2 bicycle)."""
@@ -286,7 +288,7 @@ def _place_vehicles(
     route = np.asarray(routes, np.int64)
     kind = np.asarray(kinds, np.int64)
     kind[0] = 0
-    p = _vehicle_params(kind, rng, limit)
+    p = _vehicle_params(kind, rng)
     s = np.asarray(ss, float)
     n = len(route)
     idx = np.clip((s / SPACING).astype(np.int64), 0, net.points.shape[1] - 1)
@@ -337,12 +339,15 @@ def _poses_from_sim(net: RoadNetwork, route, s, lateral, rate, v):
     frac = np.clip(f - i0, 0.0, 1.0)[..., None]
     p = net.points[route, i0] * (1 - frac) + net.points[route, i0 + 1] * frac
     h0 = net.heading[route, i0]
-    h = h0 + wrap_angle(net.heading[route, i0 + 1] - h0) * frac[..., 0]
+    turn = wrap_angle(net.heading[route, i0 + 1] - h0)
+    h = h0 + turn * frac[..., 0]
     tangent = np.stack([np.cos(h), np.sin(h)], -1)
     normal = np.stack([-tangent[..., 1], tangent[..., 0]], -1)
     position = p + normal * lateral[..., None]
-    velocity = tangent * v[..., None] + normal * rate[..., None]
-    heading = wrap_angle(h + np.arctan2(rate, np.maximum(v, 1.0)))
+    # a path offset by `lateral` from the route is (1 - curvature * lateral) times as long
+    along = v * (1.0 - turn / SPACING * lateral)
+    velocity = tangent * along[..., None] + normal * rate[..., None]
+    heading = wrap_angle(h + np.arctan2(rate, np.maximum(along, 1.0)))
     return position, heading, velocity
 
 
@@ -409,7 +414,7 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), config.pedestrian_rate, rng)
     else:
         peds = pedestrian_plans(net, times, np.zeros((0, 2)), 0.0, rng)
-    veh, vkind = _place_vehicles(net, config, lights[:, 0], limit, rng)
+    veh, vkind = _place_vehicles(net, config, lights[:, 0], rng)
     sim = simulate(net, veh, lights, peds, dt, t_num, config.substeps)
     seen = sim.valid.any(1)
     seen[0] = True

@@ -274,7 +274,7 @@ def _intersection_draft(
             for k_in, k_out in pairs:
                 lin, lout = arm_in[a][k_in], arm_out[b][k_out]
                 p0, p3 = d.lanes[lin].centerline[-1], d.lanes[lout].centerline[0]
-                lateral = abs(float(np.cross(np.array([np.cos(h_in), np.sin(h_in)]), p3 - p0)))
+                lateral = abs(float(np.cos(h_in) * (p3 - p0)[1] - np.sin(h_in) * (p3 - p0)[0]))
                 curve = _line(p0, p3, 5.0) if turn == TURN_STRAIGHT and lateral < 0.1 else _bezier(p0, h_in, p3, phi_b)
                 conn = _add_lane(
                     d,

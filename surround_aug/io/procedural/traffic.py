@@ -4,9 +4,11 @@ Vehicles (and bicycles) move along routes: arc length ``s`` (m) with IDM speed c
 (leader = the nearest vehicle ahead on any route sharing a lane with theirs, ordered through
 :attr:`RoadNetwork.pair_offset`; stop points at red/yellow stop lines, at an intersection still
 occupied by another approach, and before crosswalks with a pedestrian in their way), lane
-changes with a safe-gap test and a smooth lateral offset (quintic over ``lc_duration`` s), and
-arrivals at the scene border when their entry is clear. Every step is a handful of array
-operations over all vehicles (``(Q, O)`` pair matrices); the loop over steps is the simulation.
+changes with a safe-gap test and a smooth lateral offset (a quintic over the distance covered in
+``lc_duration`` s at the speed of the decision, so lateral motion stops when the vehicle does), and
+arrivals at the scene border when their entry is clear. Every decision step is a fixed set of
+array operations over all vehicles and over the sparse list of interacting vehicle pairs; the loop
+over steps is the simulation.
 Pedestrians follow closed-form crossing plans (:func:`pedestrian_plans`) computed beforehand.
 """
 
@@ -27,6 +29,11 @@ YELLOW_DECEL = 3.5
 LC_GAP = 2.0
 LC_HEADWAY = 0.6
 LC_SAFE_DECEL = 2.0
+#: Drivers look for a lane-change gap every this many decision steps.
+LC_CHECK_EVERY = 2
+#: Lane changes need at least this speed (m/s) and take at least this distance (m).
+LC_MIN_SPEED = 4.0
+LC_MIN_DISTANCE = 15.0
 #: A pedestrian this close (m, along the crosswalk) to a vehicle's crossing point makes it yield.
 YIELD_DISTANCE = 4.0
 
@@ -45,7 +52,7 @@ class Vehicles:
         queue_prev: int64, the vehicle that must have entered before it (same entry lane), -1 if none.
         lc_time: float64 s, when it starts wanting a lane change (inf: never).
         lc_left: bool, prefers the left neighbour. lc_pick: float64 in [0, 1), which target-lane route it takes.
-        lc_duration: float64 s, duration of the lateral motion.
+        lc_duration: float64 s, duration of the lateral motion at the speed of the decision.
     """
 
     route: np.ndarray
@@ -198,11 +205,20 @@ def _advance(s, v, acc, tau):
 
 @dataclass
 class _RouteView:
-    """Per-vehicle copies of the route tables, rebuilt only when a route changes (lane changes)."""
+    """Per-vehicle copies of the route tables, rebuilt only when a route changes (lane changes).
 
-    off: np.ndarray  # (A, A) pair offsets, NaN on the diagonal and between non-interacting routes
-    lo: np.ndarray
-    hi: np.ndarray
+    The interacting vehicle pairs (routes sharing a lane) are kept sparse: ``E`` pairs ``(i, j)``
+    sorted by ``i``, with their offsets and validity windows, so a step costs ``O(E)``, not ``O(A^2)``."""
+
+    i: np.ndarray  # (E,) query vehicle
+    j: np.ndarray  # (E,) occupant vehicle
+    off: np.ndarray  # (E,) s_j + off is j's position in i's route coordinates, m
+    lo: np.ndarray  # (E,) j counts once its front is past lo, m
+    hi: np.ndarray  # (E,) ... and until its centre passes hi, m
+    half_sum: np.ndarray  # (E,) half lengths of i and j, m
+    pair_row: np.ndarray  # (E,) index of i in rows
+    rows: np.ndarray  # (K,) vehicles with at least one pair
+    starts: np.ndarray  # (K,) first pair of each of them
     stop_s: np.ndarray
     signal_lane: np.ndarray
     span0: np.ndarray
@@ -211,15 +227,22 @@ class _RouteView:
     length: np.ndarray
 
     @classmethod
-    def build(cls, net: RoadNetwork, route: np.ndarray) -> _RouteView:
-        qi, oj = route[:, None], route[None]
-        off = net.pair_offset[qi, oj]
+    def build(cls, net: RoadNetwork, route: np.ndarray, half_len: np.ndarray) -> _RouteView:
+        off = net.pair_offset[route[:, None], route[None]]
         np.fill_diagonal(off, np.nan)
+        i, j = np.nonzero(np.isfinite(off))
+        rows, starts, pair_row = np.unique(i, return_index=True, return_inverse=True)
         span = net.connector_span[route]
         return cls(
-            off,
-            net.pair_lo[qi, oj],
-            net.pair_hi[qi, oj],
+            i,
+            j,
+            off[i, j],
+            net.pair_lo[route[i], route[j]],
+            net.pair_hi[route[i], route[j]],
+            half_len[i] + half_len[j],
+            pair_row,
+            rows,
+            starts,
             net.stop_s[route],
             net.signal_lane[route],
             span[:, 0],
@@ -253,14 +276,15 @@ def simulate(
     entered = active.copy()
     changed = np.zeros(a, bool)
     lc_start = np.full(a, np.inf)
+    lc_s = np.zeros(a)  # arc length (new route) where the lateral motion starts, m
+    lc_dist = np.ones(a)  # and its length, m
     lc_offset0 = np.zeros(a)
     origin_route = np.zeros(a, np.int64)
     origin_delta = np.zeros(a)
     half_len = veh.length / 2
-    half_sum = half_len[:, None] + half_len[None]
     n_samples = net.points.shape[1]
     is_connector = net.map.is_connector
-    view = _RouteView.build(net, route)
+    view = _RouteView.build(net, route, half_len)
     rec_route = np.zeros((a, coarse), np.int64)
     rec_s, rec_v, rec_acc = np.zeros((a, coarse)), np.zeros((a, coarse)), np.zeros((a, coarse))
     rec_active = np.zeros((a, coarse), bool)
@@ -275,17 +299,18 @@ def simulate(
     for k in range(coarse):
         now = k * h
         step = min(k * substeps, num_steps - 1)
-        changing = changed & (now < lc_start + veh.lc_duration)
+        changing = changed & (s < lc_s + lc_dist)
         idx = np.minimum((s * (1.0 / SPACING)).astype(np.int64), n_samples - 1)
         lane = net.sample_lane[route, idx]
         u = s - net.lane_start[route, lane]
-        # lane-change decisions (vectorized over candidates)
-        cand = active & can_change & ~changed & (now >= veh.lc_time)
-        if cand.any():
+        # lane-change decisions (vectorized over candidates), taken every LC_CHECK_EVERY decision steps
+        cand = active & can_change & ~changed & (now >= veh.lc_time) if k % LC_CHECK_EVERY == 0 else None
+        if cand is not None and cand.any():
             left, right = net.left_lane[lane], net.right_lane[lane]
             target = np.where(veh.lc_left, np.where(left >= 0, left, right), np.where(right >= 0, right, left))
             room = net.lane_length[lane] - u
-            cand &= (target >= 0) & ~is_connector[lane] & (room >= np.maximum(25.0, v * veh.lc_duration + 10.0))
+            cand &= (target >= 0) & ~is_connector[lane] & (v >= LC_MIN_SPEED)
+            cand &= room >= np.maximum(LC_MIN_DISTANCE, v * veh.lc_duration) + 10.0
             cand &= u >= 5.0
             ci = np.flatnonzero(cand)
             if len(ci):
@@ -331,25 +356,32 @@ def simulate(
                     lc_offset0[acc_i] = np.where(tl[accept] == net.right_lane[lane[acc_i]], LANE_WIDTH, -LANE_WIDTH)
                     route[acc_i], s[acc_i] = new_r[accept], new_s[accept]
                     lc_start[acc_i] = now
+                    lc_s[acc_i] = new_s[accept]
+                    lc_dist[acc_i] = np.maximum(LC_MIN_DISTANCE, v[acc_i] * veh.lc_duration[acc_i])
                     changed[acc_i] = True
                     changing[acc_i] = True
                     idx[acc_i] = np.clip((new_s[accept] / SPACING).astype(np.int64), 0, n_samples - 1)
-                    view = _RouteView.build(net, route)
+                    view = _RouteView.build(net, route, half_len)
         rec_route[:, k], rec_s[:, k], rec_v[:, k], rec_active[:, k] = route, s, v, active
         if k == coarse - 1:
             break
         # leader of every vehicle among the active ones, on any route sharing a lane with its own
         due = ~active & ~done & ~entered & (~has_prev | entered[prev]) & (now + h >= veh.arrival)
         front = s + half_len
-        gap = s[None] + view.off - s[:, None]
-        ahead = gap > 0
-        if due.any():  # a waiting arrival also sees a vehicle still at the border
-            ahead |= (gap >= 0) & due[:, None]
-        ok = ahead & (front[None] >= view.lo) & (s[None] <= view.hi) & active[None]
-        bumper = np.where(ok, gap - half_sum, np.inf)
-        kk = bumper.argmin(1)
-        lead_gap = bumper[np.arange(a), kk]
-        lead_v = v[kk]
+        lead_gap, lead_v = np.full(a, np.inf), np.zeros(a)
+        if len(view.i):
+            s_j = s[view.j]
+            gap = s_j + view.off - s[view.i]
+            ahead = gap > 0
+            if due.any():  # a waiting arrival also sees a vehicle still at the border
+                ahead |= (gap >= 0) & due[view.i]
+            ok = ahead & (front[view.j] >= view.lo) & (s_j <= view.hi) & active[view.j]
+            bumper = np.where(ok, gap - view.half_sum, np.inf)
+            best = np.minimum.reduceat(bumper, view.starts)
+            lead_gap[view.rows] = best
+            # the leader's speed: the fastest among the pairs at the smallest gap
+            at_best = np.where(bumper == best[view.pair_row], v[view.j], -np.inf)
+            lead_v[view.rows] = np.where(np.isfinite(best), np.maximum.reduceat(at_best, view.starts), 0.0)
         ch = np.flatnonzero(changing)
         if len(ch):  # a lane changer still occupies its origin lane, and still follows its leader there
             o_s = s[ch] + origin_delta[ch]
@@ -428,10 +460,11 @@ def simulate(
     out_route = rec_route[:, kc]
     out_s, out_v = _advance(rec_s[:, kc], rec_v[:, kc], rec_acc[:, kc], tau[None])
     valid = rec_active[:, kc] & (out_s < net.length[out_route] - 0.5)
-    times = t_idx * dt
-    tau_lc = np.clip((times[None] - lc_start[:, None]) / veh.lc_duration[:, None], 0.0, 1.0)
+    # lane changes start at decision steps: compare step indices, not float times
+    lc_step = np.where(np.isfinite(lc_start), np.round(lc_start / dt), np.inf)
+    tau_lc = np.clip((out_s - lc_s[:, None]) / lc_dist[:, None], 0.0, 1.0)
     q, dq = _smoothstep(tau_lc)
-    in_lc = (times[None] >= lc_start[:, None]) & (tau_lc < 1.0)
+    in_lc = (t_idx[None] >= lc_step[:, None]) & (tau_lc < 1.0)
     lateral = veh.lateral_bias[:, None] + np.where(in_lc, lc_offset0[:, None] * (1.0 - q), 0.0)
-    rate = np.where(in_lc, -lc_offset0[:, None] * dq / veh.lc_duration[:, None], 0.0)
+    rate = np.where(in_lc, -lc_offset0[:, None] * dq * out_v / lc_dist[:, None], 0.0)
     return SimResult(out_route, out_s, out_v, lateral, rate, valid)

@@ -40,7 +40,7 @@ def _fit_then_validate(config: str, data: list[str], root: Path) -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("config", ["baseline.yaml", "per_scene_disp.yaml"])
+@pytest.mark.parametrize("config", ["baseline.yaml", "per_scene_disp.yaml", "per_scene_disp_ttc_collision.yaml"])
 def test_procedural_fit_then_validate_from_checkpoint(config: str, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
     _fit_then_validate(config, PROCEDURAL, tmp_path)
