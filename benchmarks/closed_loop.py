@@ -1,11 +1,14 @@
 """Closed-loop simulation speed: batched lock-step against one scenario at a time, and a full-size run.
 
     python benchmarks/closed_loop.py [--ratio-scenarios 32] [--ratio-horizon 3] [--scenarios 280] [--horizon 15]
+        [--threads 2] [--ngsim ../shared/data/commonroad_ngsim --ngsim-horizon 5]
 
 Part 1 runs the same planner on the same scenarios batched (one rollout) and one at a time (a rollout each) and
 prints the ratio. Part 2 times a ``--scenarios`` x ``--horizon`` run. Both for log replay and PDM-Closed; ``--policies
 learned`` times the learned planner (PlutoModule, cpu preset, the baseline config's feature sizes; untrained weights
-unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not). JSON goes to ``--out``.
+unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not). ``--ratio-scenarios 0``
+skips part 1. ``--ngsim DIR`` adds part 3: every CommonRoad NGSIM scene of DIR that makes a scenario (others are
+counted as skipped), batched, ``--ngsim-horizon`` s (NGSIM logs are ~5-8 s). JSON goes to ``--out``.
 """
 
 from __future__ import annotations
@@ -24,10 +27,12 @@ from planners.rule_based.log_replay import LogReplayPolicy
 from planners.rule_based.pdm_closed import PDMClosedPolicy
 from planners.sim import ClosedLoopScenario, rollout
 from planners.sim.synthetic import road_scene
+from surround_aug.errors import SceneValidationError
 
 #: The baseline config's feature sizes (examples/configs/baseline.yaml).
-LEARNED_FEATURES = dict(max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0,
-                        max_ref_points=60, max_ref_lines=4)
+LEARNED_FEATURES = dict(
+    max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60, max_ref_lines=4
+)
 
 
 def learned_factory(checkpoint: Path | None):
@@ -58,6 +63,24 @@ def make_scenarios(count: int, seed: int = 0) -> list[ClosedLoopScenario]:
     ]
 
 
+def ngsim_scenarios(folder: Path, horizon_s: float) -> tuple[list[ClosedLoopScenario], dict[str, int]]:
+    """Scenarios of every scene in ``folder`` (default start step and expert), and counted skips by reason."""
+    from surround_aug.io.load import load_scenes
+
+    out, skipped = [], {}
+    for scene in load_scenes([folder]):
+        try:
+            spec = ClosedLoopScenario.from_scene(scene)
+        except SceneValidationError as err:
+            skipped[err.field] = skipped.get(err.field, 0) + 1
+            continue
+        if spec.num_steps(horizon_s) < 1:
+            skipped["too_short"] = skipped.get("too_short", 0) + 1
+            continue
+        out.append(spec)
+    return out, skipped
+
+
 def timed(fn) -> tuple[float, object]:
     t0 = time.perf_counter()
     out = fn()
@@ -74,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--checkpoint", type=Path, default=None, help="PlutoModule checkpoint for --policies learned")
     p.add_argument("--device", default="cpu")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--ngsim", type=Path, default=None, help="CommonRoad NGSIM folder for part 3")
+    p.add_argument("--ngsim-horizon", type=float, default=5.0, help="s, for part 3")
     p.add_argument("--out", type=Path, default=Path("benchmarks/results/closed_loop.json"))
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -86,44 +111,60 @@ def main(argv: list[str] | None = None) -> int:
         },
         "args": {k: str(v) for k, v in vars(args).items()},
     }
-    small = make_scenarios(args.ratio_scenarios, seed=1)
+    small = make_scenarios(max(args.ratio_scenarios, 2), seed=1)
     big = make_scenarios(args.scenarios, seed=2)
+    real, skipped = ngsim_scenarios(args.ngsim, args.ngsim_horizon) if args.ngsim else ([], {})
     for name in args.policies:
         policy = POLICIES[name] or learned_factory(args.checkpoint)
         rollout(policy(), small[:2], horizon_s=0.5, device=args.device)  # warm-up
-        t_batch, _ = timed(
-            lambda policy=policy: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device)
-        )
-        t_seq, _ = timed(
-            lambda policy=policy: [
-                rollout(policy(), [s], horizon_s=args.ratio_horizon, device=args.device) for s in small
-            ]
-        )
-        t_big, eps = timed(lambda policy=policy: rollout(policy(), big, horizon_s=args.horizon, device=args.device))
-        steps = sum(e.num_steps - 1 for e in eps)
-        results[name] = {
-            "ratio_part": {
+        entry: dict = {}
+        if args.ratio_scenarios > 0:
+            t_batch, _ = timed(
+                lambda policy=policy: rollout(policy(), small, horizon_s=args.ratio_horizon, device=args.device)
+            )
+            t_seq, _ = timed(
+                lambda policy=policy: [
+                    rollout(policy(), [s], horizon_s=args.ratio_horizon, device=args.device) for s in small
+                ]
+            )
+            entry["ratio_part"] = {
                 "scenarios": len(small),
                 "horizon_s": args.ratio_horizon,
                 "batched_s": t_batch,
                 "one_at_a_time_s": t_seq,
                 "speedup": t_seq / t_batch,
-            },
-            "full_part": {
-                "scenarios": len(big),
-                "horizon_s": args.horizon,
-                "wall_s": t_big,
+            }
+            print(
+                f"{name}: batched {t_batch:.2f} s vs one-at-a-time {t_seq:.2f} s on {len(small)} x "
+                f"{args.ratio_horizon} s -> {t_seq / t_batch:.1f}x",
+                flush=True,
+            )
+        parts = [("full_part", big, args.horizon)] + ([("ngsim_part", real, args.ngsim_horizon)] if real else [])
+        for part, scenarios, horizon in parts:
+            t_run, eps = timed(
+                lambda policy=policy, sc=scenarios, h=horizon: rollout(policy(), sc, horizon_s=h, device=args.device)
+            )
+            steps = sum(e.num_steps - 1 for e in eps)
+            mean_speed = float(np.mean([e.ego_velocity[:, 0].mean() for e in eps]))
+            entry[part] = {
+                "scenarios": len(scenarios),
+                "horizon_s": horizon,
+                "wall_s": t_run,
+                "batch_steps": max(e.num_steps - 1 for e in eps),
                 "scenario_steps": steps,
-                "s_per_scenario": t_big / len(big),
-                "scenario_steps_per_s": steps / t_big,
-            },
-        }
-        print(
-            f"{name}: batched {t_batch:.2f} s vs one-at-a-time {t_seq:.2f} s on {len(small)} x {args.ratio_horizon} s "
-            f"-> {t_seq / t_batch:.1f}x; {len(big)} x {args.horizon} s in {t_big:.1f} s "
-            f"({t_big / len(big) * 1000:.0f} ms/scenario, {steps / t_big:.0f} scenario-steps/s)",
-            flush=True,
-        )
+                "s_per_scenario": t_run / len(scenarios),
+                "scenario_steps_per_s": steps / t_run,
+                "mean_ego_speed_mps": mean_speed,
+            }
+            if part == "ngsim_part":
+                entry[part]["skipped"] = skipped
+            print(
+                f"{name} [{part}]: {len(scenarios)} x {horizon} s in {t_run:.1f} s "
+                f"({t_run / len(scenarios) * 1000:.0f} ms/scenario, {steps / t_run:.0f} scenario-steps/s, "
+                f"mean ego speed {mean_speed:.1f} m/s)",
+                flush=True,
+            )
+        results[name] = entry
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
     print(f"wrote {args.out}")

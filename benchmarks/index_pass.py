@@ -3,9 +3,10 @@
 Scenes are procedural (``surround_aug.io.procedural.generate_scenes``) when that
 generator is available, otherwise hand-built multi-lane roads with lane
 changes (``--source handmade``). Each scene has exactly one sample window
-(21 + 80 steps), so samples/s = scenes/s. The pass runs with ``num_workers=0``
+(21 + 80 steps; procedural scenes are generated 10 s long), so samples/s = scenes/s. The pass runs with ``num_workers=0``
 (one core) and, with ``--workers N``, also in N processes.
-Run: ``python benchmarks/index_pass.py [--scenes 400] [--agents 20] [--workers 2] [--out PATH]``.
+Medians over ``--repeats`` passes. Run:
+``python benchmarks/index_pass.py [--scenes 400] [--agents 20] [--workers 2] [--repeats 5] [--out PATH]``.
 """
 
 from __future__ import annotations
@@ -70,12 +71,13 @@ def handmade_scenes(n: int, agents: int = 20, seed: int = 0, num_steps: int = 10
 def make_scenes(source: str, n: int, agents: int, seed: int) -> tuple[list[Scene], str]:
     if source in ("auto", "procedural"):
         try:
-            from surround_aug.io.procedural import generate_scenes  # being written in parallel
+            from surround_aug.io.procedural import ProceduralConfig, generate_scenes
         except ImportError:
             if source == "procedural":
                 raise
         else:
-            return list(generate_scenes(n, seed)), "procedural"
+            # 10 s scenes = 101 steps: exactly one 21 + 80 window per scene (a nuPlan-style scenario).
+            return list(generate_scenes(n, seed, ProceduralConfig(duration_s=10.0))), "procedural"
     return handmade_scenes(n, agents, seed), "handmade"
 
 
@@ -86,15 +88,19 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=0, help="also time the pass in this many processes")
     parser.add_argument("--source", choices=("auto", "procedural", "handmade"), default="auto")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=5, help="timed passes; the median is reported")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "index_pass.json")
     args = parser.parse_args()
     scenes, source = make_scenes(args.source, args.scenes, args.agents, args.seed)
     base = SceneSampleDataset(scenes, WINDOW)
     config = SelectionConfig(filters=FilterConfig.parse("disp,comf,ttc"))
     SelectionIndex.build(SceneSampleDataset(scenes[:5], WINDOW), config, progress=False)  # warm-up
-    t0 = time.perf_counter()
-    index = SelectionIndex.build(base, config, progress=False)
-    serial = time.perf_counter() - t0
+    times = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        index = SelectionIndex.build(base, config, progress=False)
+        times.append(time.perf_counter() - t0)
+    serial = float(np.median(times))
     t0 = time.perf_counter()
     for i in range(len(base)):
         base[i]
@@ -106,15 +112,19 @@ def main() -> int:
         "agents_per_scene": float(np.mean([s.num_agents for s in scenes])),
         "eligible_per_sample": float(index.pool_sizes.mean()),
         "serial_s": serial,
+        "repeats": args.repeats,
         "samples_per_s_one_core": len(base) / serial,
         "scenes_per_s_one_core": len(scenes) / serial,
         "base_getitem_share": load / serial,
     }
     for spec in ("none", "disp,ttc"):  # where the time goes: the pass with fewer filters
         cfg = SelectionConfig(filters=FilterConfig.parse(spec))
-        t0 = time.perf_counter()
-        SelectionIndex.build(base, cfg, progress=False)
-        res[f"samples_per_s_one_core_filters_{spec.replace(',', '+')}"] = len(base) / (time.perf_counter() - t0)
+        spent = []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            SelectionIndex.build(base, cfg, progress=False)
+            spent.append(time.perf_counter() - t0)
+        res[f"samples_per_s_one_core_filters_{spec.replace(',', '+')}"] = len(base) / float(np.median(spent))
     if args.workers > 0:
         t0 = time.perf_counter()
         SelectionIndex.build(base, config, num_workers=args.workers, progress=False)

@@ -6,11 +6,12 @@ scenes, measured in one run, alternating), and samples/s of each model preset on
 
 A step = load + featurize + collate a batch (DataLoader) + forward + losses + backward + AdamW step. With
 ``--num-workers 1`` (the default, as in the training configs) loading, the augmentation (selection, reframing, route
-matching) and featurization run in a worker process and overlap the model step in the main one. Every timed step
-of a measurement comes from one epoch of its loader (the loader needs ``steps + 1`` batches, else the run stops
-with an error), so worker start-ups at epoch boundaries are not timed; the first step is excluded. Rates are
-medians over the per-step rates of all repeats (robust to bursts of load on a shared machine), and the two
-loaders alternate run by run.
+matching) and featurization run in a worker process and overlap the model step in the main one. The two loaders
+(same scenes, same seed; the augmented one adds the selected surrounding vehicles to the originals) each feed
+their own copy of the same model (same init); their steps are interleaved one by one, so bursts of load on a
+shared machine hit both alike. Every timed step comes from one epoch of its loader (``steps + 1`` batches are
+needed, else the run stops with an error), so worker start-ups at epoch boundaries are not timed; the first round
+is excluded. Rates are medians of the per-step rates over all repeats. The loaders alone are timed too.
 Writes JSON to ``--out`` (default ``benchmarks/results/training_throughput.json``).
 """
 
@@ -40,32 +41,54 @@ def _data(args: argparse.Namespace, augment: bool) -> DrivingDataModule:
     return dm
 
 
-def _train_steps(module: PlutoModule, batches, steps: int, device: str, bf16: bool) -> list[float]:
-    """Samples/s of each of ``steps`` training steps drawn from the iterable ``batches`` (the first step, which
-    starts the loader's worker, excluded); a step's time runs from the end of the previous step, so it includes
-    waiting for the batch."""
-    optimizer = torch.optim.AdamW(decay_groups(module.net, 1e-4), lr=1e-3)
-    module.train()
-    rates: list[float] = []
-    autocast = torch.autocast(device, dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
-    last = time.perf_counter()
-    for i, batch in enumerate(batches):
-        if i > steps:
-            break
-        batch = batch.to(device)
-        with autocast:
-            out = module.net(batch)
-            loss = sum(module._supervised_losses(batch, out).values())
-        optimizer.zero_grad(set_to_none=True)
+class _Stepper:
+    """One model + AdamW; ``step(batch)`` = forward + losses + backward + clip + optimizer step."""
+
+    def __init__(self, preset: str, device: str, bf16: bool) -> None:
+        torch.manual_seed(0)
+        self.module = PlutoModule(preset=preset).to(device).train()
+        self.optimizer = torch.optim.AdamW(decay_groups(self.module.net, 1e-4), lr=1e-3)
+        self.device = device
+        self.autocast = (lambda: torch.autocast(device, dtype=torch.bfloat16)) if bf16 else contextlib.nullcontext
+
+    def step(self, batch) -> int:
+        batch = batch.to(self.device)
+        with self.autocast():
+            out = self.module.net(batch)
+            loss = sum(self.module._supervised_losses(batch, out).values())
+        self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
-        torch.nn.utils.clip_grad_norm_(module.net.parameters(), 5.0)
-        optimizer.step()
-        if device == "cuda":
+        torch.nn.utils.clip_grad_norm_(self.module.net.parameters(), 5.0)
+        self.optimizer.step()
+        if self.device == "cuda":
             torch.cuda.synchronize()
-        now = time.perf_counter()
+        return batch.batch_size
+
+
+def _interleaved_steps(steppers: dict[str, _Stepper], loaders: dict, steps: int) -> dict[str, list[float]]:
+    """Samples/s of each training step, the loaders' steps interleaved one by one (order swapped every round) so
+    all see the same machine load; a step's time = waiting for its batch + the model step. Round 0 (the workers'
+    start) is not timed."""
+    iterators = {name: iter(loader) for name, loader in loaders.items()}
+    rates: dict[str, list[float]] = {name: [] for name in loaders}
+    names = list(loaders)
+    for i in range(steps + 1):
+        for name in names if i % 2 == 0 else names[::-1]:
+            start = time.perf_counter()
+            samples = steppers[name].step(next(iterators[name]))
+            if i >= 1:
+                rates[name].append(samples / (time.perf_counter() - start))
+    return rates
+
+
+def _train_steps(stepper: _Stepper, batches: list, steps: int) -> list[float]:
+    """Samples/s of each step over pre-fetched ``batches`` (the first step excluded)."""
+    rates = []
+    for i, batch in enumerate(batches[: steps + 1]):
+        start = time.perf_counter()
+        samples = stepper.step(batch)
         if i >= 1:
-            rates.append(batch.batch_size / (now - last))
-        last = now
+            rates.append(samples / (time.perf_counter() - start))
     return rates
 
 
@@ -112,11 +135,11 @@ def main() -> None:
                          "raise --num-scenes or lower --stride")
     rates: dict[str, list[float]] = {name: [] for name in loaders}  # per step, pooled over repeats
     loader_rates: dict[str, list[float]] = {name: [] for name in loaders}
-    for _ in range(args.repeats):
-        for name, loader in loaders.items():  # alternate so both see the same machine load
-            torch.manual_seed(0)
-            module = PlutoModule(preset=args.preset).to(args.device)
-            rates[name] += _train_steps(module, loader, args.steps, args.device, args.bf16)
+    for _ in range(args.repeats):  # same model (same init), one per loader, steps interleaved
+        steppers = {name: _Stepper(args.preset, args.device, args.bf16) for name in loaders}
+        for name, values in _interleaved_steps(steppers, loaders, args.steps).items():
+            rates[name] += values
+        for name, loader in loaders.items():
             loader_rates[name].append(_loader_rate(loader, args.steps))
     medians = {name: statistics.median(v) for name, v in rates.items()}
     loader_medians = {name: statistics.median(v) for name, v in loader_rates.items()}
@@ -132,11 +155,10 @@ def main() -> None:
     for preset in args.presets.split(","):
         values = []
         for _ in range(args.repeats):
-            torch.manual_seed(0)
-            module = PlutoModule(preset=preset).to(args.device)
-            values += _train_steps(module, fetched, args.steps, args.device, args.bf16)
+            stepper = _Stepper(preset, args.device, args.bf16)
+            values += _train_steps(stepper, fetched, args.steps)
         presets[preset] = {"samples_per_s": statistics.median(values), "step_rates": values,
-                           "parameters": module.net.num_parameters()}
+                           "parameters": stepper.module.net.num_parameters()}
         print(f"preset {preset} ({presets[preset]['parameters'] / 1e6:.2f} M params, model step only): "
               f"{presets[preset]['samples_per_s']:.1f} samples/s")
     result = {

@@ -34,7 +34,8 @@ TRAINER_DEFAULTS = {
 
 
 #: PlutoModule arguments that are closed-loop test settings: the config / command line wins over a checkpoint's.
-TEST_TIME_OPTIONS = ("closed_loop_horizon_s", "replan_interval_steps", "render", "render_format", "closed_loop_out")
+TEST_TIME_OPTIONS = ("closed_loop_horizon_s", "replan_interval_steps", "render", "render_format", "closed_loop_out",
+                     "post_processing")
 
 
 def default_callbacks() -> list:

@@ -25,7 +25,7 @@ from planners.metrics.closed_loop import ClosedLoopMetrics, dedupe_rows
 from planners.metrics.episode import ClosedLoopEpisode
 from planners.metrics.functional import score_episode
 from planners.metrics.report import summary, summary_markdown, write_per_scenario_csv
-from planners.sim.learned import LearnedPlannerPolicy
+from planners.sim.learned import LearnedPlannerPolicy, PostProcessConfig
 from planners.sim.rollout import Policy, rollout
 from planners.sim.scenarios import HISTORY_STEPS, ClosedLoopScenario
 
@@ -168,9 +168,10 @@ class ClosedLoopTester(nn.Module):
         return means
 
 
-def learned_policy(module: L.LightningModule, datamodule: Any) -> LearnedPlannerPolicy:
+def learned_policy(module: L.LightningModule, datamodule: Any, post_processing: bool = False) -> LearnedPlannerPolicy:
     """The learned planner's closed-loop policy: ``module.plan`` on features of the datamodule's featurizer
-    (samples without a reference line fall back to constant velocity, counted), the argmax-scored trajectory."""
+    (samples without a reference line fall back to constant velocity, counted); the argmax-scored trajectory, or
+    with ``post_processing`` PLUTO's rule-based refinement of the top candidates (``PostProcessConfig()``)."""
     featurizer = getattr(datamodule, "featurizer", None)
     if featurizer is None:
         raise ValueError(
@@ -185,4 +186,5 @@ def learned_policy(module: L.LightningModule, datamodule: Any) -> LearnedPlanner
     from planners.collate import collate
     from planners.features.pluto import SkipInvalid
 
-    return LearnedPlannerPolicy(module, SkipInvalid(featurizer), collate, future_steps=hp.future_steps)
+    return LearnedPlannerPolicy(module, SkipInvalid(featurizer), collate, future_steps=hp.future_steps,
+                                post_process=PostProcessConfig() if post_processing else None)

@@ -83,6 +83,8 @@ class PlutoModule(L.LightningModule):
             ``test`` settings (:class:`~planners.closed_loop.loop.ClosedLoopConfig`): simulated seconds (clipped to
             each log), planner call interval in 0.1 s steps, K worst scenarios to render, ``png``/``gif``, and the
             output folder (None = the trainer's log dir).
+        post_processing: closed loop with PLUTO's rule-based refinement of the top candidates (spec §6) instead of
+            the argmax-scored trajectory.
     """
 
     def __init__(
@@ -111,6 +113,7 @@ class PlutoModule(L.LightningModule):
         render: int = 0,
         render_format: Literal["png", "gif"] = "png",
         closed_loop_out: str | None = None,
+        post_processing: bool = False,
     ) -> None:
         super().__init__()
         self.save_hyperparameters(ignore=["net"])
@@ -130,7 +133,7 @@ class PlutoModule(L.LightningModule):
             setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
         self.closed_loop = ClosedLoopTester(
             ClosedLoopConfig(closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out,
-                             name="pluto")
+                             name="pluto_refine" if post_processing else "pluto")
         )
         self.closed_loop_policy: LearnedPlannerPolicy | None = None
 
@@ -253,7 +256,8 @@ class PlutoModule(L.LightningModule):
     def on_test_epoch_start(self) -> None:
         """Closed-loop test: the learned policy with the datamodule's featurizer (``planners.closed_loop``)."""
         self.closed_loop.reset()
-        self.closed_loop_policy = learned_policy(self, getattr(self.trainer, "datamodule", None))
+        self.closed_loop_policy = learned_policy(self, getattr(self.trainer, "datamodule", None),
+                                                 self.hparams.post_processing)
 
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         """One batched closed-loop rollout of the batch's scenarios with the argmax-scored plan."""
@@ -262,9 +266,13 @@ class PlutoModule(L.LightningModule):
                  on_step=True, on_epoch=False, prog_bar=True)
 
     def on_test_epoch_end(self) -> None:
-        fallbacks = self.closed_loop_policy.num_fallbacks
-        self.log("test/fallbacks", float(fallbacks), sync_dist=False)
-        self.closed_loop.finish(self, {"planner": "pluto", "constant_velocity_fallback_steps": fallbacks})
+        policy = self.closed_loop_policy
+        self.log("test/fallbacks", float(policy.num_fallbacks), sync_dist=False)
+        self.closed_loop.finish(self, {
+            "planner": "pluto_refine" if self.hparams.post_processing else "pluto",
+            "constant_velocity_fallback_steps": policy.num_fallbacks,
+            "emergency_brakes": policy.num_emergency_brakes,
+        })
 
     def transfer_batch_to_device(self, batch, device: torch.device, dataloader_idx: int):
         if isinstance(batch, list):  # closed-loop scenarios stay on the host

@@ -229,11 +229,15 @@ def in_lane_ttc(
         ``(R, T)`` float64, s; inf where no agent is ahead and closing, or ``i`` is invalid.
     """
     valid = np.asarray(valid, bool)
-    pos = np.where(valid[..., None], position, 0.0)
-    vel = np.where(valid[..., None], velocity, 0.0)
-    yaw = np.where(valid, heading, 0.0)
-    dims = np.where(valid[..., None], size, 0.0)
     rows = np.arange(len(valid)) if rows is None else np.asarray(rows, np.int64)
+    # Only agents valid at some step can be a j; scoring the rest is wasted work (exactly the same result).
+    present = np.flatnonzero(valid.any(axis=1) | np.isin(np.arange(len(valid)), rows))
+    valid = valid[present]
+    rows = np.searchsorted(present, rows)
+    pos = np.where(valid[..., None], position[present], 0.0)
+    vel = np.where(valid[..., None], velocity[present], 0.0)
+    yaw = np.where(valid, heading[present], 0.0)
+    dims = np.where(valid[..., None], size[present], 0.0)
     e = np.stack([np.cos(yaw[rows]), np.sin(yaw[rows])], -1)  # (R, T, 2) heading of i
     n = np.stack([-e[..., 1], e[..., 0]], -1)  # (R, T, 2) left normal of i
     d = pos[None] - pos[rows][:, None]  # (R, A, T, 2) j relative to i

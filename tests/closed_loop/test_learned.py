@@ -34,6 +34,17 @@ def test_learned_batch_gives_the_same_rows_as_one_at_a_time(tmp_path):
             np.testing.assert_allclose(batched[key], single[key], atol=1e-4, err_msg=f"{batched['scenario_id']} {key}")
 
 
+@pytest.mark.parametrize("post_processing", [False, True])
+def test_post_processing_flag_reaches_the_policy(tmp_path, post_processing):
+    module = PlutoModule(preset="cpu", closed_loop_horizon_s=1.0, closed_loop_out=str(tmp_path),
+                         post_processing=post_processing)
+    _test(module, _datamodule(2, batch_size=2))
+    assert (module.closed_loop_policy.post_process is not None) == post_processing
+    report = json.loads((tmp_path / "summary.json").read_text())
+    assert report["planner"] == ("pluto_refine" if post_processing else "pluto")
+    assert report["aggregate"]["num_scenarios"] == 2
+
+
 def test_learned_needs_a_featurizer(tmp_path):
     module = PlutoModule(preset="cpu", closed_loop_horizon_s=1.0, closed_loop_out=str(tmp_path))
     loader = _datamodule(1, batch_size=1).test_dataloader()

@@ -100,9 +100,7 @@ def test_post_processing_keeps_the_argmax_when_it_is_safe():
 def test_emergency_brake_when_only_colliding_candidates_remain():
     v0 = 6.0
     scene = _scene(v0, gap=16.0)  # bumper gap 11 m: straight on at 6 m/s hits at ~1.8 s (<= max(6/2.4+.5, 3) s)
-    policy = LearnedPlannerPolicy(
-        _CandidateModule(), _featurize, _collate, post_process=PostProcessConfig(top_k=1)
-    )
+    policy = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=PostProcessConfig(top_k=1))
     x = _first_plan_x(policy, scene)
     assert policy.num_emergency_brakes >= 1
     # 1.8 s <= 6 / 4.05 + 0.5 = 1.98 s: the hard brake, constant 4.5 m/s^2 from 6 m/s -> stops after 4 m.
