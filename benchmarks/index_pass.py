@@ -3,8 +3,8 @@
 Scenes are procedural (``surround_aug.io.procedural.generate_scenes``) when that
 generator is available, otherwise hand-built multi-lane roads with lane
 changes (``--source handmade``). Each scene has exactly one sample window
-(21 + 80 steps; procedural scenes are generated 10 s long), so samples/s = scenes/s. The pass runs with ``num_workers=0``
-(one core) and, with ``--workers N``, also in N processes.
+(21 + 80 steps; procedural scenes are generated 10 s long), so samples/s = scenes/s.
+The pass runs with ``num_workers=0`` (one core) and, with ``--workers N``, also in N processes.
 Medians over ``--repeats`` passes. Run:
 ``python benchmarks/index_pass.py [--scenes 400] [--agents 20] [--workers 2] [--repeats 5] [--out PATH]``.
 """
