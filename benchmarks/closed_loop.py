@@ -6,7 +6,8 @@
 Part 1 runs the same planner on the same scenarios batched (one rollout) and one at a time (a rollout each) and
 prints the ratio. Part 2 times a ``--scenarios`` x ``--horizon`` run. Both for log replay and PDM-Closed; ``--policies
 learned`` times the learned planner (PlutoModule, cpu preset, the baseline config's feature sizes; untrained weights
-unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not). ``--ratio-scenarios 0``
+unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not; ``--post-process`` adds
+PLUTO's rule-based refinement). ``--ratio-scenarios 0``
 skips part 1. ``--ngsim DIR`` adds part 3: every CommonRoad NGSIM scene of DIR that makes a scenario (others are
 counted as skipped), batched, ``--ngsim-horizon`` s (NGSIM logs are ~5-8 s). JSON goes to ``--out``.
 """
@@ -26,6 +27,7 @@ import torch
 from planners.rule_based.log_replay import LogReplayPolicy
 from planners.rule_based.pdm_closed import PDMClosedPolicy
 from planners.sim import ClosedLoopScenario, rollout
+from planners.sim.learned import PostProcessConfig
 from planners.sim.synthetic import road_scene
 from surround_aug.errors import SceneValidationError
 
@@ -35,8 +37,9 @@ LEARNED_FEATURES = dict(
 )
 
 
-def learned_factory(checkpoint: Path | None):
-    """A factory of the learned planner's policy (eval mode, CPU), the featurizer of the baseline config."""
+def learned_factory(checkpoint: Path | None, post_process: bool = False):
+    """A factory of the learned planner's policy (eval mode, CPU), the featurizer of the baseline config; with
+    ``post_process``, PLUTO's rule-based refinement of its top-20 candidates (spec §6)."""
     from planners.closed_loop.loop import learned_policy
     from planners.datamodule import DrivingDataModule
     from planners.pluto.module import PlutoModule
@@ -47,7 +50,13 @@ def learned_factory(checkpoint: Path | None):
         module = PlutoModule(preset="cpu")
     module.eval()
     datamodule = DrivingDataModule(**LEARNED_FEATURES)
-    return lambda: learned_policy(module, datamodule)
+
+    def make():
+        policy = learned_policy(module, datamodule)
+        policy.post_process = PostProcessConfig() if post_process else None
+        return policy
+
+    return make
 
 
 POLICIES = {"log_replay": LogReplayPolicy, "pdm_closed": PDMClosedPolicy, "learned": None}
@@ -95,6 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--horizon", type=float, default=15.0, help="s, for the full-size part")
     p.add_argument("--policies", nargs="+", default=["log_replay", "pdm_closed"], choices=list(POLICIES))
     p.add_argument("--checkpoint", type=Path, default=None, help="PlutoModule checkpoint for --policies learned")
+    p.add_argument("--post-process", action="store_true", help="--policies learned with PLUTO's refinement")
     p.add_argument("--device", default="cpu")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--ngsim", type=Path, default=None, help="CommonRoad NGSIM folder for part 3")
@@ -115,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     big = make_scenarios(args.scenarios, seed=2)
     real, skipped = ngsim_scenarios(args.ngsim, args.ngsim_horizon) if args.ngsim else ([], {})
     for name in args.policies:
-        policy = POLICIES[name] or learned_factory(args.checkpoint)
+        policy = POLICIES[name] or learned_factory(args.checkpoint, args.post_process)
         rollout(policy(), small[:2], horizon_s=0.5, device=args.device)  # warm-up
         entry: dict = {}
         if args.ratio_scenarios > 0:

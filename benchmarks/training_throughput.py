@@ -1,5 +1,5 @@
 """Training throughput: samples/s with the surrounding-vehicle augmentation against without it (same model, same
-scenes, measured in one run, alternating), and samples/s of each model preset on pre-fetched batches.
+scenes, measured in one run, steps interleaved), and samples/s of each model preset on pre-fetched batches.
 
     python benchmarks/training_throughput.py                       # CPU, short
     python benchmarks/training_throughput.py --device cuda --preset pluto --bf16 --presets pluto
@@ -135,11 +135,15 @@ def main() -> None:
                          "raise --num-scenes or lower --stride")
     rates: dict[str, list[float]] = {name: [] for name in loaders}  # per step, pooled over repeats
     loader_rates: dict[str, list[float]] = {name: [] for name in loaders}
+    single_rates: dict[str, list[float]] = {name: [] for name in loaders}
     for _ in range(args.repeats):  # same model (same init), one per loader, steps interleaved
         steppers = {name: _Stepper(args.preset, args.device, args.bf16) for name in loaders}
         for name, values in _interleaved_steps(steppers, loaders, args.steps).items():
             rates[name] += values
-        for name, loader in loaders.items():
+        for name, loader in loaders.items():  # each alone, as in a training run (one loader, one worker)
+            single = _interleaved_steps({name: _Stepper(args.preset, args.device, args.bf16)}, {name: loader},
+                                        args.steps)
+            single_rates[name] += single[name]
             loader_rates[name].append(_loader_rate(loader, args.steps))
     medians = {name: statistics.median(v) for name, v in rates.items()}
     loader_medians = {name: statistics.median(v) for name, v in loader_rates.items()}
@@ -147,6 +151,9 @@ def main() -> None:
     print(f"with augmentation vs without ({args.preset} preset, batch {args.batch_size}, {args.num_workers} workers, "
           f"{args.device}): {medians['augmented']:.1f} vs {medians['baseline']:.1f} samples/s, ratio {ratio:.3f} "
           f"(goal >= 0.95)")
+    single = {name: statistics.median(v) for name, v in single_rates.items()}
+    print(f"each loader alone in its own run (full step): augmented {single['augmented']:.1f}, baseline "
+          f"{single['baseline']:.1f} samples/s (goal >= 100)")
     print(f"loaders alone: augmented {loader_medians['augmented']:.1f}, baseline {loader_medians['baseline']:.1f} "
           "samples/s")
 
@@ -165,6 +172,7 @@ def main() -> None:
         "args": {k: str(v) for k, v in vars(args).items()},
         "augmentation": {"baseline_samples_per_s": medians["baseline"], "augmented_samples_per_s":
                          medians["augmented"], "ratio": ratio, "step_rates": rates,
+                         "single_loader_full_step_samples_per_s": single, "single_loader_step_rates": single_rates,
                          "loader_only_samples_per_s": loader_medians, "loader_only_runs": loader_rates,
                          "batches_per_epoch": {name: len(loader) for name, loader in loaders.items()}},
         "presets": presets,

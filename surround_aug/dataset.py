@@ -11,6 +11,7 @@ augmented samples (selected vehicle's frame). The draw is a pure function of
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable
 from typing import Any
@@ -20,9 +21,10 @@ from torch.utils.data import Dataset
 
 from surround_aug.datatypes.sample import Sample
 from surround_aug.index import SelectionIndex
-from surround_aug.policies import DrawPlan, PerEgo, PerScene, passing_counts
+from surround_aug.policies import Adaptive, DrawPlan, PerEgo, PerScene, passing_counts
 from surround_aug.reframe import recenter_on
 from surround_aug.selection.candidates import SelectionConfig
+from surround_aug.selection.filters import FilterConfig
 
 #: Defaults (immutable): the paper's per-scene N_s = 1, tau = 0.5, and Eq. 1 with no filter.
 DEFAULT_POLICY = PerScene()
@@ -34,8 +36,9 @@ class SurroundAugDataset(Dataset):
 
     Args:
         base: map-style dataset of :class:`Sample` in the scene frame, expert in row 0.
-        policy: :class:`PerScene` or :class:`PerEgo`.
-        selection: eligibility and filter parameters.
+        policy: :class:`PerScene`, :class:`PerEgo` or :class:`~surround_aug.policies.Adaptive`.
+        filters: the filters ``F`` (the issue's ``filters=``); when given it replaces ``selection.filters``.
+        selection: eligibility (radius, observed steps, drivable tolerance), filters and the selection weight.
         include_original: keep the base samples (recentred on the expert) as items ``[0, N)``.
         seed: draw seed; with the epoch it determines every draw.
         transform: applied to each reframed sample (the featurizer), in the worker.
@@ -52,7 +55,8 @@ class SurroundAugDataset(Dataset):
     def __init__(
         self,
         base: Dataset,
-        policy: PerScene | PerEgo = DEFAULT_POLICY,
+        policy: PerScene | PerEgo | Adaptive = DEFAULT_POLICY,
+        filters: FilterConfig | None = None,
         selection: SelectionConfig = DEFAULT_SELECTION,
         include_original: bool = True,
         seed: int = 0,
@@ -64,6 +68,8 @@ class SurroundAugDataset(Dataset):
     ) -> None:
         if seed < 0:
             raise ValueError(f"seed must be >= 0, got {seed}")
+        if filters is not None:
+            selection = dataclasses.replace(selection, filters=filters)
         self.base = base
         self.policy = policy
         self.selection = selection

@@ -18,6 +18,7 @@ class SceneValidationError(SurroundAugError, ValueError):
         self.scene_id = scene_id
         self.field = field
         self.file = file
+        self.message = message
         where = f"file '{file}', " if file else ""
         super().__init__(f"{where}scene '{scene_id}', field '{field}': {message}")
 

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from surround_aug.io.scene_cache import write_npz_atomic
 from surround_aug.selection.candidates import CandidateStats, SelectionConfig, candidate_stats
 
 #: Bumped when the cached layout changes.
@@ -239,20 +240,10 @@ class SelectionIndex:
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write the index to ``path`` (``.npz``) atomically."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         header = json.dumps({"version": INDEX_VERSION, "config": self.config.fingerprint()})
         payload = {name: getattr(self, name) for name in _ARRAYS}
         payload["__header__"] = np.frombuffer(header.encode(), np.uint8)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **payload)
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-        return path
+        return write_npz_atomic(path, payload)
 
     @classmethod
     def load(cls, path: str | os.PathLike, config: SelectionConfig) -> SelectionIndex:

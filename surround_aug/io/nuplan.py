@@ -36,6 +36,7 @@ from __future__ import annotations
 import logging
 import sqlite3
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -236,18 +237,25 @@ class NuPlanLog:
         return rows[kept].astype(np.int64), types[kept]
 
 
-def _connect(path: Path) -> sqlite3.Connection:
+@contextmanager
+def _connect(path: Path) -> Iterator[sqlite3.Connection]:
+    """A read-only connection, closed on exit; a corrupt or truncated database is a :class:`DataFormatError`."""
     if not path.is_file():
         raise FileNotFoundError(f"nuPlan log '{path}' does not exist")
-    return sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        yield con
+    except sqlite3.DatabaseError as exc:
+        raise DataFormatError(str(path), "sqlite", f"unreadable log database ({type(exc).__name__}: {exc})") from exc
+    finally:
+        con.close()
 
 
 def read_log(path: str | Path) -> NuPlanLog:
     """Frame clock, ego poses, scenes and tags of a log database (see the module docstring)."""
     path = Path(path)
     file = str(path)
-    con = _connect(path)
-    try:
+    with _connect(path) as con:
         check_schema(con, file)
         logs = con.execute("SELECT map_version FROM log").fetchall()
         if len(logs) != 1:
@@ -285,8 +293,6 @@ def read_log(path: str | Path) -> NuPlanLog:
         tag_row = _lookup(frame_token, tag_tok)
         tag_type = np.asarray([str(r[1]) for r in tags], dtype=object)
         on_clock = tag_row >= 0
-    finally:
-        con.close()
     return NuPlanLog(
         file=file, log_name=path.stem, map_name=str(logs[0][0]), frame_token=frame_token, timestamp_us=ts,
         scene_of_frame=scene_of_frame, ego_xy=v[:, :2].copy(), ego_yaw=yaw, ego_velocity=velocity,
@@ -321,8 +327,7 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
     yaw = nlog.ego_yaw[rows]
     centre = nlog.ego_xy[rows] + REAR_AXLE_TO_CENTER * np.stack([np.cos(yaw), np.sin(yaw)], -1)
     origin = centre[cur].copy()
-    con = _connect(Path(file))
-    try:
+    with _connect(Path(file)) as con:
         boxes = _in_frames(
             con,
             "SELECT lb.lidar_pc_token, lb.track_token, lb.x, lb.y, lb.yaw, lb.vx, lb.vy, lb.length, lb.width, c.name "
@@ -334,8 +339,6 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
             con, "SELECT lidar_pc_token, lane_connector_id, status FROM traffic_light_status "
                  "WHERE lidar_pc_token IN ({marks})", nlog.frame_token[rows],
         )
-    finally:
-        con.close()
     frame = _lookup(nlog.frame_token[rows], tokens_to_int([b[0] for b in boxes], file, "lidar_box.lidar_pc_token"))
     track = tokens_to_int([b[1] for b in boxes], file, "lidar_box.track_token")
     vals = np.asarray([b[2:9] for b in boxes], float).reshape(-1, 7)

@@ -33,6 +33,7 @@ import io
 import logging
 import os
 import pickle
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -134,7 +135,7 @@ def read_gz_pickle(path: str | Path) -> dict:
     try:
         with gzip.open(path, "rb") as fh:
             obj = _NumpyUnpickler(fh, file).load()
-    except (OSError, EOFError, pickle.UnpicklingError) as exc:
+    except (OSError, EOFError, zlib.error, pickle.UnpicklingError) as exc:
         raise DataFormatError(file, "gzip/pickle", f"unreadable: {exc}") from exc
     if not isinstance(obj, dict) or "data" not in obj:
         raise DataFormatError(file, "data", "expected a pickled dict {'data': ...}")

@@ -110,11 +110,18 @@ def write_scene(scene: Scene, path: str | Path) -> Path:
     if _HEADER in arrays:  # pragma: no cover - a field named like the header would shadow it
         raise ValueError(f"a scene field is named '{_HEADER}'")
     payload = {_HEADER: np.frombuffer(json.dumps(header).encode("utf-8"), np.uint8), **arrays}
+    return write_npz_atomic(path, payload)
+
+
+def write_npz_atomic(path: str | os.PathLike, arrays: dict[str, np.ndarray]) -> Path:
+    """``np.savez`` of ``arrays`` to ``path`` through a temporary file and a rename (parent folders created),
+    so a reader never sees a half-written file. Returns the path."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as fh:
-            np.savez(fh, **payload)
+            np.savez(fh, **arrays)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -173,8 +180,11 @@ def read_scene(path: str | Path) -> Scene:
         scalars = dict(header.get("scalars", {}))
         try:
             return scene_from_arrays(arrays, scalars, file)
-        except SceneValidationError:
-            raise
+        except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
+            if exc.file == file:
+                raise
+            origin = f" (the scene was cached from '{exc.file}')" if exc.file else ""
+            raise SceneValidationError(exc.scene_id, exc.field, exc.message + origin, file) from exc
         except TypeError as exc:
             raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
 
