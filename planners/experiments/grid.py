@@ -9,6 +9,9 @@ A grid file::
       - {name: baseline}
       - {name: per_scene, augment: true, n_s: 1, tau: 0.5}
     baseline: baseline        # the variant others are compared with (default "baseline")
+    test_set:                 # optional: a held-out hard split built once for every cell
+      generate: {n: 300, seed: 100000, duration: 17.5}     # `surround-aug generate` arguments
+      curate: {per_type_max: 30, keep: 20, horizon: 15}     # `surround-aug curate-hard` arguments
 
 Every cell is ``defaults | axis values | variant``; its id names the variant and
 the axis values, so a rerun finds finished cells by id.
@@ -44,6 +47,7 @@ class Grid:
     cells: tuple[Cell, ...]
     baseline: str
     path: str = ""
+    test_set: dict[str, Any] | None = None
 
 
 def _format(value: Any) -> str:
@@ -77,7 +81,10 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
             params = {k: (float("inf") if v == "inf" else v) for k, v in params.items()}
             cell_id = "__".join([variant["name"]] + [f"{k}{_format(v)}" for k, v in axis_values.items()])
             cells.append(Cell(cell_id, variant["name"], axis_values, params))
-    return Grid(name=str(spec["name"]), cells=tuple(cells), baseline=baseline, path=path)
+    test_set = spec.get("test_set")
+    if test_set is not None and set(test_set) - {"generate", "curate"}:
+        raise ValueError(f"grid '{path}': test_set takes 'generate' and 'curate', got {sorted(test_set)}")
+    return Grid(name=str(spec["name"]), cells=tuple(cells), baseline=baseline, path=path, test_set=test_set)
 
 
 def load_grid(path: str | Path) -> Grid:

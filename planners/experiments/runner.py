@@ -3,6 +3,7 @@
 Layout of an experiment folder::
 
     DIR/grid.yaml                 the grid that was run (copied)
+    DIR/test_scenes/, DIR/hard_split.yaml   the held-out test set, built once (grid key ``test_set``)
     DIR/cells/<cell_id>/cell.json the cell's settings
     DIR/cells/<cell_id>/result.json   written last: summary metrics, timing, hardware
     DIR/cells/<cell_id>/scenarios.csv per-scenario closed-loop metrics
@@ -19,12 +20,44 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
 from planners.experiments.grid import Cell, Grid
 
 RESULT_FILE = "result.json"
+TEST_SCENES, HARD_SPLIT = "test_scenes", "hard_split.yaml"
+
+
+def _cli_args(options: dict[str, Any]) -> list[str]:
+    args: list[str] = []
+    for key, value in options.items():
+        flag = f"-{key}" if len(key) == 1 else f"--{key.replace('_', '-')}"
+        args += [flag, str(value)]
+    return args
+
+
+def prepare_test_set(grid: Grid, out: Path) -> dict[str, Any]:
+    """Build the grid's held-out test set once (scenes, then the hard split) and return the cell settings
+    that point at it; ``{}`` when the grid has none. Finished steps are skipped on resume."""
+    if not grid.test_set:
+        return {}
+    scenes, split = out / TEST_SCENES, out / HARD_SPLIT
+    cli = [sys.executable, "-m", "surround_aug.cli"]
+    if not (scenes / "DONE").is_file():
+        gen = dict(grid.test_set.get("generate") or {})
+        subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
+        (scenes / "DONE").write_text("ok\n")
+    settings: dict[str, Any] = {"test_source": "cache", "test_paths": [str(scenes)]}
+    if "curate" in grid.test_set:
+        if not split.is_file():
+            cur = dict(grid.test_set["curate"] or {})
+            tmp = split.with_suffix(".tmp.yaml")
+            subprocess.run([*cli, "curate-hard", "--data", str(scenes), "--out", str(tmp), *_cli_args(cur)], check=True)
+            tmp.replace(split)
+        settings["test_split"] = str(split)
+    return settings
 
 
 def is_done(cell_dir: Path) -> bool:
@@ -58,6 +91,7 @@ def run_grid(
     (out / "cells").mkdir(parents=True, exist_ok=True)
     if grid.path and Path(grid.path).is_file():
         shutil.copyfile(grid.path, out / "grid.yaml")
+    test_settings = prepare_test_set(grid, out)
     cells: list[Cell] = [c for c in grid.cells if only is None or c.cell_id in only]
     status: dict[str, str] = {}
     todo = []
@@ -78,7 +112,9 @@ def run_grid(
             cell_dir = out / "cells" / cell.cell_id
             cell_dir.mkdir(parents=True, exist_ok=True)
             cell_json = cell_dir / "cell.json"
-            cell_json.write_text(cell.to_json())
+            cell_json.write_text(
+                Cell(cell.cell_id, cell.variant, cell.axes, {**cell.params, **test_settings}).to_json()
+            )
             log = open(cell_dir / "log.txt", "w")  # noqa: SIM115 - closed when the process ends
             proc = subprocess.Popen(command(cell_json, cell_dir), stdout=log, stderr=subprocess.STDOUT, env=env)
             running.append((cell, proc, time.time(), log))

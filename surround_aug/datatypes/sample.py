@@ -114,12 +114,30 @@ def designate_expert(scene: Scene, current_step: int, window: SampleWindow) -> i
     return int(np.argmin(np.where(candidates, dist, np.inf)))
 
 
+def windows_observed(valid: np.ndarray, starts: np.ndarray, length: int) -> np.ndarray:
+    """``(A, K)`` bool: agent valid at every step of ``[starts[k], starts[k] + length)``, from ``valid (A, T)``.
+
+    One cumulative sum over the steps; every window must lie inside ``[0, T)``.
+    """
+    counts = np.zeros((valid.shape[0], valid.shape[1] + 1), np.int64)
+    np.cumsum(valid, axis=1, out=counts[:, 1:])
+    return (counts[:, starts + length] - counts[:, starts]) == length
+
+
 def sample_steps(scene: Scene, window: SampleWindow) -> np.ndarray:
-    """Current steps ``(K,)`` of the scene that give a valid sample (window fits, expert observed)."""
+    """Current steps ``(K,)`` int64 of the scene that give a valid sample: the window fits and
+    :func:`designate_expert` finds an expert (vectorized over steps and agents)."""
     first = window.current
     last = scene.num_steps - window.future_steps - 1
-    steps = np.arange(first, last + 1, window.stride)
-    return np.asarray([s for s in steps if designate_expert(scene, int(s), window) >= 0], np.int64)
+    steps = np.arange(first, last + 1, window.stride, dtype=np.int64)
+    if len(steps) == 0:
+        return steps
+    observed = windows_observed(scene.tracks.valid, steps - window.current, window.num_steps)
+    if scene.expert_index >= 0:
+        ok = observed[scene.expert_index]
+    else:
+        ok = (observed & (scene.tracks.agent_type == AgentType.VEHICLE)[:, None]).any(axis=0)
+    return steps[ok]
 
 
 def make_sample(scene: Scene, current_step: int, window: SampleWindow, ego: int | None = None) -> Sample:

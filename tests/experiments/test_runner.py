@@ -60,3 +60,14 @@ def test_runner_runs_skips_finished_and_reports_failures(tmp_path: Path):
     assert sum(s == "skipped" for s in status.values()) == 7
     assert status["aug__size10__seed0"] == "done"
     assert is_done(tmp_path / "cells/aug__size10__seed0")
+
+
+def test_cli_args_follow_argparse_conventions():
+    from planners.experiments.runner import _cli_args
+
+    assert _cli_args({"n": 30, "seed": 7, "per_type_max": 5}) == ["-n", "30", "--seed", "7", "--per-type-max", "5"]
+
+
+def test_test_set_keys_are_checked():
+    with pytest.raises(ValueError, match="test_set takes 'generate' and 'curate'"):
+        expand_grid({**SPEC, "test_set": {"bogus": {}}}, "g.yaml")

@@ -1,0 +1,141 @@
+"""One experiment cell as its own process: fit the planner, then the closed-loop test loop.
+
+``python -m planners.experiments.cell CELL_JSON CELL_DIR`` reads the cell's settings,
+routes each key to the DataModule, the LightningModule or the Trainer by their typed
+signatures (an unknown key is an error, never ignored), fits with the best-validation
+checkpoint, runs ``trainer.test`` (the batched closed-loop simulator) from it, and writes
+``result.json`` last, so a cell without it is unfinished and runs again on resume.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import os
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+#: Cell keys that are not constructor arguments.
+META_KEYS = {"variant"}
+#: Cell keys renamed on the way to the DataModule (the paper's "scenarios" are scenes here).
+RENAMED = {"size": "num_scenes"}
+#: Trainer arguments a cell may set.
+TRAINER_KEYS = {"max_epochs", "limit_train_batches", "limit_val_batches", "accelerator", "precision", "devices"}
+
+
+def route_params(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """Split a cell's flat settings into (DataModule, PlutoModule, Trainer) keyword arguments."""
+    from planners.datamodule import DrivingDataModule
+    from planners.pluto.module import PlutoModule
+
+    data_keys = set(inspect.signature(DrivingDataModule.__init__).parameters) - {"self"}
+    model_keys = set(inspect.signature(PlutoModule.__init__).parameters) - {"self", "net"}
+    data, model, trainer = {}, {}, {}
+    for key, value in params.items():
+        if key in META_KEYS:
+            continue
+        key = RENAMED.get(key, key)
+        placed = False
+        if key in data_keys:
+            data[key], placed = value, True
+        if key in model_keys:
+            model[key], placed = value, True
+        if key in TRAINER_KEYS:
+            trainer[key], placed = value, True
+        if not placed:
+            raise ValueError(f"cell setting '{key}' is not an argument of the DataModule, the model or the Trainer")
+    # The window and the reference-line length are shared by data and model (as the CLI links them).
+    for key, target in (("history_steps", "history_steps"), ("future_steps", "future_steps")):
+        if key in data:
+            model.setdefault(target, data[key])
+    if "ref_line_length" in data:
+        model.setdefault("ref_length", data["ref_line_length"])
+    return data, model, trainer
+
+
+def hardware() -> dict[str, Any]:
+    import torch
+
+    return {
+        "machine": platform.machine(),
+        "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+        "cuda": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None,
+        "python": platform.python_version(),
+        "torch": torch.__version__,
+    }
+
+
+def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
+    """Fit + closed-loop test of one cell; returns (and writes) its result."""
+    import lightning as L
+    import torch
+    from lightning.pytorch.callbacks import ModelCheckpoint
+    from lightning.pytorch.loggers import CSVLogger
+
+    from planners.datamodule import DrivingDataModule
+    from planners.pluto.module import PlutoModule
+
+    threads = int(os.environ.get("SURROUND_AUG_THREADS", "1"))
+    torch.set_num_threads(threads)
+    cell_dir = Path(cell_dir)
+    params = cell["params"]
+    data_kw, model_kw, trainer_kw = route_params(params)
+    seed = int(data_kw.get("seed", 0))
+    L.seed_everything(seed, workers=True)
+    model_kw["closed_loop_out"] = str(cell_dir / "closed_loop")
+    datamodule = DrivingDataModule(**data_kw)
+    module = PlutoModule(**model_kw)
+    checkpoint = ModelCheckpoint(dirpath=cell_dir / "checkpoints", monitor="val/loss", mode="min", save_last=True)
+    trainer = L.Trainer(
+        default_root_dir=cell_dir,
+        logger=CSVLogger(cell_dir, name="logs"),
+        callbacks=[checkpoint],
+        gradient_clip_val=5.0,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        **{"accelerator": "auto", "devices": 1, **trainer_kw},
+    )
+    t0 = time.perf_counter()
+    trainer.fit(module, datamodule=datamodule)
+    fit_s = time.perf_counter() - t0
+    best = checkpoint.best_model_path or checkpoint.last_model_path
+    t1 = time.perf_counter()
+    trainer.test(module, datamodule=datamodule, ckpt_path=best or None)
+    test_s = time.perf_counter() - t1
+    table = json.loads((cell_dir / "closed_loop" / "summary.json").read_text())
+    shutil.copyfile(cell_dir / "closed_loop" / "scenarios.csv", cell_dir / "scenarios.csv")
+    summary = {key.lower(): float(value) / 100.0 for key, value in table["table"].items()}
+    result = {
+        "cell_id": cell["cell_id"],
+        "variant": cell["variant"],
+        "axes": cell["axes"],
+        "params": params,
+        "summary": summary,
+        "closed_loop": table,
+        "checkpoint": best,
+        "data": datamodule.summary(),
+        "timing": {"fit_s": fit_s, "test_s": test_s, "total_s": fit_s + test_s},
+        "hardware": hardware(),
+    }
+    (cell_dir / "result.json").write_text(json.dumps(result, indent=1, default=str))
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        print("usage: python -m planners.experiments.cell CELL_JSON CELL_DIR", file=sys.stderr)
+        return 2
+    cell = json.loads(Path(argv[0]).read_text())
+    run_cell(cell, Path(argv[1]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
