@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--checkpoint", type=Path, default=None, help="PlutoModule checkpoint for --policies learned")
     p.add_argument("--post-process", action="store_true", help="--policies learned with PLUTO's refinement")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (2 on the shared 2-core host: ~5x slower)")
     p.add_argument("--ngsim", type=Path, default=None, help="CommonRoad NGSIM folder for part 3")
     p.add_argument("--ngsim-horizon", type=float, default=5.0, help="s, for part 3")
     p.add_argument("--out", type=Path, default=Path("benchmarks/results/closed_loop.json"))

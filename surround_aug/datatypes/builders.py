@@ -78,12 +78,9 @@ def tracks_from_positions(
     if heading is None:
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
         moving = np.linalg.norm(velocity, axis=-1) > 0.05
-        for i in range(a):  # hold the last moving heading (tests only; tiny arrays)
-            last = 0.0
-            for k in range(t):
-                if moving[i, k]:
-                    last = heading[i, k]
-                heading[i, k] = last
+        # hold the last moving heading (0 before the first move): index of the last moving step so far
+        last = np.maximum.accumulate(np.where(moving, np.arange(t)[None], -1), axis=1)
+        heading = np.where(last >= 0, np.take_along_axis(heading, np.maximum(last, 0), axis=1), 0.0)
     return AgentTracks(
         position=positions,
         heading=np.asarray(heading, float),

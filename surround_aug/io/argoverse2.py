@@ -21,7 +21,7 @@ Mapping (also in ``docs/sections/loaders.md``):
   ``successors`` and ``predecessors`` -> ``successors``; ``left/right_neighbor_id`` ->
   neighbours when the neighbour drives the same way (centerline directions within 90 deg).
   References to lane segments outside the map archive (its crop) are not lanes of this map
-  and are left out of the graph. ``is_intersection`` -> ``is_connector``. Speed limits are
+  and are left out of the graph, counted and logged (INFO). ``is_intersection`` -> ``is_connector``. Speed limits are
   NaN (not in AV2), traffic lights UNKNOWN.
 - ``drivable_areas`` -> ``map.drivable_areas`` (closing point dropped);
   ``pedestrian_crossings`` -> crosswalks: outline ``edge1`` then reversed ``edge2``.
@@ -30,6 +30,7 @@ Mapping (also in ``docs/sections/loaders.md``):
 from __future__ import annotations
 
 import json
+import logging
 import re
 from pathlib import Path
 
@@ -38,6 +39,8 @@ import numpy as np
 from surround_aug.datatypes import AgentTracks, AgentType, MapData, Polylines, Scene, TrafficLight
 from surround_aug.errors import DataFormatError
 from surround_aug.geometry.se2 import wrap_angle
+
+log = logging.getLogger(__name__)
 
 SOURCE = "argoverse2"
 DT = 0.1
@@ -231,14 +234,22 @@ def map_from_json(raw: dict, file: str, origin: np.ndarray) -> MapData:
             raise DataFormatError(file, f"{where}/{exc.args[0]}", "missing") from exc
         connector.append(bool(seg.get("is_intersection", False)))
     succ, left_n, right_n = [], [], []
+    outside = 0  # references to lane segments beyond this local map archive: counted and logged
     for i, k in enumerate(ids):
         seg = segments[k]
-        succ += [(i, index[str(s)]) for s in seg.get("successors") or () if str(s) in index]
-        succ += [(index[str(p)], i) for p in seg.get("predecessors") or () if str(p) in index]
+        nexts, prevs = [str(s) for s in seg.get("successors") or ()], [str(p) for p in seg.get("predecessors") or ()]
+        succ += [(i, index[s]) for s in nexts if s in index]
+        succ += [(index[p], i) for p in prevs if p in index]
+        outside += sum(s not in index for s in nexts + prevs)
         for key, out in (("left_neighbor_id", left_n), ("right_neighbor_id", right_n)):
-            j = index.get(str(seg.get(key)))
+            ref = seg.get(key)
+            outside += ref is not None and str(ref) not in index
+            j = index.get(str(ref))
             if j is not None and _same_direction(centers[i], centers[j]):
                 out.append((i, j))
+
+    if outside:
+        log.info("'%s': %d lane reference(s) to segments outside the map archive left out", file, outside)
 
     def edges(pairs):
         return np.unique(np.asarray(pairs, np.int64).reshape(-1, 2), axis=0)

@@ -390,7 +390,12 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
         l_frame = _lookup(nlog.frame_token[rows], tokens_to_int([x[0] for x in lights], file,
                                                                 "traffic_light_status.lidar_pc_token"))
         l_fid = np.asarray([x[1] for x in lights], np.int64)
-        status = np.asarray([LIGHT_STATUS.get(str(x[2]).lower(), TrafficLight.UNKNOWN) for x in lights], np.int8)
+        names = np.asarray([str(x[2]).lower() for x in lights])
+        foreign = ~np.isin(names, [*LIGHT_STATUS, "unknown"])
+        if foreign.any():
+            raise DataFormatError(file, "traffic_light_status.status",
+                                  f"unknown status '{names[foreign][0]}' (expected green, yellow, red or unknown)")
+        status = np.asarray([LIGHT_STATUS.get(n, TrafficLight.UNKNOWN) for n in names.tolist()], np.int8)
         conn_fid = np.where(city.map.is_connector[kept], city.lane_fid[kept], -1)
         lane = _lookup(conn_fid.astype(np.uint64), l_fid.astype(np.uint64))
         ok = (lane >= 0) & (l_frame >= 0) & (l_fid >= 0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import gzip
 import json
+import logging
 import pickle
 import sqlite3
 
@@ -71,6 +72,14 @@ def test_av2_truncated_parquet_and_corrupt_map_json(tmp_path):
     map_file.write_text(json.dumps({"lane_segments": {"1": {"centerline": [{"x": 0, "y": 0}]}}}))
     with pytest.raises(DataFormatError, match=r"element 'lane_segments/1/centerline': 1 point\(s\)"):
         load_argoverse2(tmp_path)
+
+
+def test_av2_references_outside_the_map_archive_are_counted_and_logged(tmp_path, caplog):
+    write_scenario(tmp_path)  # lane 1 lists successors [2, 999]: 999 is not in the archive
+    with caplog.at_level(logging.INFO, logger="surround_aug.io.argoverse2"):
+        scene = load_argoverse2(tmp_path)
+    np.testing.assert_array_equal(scene.map.successors, [[0, 1]])
+    assert "1 lane reference(s) to segments outside the map archive left out" in caplog.text
 
 
 # ---- CommonRoad -------------------------------------------------------------------------------------------------

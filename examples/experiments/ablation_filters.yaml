@@ -1,0 +1,22 @@
+# Filter combinations at two sizes (the paper's Fig. 7 bottom): D = displacement, T = TTC, C = comfort.
+#   surround-aug experiment examples/experiments/ablation_filters.yaml --out runs/ablation_filters
+name: ablation_filters
+test_set:
+  generate: {n: 300, seed: 100000, duration: 17.5}
+  curate: {per_type_max: 30, keep: 20, horizon: 15}
+defaults: {source: procedural, preset: cpu, max_epochs: 10, warmup_epochs: 2, stride: 100, val_fraction: 0.1, test_fraction: 0.0,
+  batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
+  max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
+axes:
+  size: [1000, 3000]
+  seed: [0, 1, 2]
+variants:
+- {name: baseline, augment: false}
+- {name: none, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
+- {name: D, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: disp}
+- {name: T, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ttc}
+- {name: C, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: comf}
+- {name: DT, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
+- {name: DC, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,comf'}
+- {name: TC, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'ttc,comf'}
+- {name: DTC, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc,comf'}

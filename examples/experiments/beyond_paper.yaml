@@ -1,0 +1,19 @@
+# Beyond the paper: selection weights side by side with heading deviation (jerk, interaction exposure),
+# and the adaptive policy (N_s from 1 to 2 where the expert's behaviour is rare). Per-scene, tau in the weight's units.
+#   surround-aug experiment examples/experiments/beyond_paper.yaml --out runs/beyond_paper
+name: beyond_paper
+test_set:
+  generate: {n: 300, seed: 100000, duration: 17.5}
+  curate: {per_type_max: 30, keep: 20, horizon: 15}
+defaults: {source: procedural, preset: cpu, max_epochs: 10, warmup_epochs: 2, stride: 100, val_fraction: 0.1, test_fraction: 0.0,
+  batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
+  max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
+axes:
+  size: [1000]
+  seed: [0, 1, 2]
+variants:
+- {name: baseline, augment: false}
+- {name: heading_deviation, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
+- {name: jerk, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc', selection_weight: jerk}
+- {name: interaction, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc', selection_weight: interaction}
+- {name: adaptive, augment: true, policy: adaptive, n_s: 1, tau: 0.5, filters: 'disp,ttc', n_s_max: 2}

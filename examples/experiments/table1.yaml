@@ -1,0 +1,20 @@
+# Paper Table I on procedural data: dataset size x {baseline, per-scene no filter (N_s = 1, tau = 0.5),
+# +Disp, +Disp+TTC, +Disp+TTC+Comfort}, 3 seeds, closed-loop on a hard split of held-out scenes.
+# 1K: ~15 cells x ~6 min on 2 CPU cores (see docs/RESULTS.md for the measured wall time); 10K is ~10x longer per cell.
+#   surround-aug experiment examples/experiments/table1.yaml --out runs/table1 && surround-aug report runs/table1
+name: table1
+test_set:
+  generate: {n: 300, seed: 100000, duration: 17.5}
+  curate: {per_type_max: 30, keep: 20, horizon: 15}
+defaults: {source: procedural, preset: cpu, max_epochs: 10, warmup_epochs: 2, stride: 100, val_fraction: 0.1, test_fraction: 0.0,
+  batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
+  max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
+axes:
+  size: [1000, 10000]
+  seed: [0, 1, 2]
+variants:
+- {name: baseline, augment: false}
+- {name: per_scene, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
+- {name: per_scene_disp, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: disp}
+- {name: per_scene_disp_ttc, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
+- {name: per_scene_disp_ttc_comf, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc,comf'}
