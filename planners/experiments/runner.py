@@ -45,10 +45,11 @@ def prepare_test_set(grid: Grid, out: Path) -> dict[str, Any]:
         return {}
     scenes, split = out / TEST_SCENES, out / HARD_SPLIT
     cli = [sys.executable, "-m", "surround_aug.cli"]
-    if not (scenes / "DONE").is_file():
+    done = out / f"{TEST_SCENES}.done"  # beside the folder: inside it, loaders would report a stray file
+    if not done.is_file():
         gen = dict(grid.test_set.get("generate") or {})
         subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
-        (scenes / "DONE").write_text("ok\n")
+        done.write_text("ok\n")
     settings: dict[str, Any] = {"test_source": "cache", "test_paths": [str(scenes)]}
     if "curate" in grid.test_set:
         if not split.is_file():
@@ -84,8 +85,8 @@ def run_grid(
     """Run the unfinished cells of ``grid`` under ``out`` with ``jobs`` processes at a time.
 
     ``command(cell_json, cell_dir) -> argv`` builds each cell's process. Returns
-    ``{cell_id: "done" | "skipped" | "failed (rc N)"}``. Threads are split between jobs
-    (``OMP_NUM_THREADS`` = cores // jobs) so parallel cells do not oversubscribe.
+    ``{cell_id: "done" | "skipped" | "failed (rc N)"}``. Threads are split between jobs and their loader
+    workers (``OMP_NUM_THREADS`` = cores // jobs // 2, at least 1) so parallel cells do not oversubscribe.
     """
     out = Path(out)
     (out / "cells").mkdir(parents=True, exist_ok=True)
@@ -101,7 +102,9 @@ def run_grid(
             status[cell.cell_id] = "skipped"
         else:
             todo.append(cell)
-    threads = max(1, (os.cpu_count() or 1) // max(1, jobs))
+    # One compute thread per cell: its DataLoader workers use the other cores, and more intra-op threads
+    # oversubscribe small CPU models badly (measured: 2 threads on 2 cores ran an epoch ~10x slower).
+    threads = max(1, (os.cpu_count() or 1) // max(1, jobs) // 2)
     env = {**os.environ, "OMP_NUM_THREADS": str(threads), "SURROUND_AUG_THREADS": str(threads)}
     running: list[tuple[Cell, subprocess.Popen, float, object]] = []
     bar = tqdm(total=len(todo), desc=f"{grid.name}: cells", unit="cell")
