@@ -10,12 +10,16 @@ width and the decoder horizon always match the features.
 scenarios rendered, = ``--model.render K``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``; a
 config whose ``model`` section names a ``planner`` runs that reference planner (``ReferencePlannerModule``, no
 checkpoint), ``learned`` (the default) runs ``PlutoModule``.
+
+``--threads N`` (every subcommand): torch's intra-op threads, default 1. On a small CPU the DataLoader workers
+use the other cores, and more threads oversubscribe them (measured on 2 cores: an epoch ~10x slower with 2).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import torch
 from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
 from lightning.pytorch.cli import LightningArgumentParser, LightningCLI
 
@@ -74,6 +78,8 @@ class PlutoCLI(LightningCLI):
 def lightning_main(argv: list[str]) -> int:
     """Run ``fit`` / ``validate`` / ``test`` (``argv[0]``) with LightningCLI; returns the exit status."""
     argv, planner = closed_loop_arguments(argv)
+    argv, threads = _pop_option(argv, "--threads")
+    torch.set_num_threads(max(1, int(threads)) if threads else 1)
     PlutoCLI(
         PlutoModule if planner == "learned" else ReferencePlannerModule,
         DrivingDataModule,
