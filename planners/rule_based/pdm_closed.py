@@ -223,12 +223,13 @@ class PDMClosedPolicy:
         cfg = self.config
         b, q = speeds.shape[:2]
         rows = torch.arange(b, device=speeds.device)
-        poses = self._poses(paths, rows, s_ego, l_ego, off, speeds)  # (B, Q, K, 3)
         if not self.score or q == 1:
-            return poses[:, 0]
+            return self._poses(paths, rows, s_ego, l_ego, off[:, :1], speeds[:, :1])[:, 0]
         n = cfg.proposal_steps
         state, veh = observation.state, observation.vehicle
-        sim = simulate_proposals(state, poses[:, :, : n + 1], n, cfg.dt, self.tracker, veh)  # (B, Q, N + 1, 7)
+        # All proposals' poses over the 4 s rollout; the full 8 s only for the chosen one.
+        poses = self._poses(paths, rows, s_ego, l_ego, off, speeds[..., : n + 1])  # (B, Q, N + 1, 3)
+        sim = simulate_proposals(state, poses, n, cfg.dt, self.tracker, veh)  # (B, Q, N + 1, 7)
         obstacles = Obstacles.concatenate(
             [
                 forecast_agents(observation.batch, observation.step, n + 1, cfg.dt),
@@ -240,7 +241,7 @@ class PDMClosedPolicy:
         maps = [spec.scene.map for spec in observation.batch.scenarios]
         scores, collision_time = score_rollouts(sim, obstacles, paths, s_centre[:, 0], maps, cfg.scoring, veh, cfg.dt)
         best = scores.argmax(-1)
-        chosen = poses[rows, best]
+        chosen = self._poses(paths, rows, s_ego, l_ego, off[rows, best][:, None], speeds[rows, best][:, None])[:, 0]
         # Emergency brake: at-fault collision of the chosen proposal within brake_time at low speed.
         t_hit = collision_time[rows, best]
         brake = (t_hit <= cfg.brake_time) & (state.velocity <= cfg.brake_max_speed) & observation.active
