@@ -8,7 +8,7 @@ defaults:
   preset: cpu
   max_epochs: 15
   warmup_epochs: 2
-  stride: 10
+  stride: 5
   val_fraction: 0.15
   test_fraction: 0.2
   batch_size: 32

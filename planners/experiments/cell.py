@@ -57,6 +57,26 @@ def route_params(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
     return data, model, trainer
 
 
+def code_version() -> str:
+    """The git commit of the code that ran (with ``+dirty`` for uncommitted changes), or ``unknown``."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        commit = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("+dirty" if dirty else "")
+
+
 def hardware() -> dict[str, Any]:
     import torch
 
@@ -122,6 +142,7 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         "data": datamodule.summary(),
         "timing": {"fit_s": fit_s, "test_s": test_s, "total_s": fit_s + test_s},
         "hardware": hardware(),
+        "code": code_version(),
     }
     (cell_dir / "result.json").write_text(json.dumps(result, indent=1, default=str))
     return result

@@ -12,18 +12,27 @@ REFERENCE_POINT_CHANNELS = 6
 
 
 class TrajectoryHead(nn.Module):
-    """Three MLPs (dim -> 2dim -> 2F) giving ``(..., F, 6)`` = [x, y, cos, sin, vx, vy]."""
+    """Three MLPs (dim -> 2dim -> 2F) giving ``(..., F, 6)`` = [x, y, cos, sin, vx, vy].
 
-    def __init__(self, dim: int, future_steps: int) -> None:
+    ``cumulative``: the location MLP gives per-step displacements (m per step) and the positions are their
+    cumulative sums, so a metre-scale future is a sum of O(1) outputs instead of outputs of tens of metres
+    (PLUTO regresses the positions directly).
+    """
+
+    def __init__(self, dim: int, future_steps: int, cumulative: bool = False) -> None:
         super().__init__()
         self.future_steps = future_steps
+        self.cumulative = cumulative
         self.loc = mlp([dim, 2 * dim, 2 * future_steps])
         self.yaw = mlp([dim, 2 * dim, 2 * future_steps])
         self.vel = mlp([dim, 2 * dim, 2 * future_steps])
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         shape = (*x.shape[:-1], self.future_steps, 2)
-        return torch.cat([self.loc(x).view(shape), self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
+        loc = self.loc(x).view(shape)
+        if self.cumulative:
+            loc = loc.cumsum(dim=-2)
+        return torch.cat([loc, self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
 
 
 class DecoderLayer(nn.Module):
@@ -86,7 +95,15 @@ class PlanningDecoder(nn.Module):
     """
 
     def __init__(
-        self, dim: int, num_heads: int, depth: int, num_modes: int, future_steps: int, num_freq: int, dropout: float
+        self,
+        dim: int,
+        num_heads: int,
+        depth: int,
+        num_modes: int,
+        future_steps: int,
+        num_freq: int,
+        dropout: float,
+        cumulative: bool = False,
     ) -> None:
         super().__init__()
         self.num_modes = num_modes
@@ -98,7 +115,7 @@ class PlanningDecoder(nn.Module):
         self.layers = nn.ModuleList([DecoderLayer(dim, num_heads, dropout) for _ in range(depth)])
         self.norm = nn.LayerNorm(dim)
         self.cat_x = nn.Linear(2 * dim, dim)
-        self.trajectory_head = TrajectoryHead(dim, future_steps)
+        self.trajectory_head = TrajectoryHead(dim, future_steps, cumulative)
         self.score_head = mlp([dim, dim, 1])
 
     def forward(
@@ -146,9 +163,9 @@ class AgentPredictionHead(nn.Module):
     """Agent futures ``(B, N, F, 6)`` = [x, y, cos, sin, vx, vy] relative to each agent's current position,
     from the encoded agent tokens ``(B, N, dim)``."""
 
-    def __init__(self, dim: int, future_steps: int) -> None:
+    def __init__(self, dim: int, future_steps: int, cumulative: bool = False) -> None:
         super().__init__()
-        self.head = TrajectoryHead(dim, future_steps)
+        self.head = TrajectoryHead(dim, future_steps, cumulative)
 
     def forward(self, agent_tokens: torch.Tensor) -> torch.Tensor:
         return self.head(agent_tokens)

@@ -30,6 +30,7 @@ class PlutoConfig:
     dropout: float = 0.1
     state_dropout: float = 0.75
     ref_length: float = 120.0
+    cumulative_positions: bool = False
 
     def __post_init__(self) -> None:
         if self.dim % self.num_heads:
@@ -141,9 +142,10 @@ class PlutoNet(nn.Module):
             [TransformerEncoderLayer(d, config.num_heads, rate, config.dropout) for rate in rates]
         )
         self.encoder_norm = nn.LayerNorm(d)
-        self.prediction_head = AgentPredictionHead(d, config.future_steps)
+        self.prediction_head = AgentPredictionHead(d, config.future_steps, config.cumulative_positions)
         self.decoder = PlanningDecoder(d, config.num_heads, config.decoder_depth, config.num_modes,
-                                       config.future_steps, config.num_freq, config.dropout)
+                                       config.future_steps, config.num_freq, config.dropout,
+                                       config.cumulative_positions)
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
 
