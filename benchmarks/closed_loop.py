@@ -9,7 +9,8 @@ learned`` times the learned planner (PlutoModule, cpu preset, the baseline confi
 unless ``--checkpoint`` names a checkpoint: the timing is the same, the driving is not; ``--post-process`` adds
 PLUTO's rule-based refinement). ``--ratio-scenarios 0``
 skips part 1. ``--ngsim DIR`` adds part 3: every CommonRoad NGSIM scene of DIR that makes a scenario (others are
-counted as skipped), batched, ``--ngsim-horizon`` s (NGSIM logs are ~5-8 s). JSON goes to ``--out``.
+counted as skipped), batched, ``--ngsim-horizon`` s (NGSIM logs are ~5-8 s). ``--metrics`` scores the timed
+episodes (nuPlan's CLS-NR sub-scores, outside the timing). JSON goes to ``--out``.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from planners.metrics.closed_loop import closed_loop_metrics
 from planners.rule_based.log_replay import LogReplayPolicy
 from planners.rule_based.pdm_closed import PDMClosedPolicy
 from planners.sim import ClosedLoopScenario, rollout
@@ -109,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--threads", type=int, default=1, help="torch threads (2 on the shared 2-core host: ~5x slower)")
     p.add_argument("--ngsim", type=Path, default=None, help="CommonRoad NGSIM folder for part 3")
     p.add_argument("--ngsim-horizon", type=float, default=5.0, help="s, for part 3")
+    p.add_argument("--metrics", action="store_true", help="also score the timed episodes (CLS-NR, untimed)")
     p.add_argument("--out", type=Path, default=Path("benchmarks/results/closed_loop.json"))
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -168,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
             }
             if part == "ngsim_part":
                 entry[part]["skipped"] = skipped
+            if args.metrics:
+                entry[part]["metrics"] = closed_loop_metrics(eps)
+                print(f"{name} [{part}]: {json.dumps({k: round(v, 3) for k, v in entry[part]['metrics'].items()})}")
             print(
                 f"{name} [{part}]: {len(scenarios)} x {horizon} s in {t_run:.1f} s "
                 f"({t_run / len(scenarios) * 1000:.0f} ms/scenario, {steps / t_run:.0f} scenario-steps/s, "

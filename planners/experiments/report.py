@@ -74,14 +74,16 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
     return rows
 
 
+_NON_AXIS_KEYS = (
+    set(TABLE_COLUMNS)
+    | {f"{k}_std" for k in TABLE_COLUMNS}
+    | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"}
+)
+
+
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI."""
-    axis_keys = sorted(
-        {k for r in rows for k in r}
-        - set(TABLE_COLUMNS)
-        - {f"{k}_std" for k in TABLE_COLUMNS}
-        - {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"}
-    )
+    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
     head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values()) + ["Δ score (95 % CI)", "wall (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
@@ -126,6 +128,41 @@ def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) 
     return path
 
 
+def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
+    """Score (mean ± std over seeds) of every variant as bars, one group per setting of the other axes
+    (the paper's ablation panels: N_s, tau, per-scene vs per-ego, filter sets)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
+    groups = sorted({tuple(r.get(k) for k in axis_keys) for r in rows}, key=str)
+    variants = list(dict.fromkeys(r["variant"] for r in rows))
+    width = 0.8 / max(1, len(variants))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.2 * len(groups) * len(variants) ** 0.5), 3.5))
+    for j, name in enumerate(variants):
+        xs, ys, es = [], [], []
+        for g, key in enumerate(groups):
+            match = [r for r in rows if r["variant"] == name and tuple(r.get(k) for k in axis_keys) == key]
+            if match:
+                xs.append(g + (j - (len(variants) - 1) / 2) * width)
+                ys.append(match[0]["score"])
+                es.append(match[0]["score_std"])
+        ax.bar(xs, ys, width, yerr=es, capsize=2, label=name)
+    ax.set_xticks(range(len(groups)))
+    ax.set_xticklabels(
+        [", ".join(f"{k}={v}" for k, v in zip(axis_keys, key, strict=True)) for key in groups], fontsize=7
+    )
+    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
+    ax.set_title(title)
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def build_report(folder: Path, baseline: str = "baseline") -> Path:
     """Write ``report.md``, ``summary.json`` and figures into ``folder``; returns the Markdown path."""
     folder = Path(folder)
@@ -139,6 +176,8 @@ def build_report(folder: Path, baseline: str = "baseline") -> Path:
         fig = plot_against(rows, axis, folder / f"score_vs_{axis}.png", f"score vs {axis}")
         if fig is not None:
             parts.append(f"![score vs {axis}]({fig.name})")
+    bars = plot_variants(rows, folder / "score_by_variant.png", f"{folder.name}: score by variant")
+    parts.append(f"![score by variant]({bars.name})")
     total = sum(c.get("timing", {}).get("total_s", 0.0) for c in cells)
     hardware = cells[0].get("hardware", {})
     parts += ["", f"Total wall time {total / 3600:.2f} h on {hardware}."]

@@ -49,7 +49,7 @@ def test_build_report_writes_markdown_and_figure(tmp_path: Path):
     md = build_report(tmp_path).read_text()
     assert "| size | variant | seeds | Score |" in md
     assert "+5.00" in md
-    assert (tmp_path / "score_vs_size.png").is_file()
+    assert (tmp_path / "score_vs_size.png").is_file() and (tmp_path / "score_by_variant.png").is_file()
 
 
 def test_empty_folder_is_an_error(tmp_path: Path):
