@@ -35,6 +35,53 @@ class TrajectoryHead(nn.Module):
         return torch.cat([loc, self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
 
 
+def along_reference(
+    local: torch.Tensor, reference_position: torch.Tensor, reference_valid: torch.Tensor
+) -> torch.Tensor:
+    """Trajectories given in each reference line's Frenet frame -> the ego frame.
+
+    Args:
+        local: ``(B, R, K, F, 6)`` per (line, mode): [arc length s (m, from the line's first point), lateral offset
+            d (m, left positive), cos/sin of the heading relative to the line's tangent at s, velocity (m/s) along /
+            across the tangent].
+        reference_position: ``(B, R, Q, 2)`` line points, ego frame, m; a valid prefix of at least 2 points for a
+            usable line (a line with fewer points runs along +x from its first point).
+        reference_valid: ``(B, R, Q)`` bool.
+
+    Returns:
+        ``(B, R, K, F, 6)`` [x, y, cos, sin, vx, vy] in the ego frame: the point at arc ``s`` on the polyline
+        (linearly extrapolated along the first / last segment outside it) plus ``d`` along its left normal; the
+        heading and velocity rotated by the tangent. Differentiable in ``local``.
+    """
+    b, r, k, f, _ = local.shape
+    pos = reference_position.to(local.dtype)
+    seg = pos[:, :, 1:] - pos[:, :, :-1]  # (B, R, Q-1, 2)
+    seg_valid = reference_valid[:, :, 1:] & reference_valid[:, :, :-1]
+    length = seg.norm(dim=-1) * seg_valid
+    start = torch.cat([torch.zeros_like(length[..., :1]), length.cumsum(-1)[..., :-1]], -1)  # (B, R, Q-1)
+    num_seg = seg_valid.sum(-1)  # (B, R)
+    # Invalid segments sort after every arc length, so the search only lands on valid ones.
+    start = torch.where(seg_valid, start, torch.full_like(start, torch.finfo(start.dtype).max))
+    arc = local[..., 0].reshape(b, r, k * f)
+    index = torch.searchsorted(start.contiguous(), arc.contiguous(), right=True) - 1
+    index = torch.minimum(index.clamp(min=0), (num_seg - 1).clamp(min=0)[..., None])  # (B, R, K*F)
+    fallback = torch.tensor([1.0, 0.0], dtype=local.dtype, device=local.device)
+    direction = torch.where(length[..., None] > 1e-6, seg / length.clamp(min=1e-6)[..., None], fallback)
+    gather = index[..., None].expand(-1, -1, -1, 2)
+    tangent = torch.gather(direction, 2, gather)  # (B, R, K*F, 2)
+    origin = torch.gather(pos[:, :, :-1], 2, gather)
+    offset = arc - torch.gather(start, 2, index).masked_fill(num_seg[..., None] == 0, 0.0)
+    normal = torch.stack([-tangent[..., 1], tangent[..., 0]], -1)
+    tangent, normal, origin = (x.reshape(b, r, k, f, 2) for x in (tangent, normal, origin))
+    offset = offset.reshape(b, r, k, f, 1)
+    xy = origin + offset * tangent + local[..., 1:2] * normal
+
+    def rotate(v: torch.Tensor) -> torch.Tensor:
+        return v[..., :1] * tangent + v[..., 1:2] * normal
+
+    return torch.cat([xy, rotate(local[..., 2:4]), rotate(local[..., 4:6])], -1)
+
+
 class DecoderLayer(nn.Module):
     """One planning-decoder layer over queries ``(B, R, K, dim)``, all pre-norm with residuals:
     (a) self-attention across reference lines per mode, (b) self-attention across modes per line (learned
@@ -92,6 +139,9 @@ class PlanningDecoder(nn.Module):
     The lateral query of a line is a PointNet over its points plus the Fourier embedding of its first pose; the
     query of (line r, mode m) is ``Linear([lateral_r ; mode_m])``. After the decoder layers each query is
     concatenated with the ego encoder token (PLUTO's ``cat_x``) before the heads. Padded lines score -1e6.
+    ``along_reference_lines``: the head's output is read in the Frenet frame of the query's line
+    (:func:`along_reference`) instead of the ego frame (PLUTO), so a plan that follows its line is the zero-offset
+    output and little data suffices to stay in the lane.
     """
 
     def __init__(
@@ -104,9 +154,11 @@ class PlanningDecoder(nn.Module):
         num_freq: int,
         dropout: float,
         cumulative: bool = False,
+        along_reference_lines: bool = False,
     ) -> None:
         super().__init__()
         self.num_modes = num_modes
+        self.along_reference_lines = along_reference_lines
         self.line_encoder = PointsEncoder(REFERENCE_POINT_CHANNELS, dim)
         self.line_pose = FourierEmbedding(3, dim, num_freq)
         self.mode_queries = nn.Embedding(num_modes, dim)
@@ -154,6 +206,8 @@ class PlanningDecoder(nn.Module):
         query = self.norm(query)
         query = self.cat_x(torch.cat([query, ego_token[:, None, None].expand_as(query)], dim=-1))
         trajectory = self.trajectory_head(query)  # (B, R, K, F, 6)
+        if self.along_reference_lines:
+            trajectory = along_reference(trajectory, reference_position, point_valid)
         score = self.score_head(query).squeeze(-1)
         score = score.masked_fill(line_padding.unsqueeze(-1), -1e6)
         return trajectory, score

@@ -31,6 +31,7 @@ class PlutoConfig:
     state_dropout: float = 0.75
     ref_length: float = 120.0
     cumulative_positions: bool = False
+    plan_along_reference: bool = False
 
     def __post_init__(self) -> None:
         if self.dim % self.num_heads:
@@ -145,7 +146,7 @@ class PlutoNet(nn.Module):
         self.prediction_head = AgentPredictionHead(d, config.future_steps, config.cumulative_positions)
         self.decoder = PlanningDecoder(d, config.num_heads, config.decoder_depth, config.num_modes,
                                        config.future_steps, config.num_freq, config.dropout,
-                                       config.cumulative_positions)
+                                       config.cumulative_positions, config.plan_along_reference)
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
 
