@@ -2,7 +2,7 @@
 # surround-aug fit --config examples/configs/per_scene_disp.yaml
 seed_everything: 0
 trainer:
-  max_epochs: 8
+  max_epochs: 15
   accelerator: cpu
   devices: 1
   gradient_clip_val: 5.0
@@ -17,7 +17,7 @@ model:
   lr: 1.0e-3
   weight_decay: 1.0e-4
   warmup_epochs: 1
-  max_epochs: 8
+  max_epochs: 15
   min_lr: 1.0e-6
 data:
   source: procedural

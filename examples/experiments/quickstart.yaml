@@ -9,7 +9,7 @@ test_set:
 defaults: &defaults
   source: procedural
   preset: cpu
-  max_epochs: 4
+  max_epochs: 15
   warmup_epochs: 1
   stride: 100            # one sample (scenario) per 12 s scene, at its 2 s mark
   val_fraction: 0.1

@@ -15,7 +15,12 @@ from planners.pluto.layers import FourierEmbedding, TransformerEncoderLayer, ini
 
 @dataclass(frozen=True)
 class PlutoConfig:
-    """Architecture hyper-parameters. ``mode_bin_width`` (m) = ``ref_length / num_modes`` (spec pitfall 8)."""
+    """Architecture hyper-parameters. ``mode_bin_width`` (m) = ``ref_length / num_modes`` (spec pitfall 8).
+
+    ``cumulative_positions``: the trajectory heads give per-step displacements whose running sums are the
+    positions (:class:`~planners.pluto.decoder.TrajectoryHead`). ``plan_along_reference``: the planning head's
+    output is in the Frenet frame of its reference line (:func:`~planners.pluto.decoder.along_reference`).
+    Both False = PLUTO's direct ego-frame regression."""
 
     dim: int = 128
     num_heads: int = 4
@@ -47,12 +52,16 @@ class PlutoConfig:
 
 #: Size presets. ``pluto``: the paper's planner (~4 M parameters). ``cpu``: small enough to train on 2 cores
 #: (no dropout: on CPU the dropout masks cost ~10% of a step; no attention block in the agent-history encoder:
-#: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster).
+#: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster) and to
+#: learn from ~1K samples in minutes: per-step displacements summed into positions in the Frenet frame of each
+#: reference line (PLUTO's direct regression of 80 positions of up to ~100 m left val minADE at 23 m after 7 epochs,
+#: worse than constant velocity's 8.1 m; this reaches ~2 m, docs/sections/planner.md), and no state dropout (the
+#: ego's speed is in no other input; masking it 75% of the time is PLUTO's anti-shortcut measure for 1M samples).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
         dim=64, encoder_depth=2, decoder_depth=2, history_depth=0, num_modes=6, num_freq=16, drop_path=0.0,
-        dropout=0.0,
+        dropout=0.0, state_dropout=0.0, cumulative_positions=True, plan_along_reference=True,
     ),
 }
 

@@ -1,0 +1,149 @@
+"""The plan's output parametrisation (cumulative per-step displacements, Frenet frame of the reference line), the
+WTA label on hand cases, and that the ``cpu`` preset learns to beat constant velocity on procedural scenes."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planners.collate import collate
+from planners.datamodule import DrivingDataModule
+from planners.metrics.open_loop import top_k_displacements
+from planners.pluto.decoder import TrajectoryHead, along_reference
+from planners.pluto.losses import assign_labels
+from planners.pluto.model import PRESETS, PlutoNet, preset_config
+from planners.pluto.module import PlutoModule
+
+
+def _l_line() -> tuple[torch.Tensor, torch.Tensor]:
+    """(0, 0) -> (10, 0) -> (10, 10), one padded point."""
+    pos = torch.tensor([[[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 0.0]]]])
+    return pos, torch.tensor([[[True, True, True, False]]])
+
+
+def test_along_reference_hand_case() -> None:
+    pos, valid = _l_line()
+    local = torch.zeros(1, 1, 1, 4, 6)
+    local[..., 0] = torch.tensor([5.0, 15.0, 25.0, -2.0])  # arc: first leg, second leg, past the end, before start
+    local[..., 1] = 1.0  # 1 m to the left
+    local[..., 2] = 1.0  # heading along the tangent
+    local[..., 4] = 3.0  # 3 m/s along the tangent
+    out = along_reference(local, pos, valid)[0, 0, 0]
+    expected = torch.tensor(
+        [
+            [5.0, 1.0, 1.0, 0.0, 3.0, 0.0],
+            [9.0, 5.0, 0.0, 1.0, 0.0, 3.0],  # second leg points +y, its left normal is -x
+            [9.0, 15.0, 0.0, 1.0, 0.0, 3.0],  # extrapolated along the last segment
+            [-2.0, 1.0, 1.0, 0.0, 3.0, 0.0],  # extrapolated backwards along the first
+        ]
+    )
+    torch.testing.assert_close(out, expected)
+
+
+def test_along_reference_padded_line_runs_along_x() -> None:
+    pos, valid = torch.zeros(1, 1, 3, 2), torch.zeros(1, 1, 3, dtype=torch.bool)
+    local = torch.zeros(1, 1, 1, 2, 6)
+    local[..., 0] = torch.tensor([2.0, 4.0])
+    out = along_reference(local, pos, valid)
+    assert torch.isfinite(out).all()
+    torch.testing.assert_close(out[0, 0, 0, :, :2], torch.tensor([[2.0, 0.0], [4.0, 0.0]]))
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    radius=st.floats(10.0, 200.0),
+    arc=st.floats(0.0, 1.0),
+    lateral=st.floats(-3.0, 3.0),
+)
+def test_along_reference_on_a_circle(radius: float, arc: float, lateral: float) -> None:
+    """On a finely sampled left-turning arc, (s, d) maps to distance ``radius - d`` from the centre (to chord error)."""
+    theta = torch.linspace(0, math.pi / 2, 200, dtype=torch.float64)
+    pos = torch.stack([radius * theta.sin(), radius * (1 - theta.cos())], -1)[None, None]
+    valid = torch.ones(1, 1, 200, dtype=torch.bool)
+    local = torch.zeros(1, 1, 1, 1, 6, dtype=torch.float64)
+    local[..., 0] = arc * radius * math.pi / 2 * 0.999
+    local[..., 1] = lateral
+    out = along_reference(local, pos, valid)[0, 0, 0, 0]
+    dist = torch.linalg.norm(out[:2] - torch.tensor([0.0, radius], dtype=torch.float64))
+    chord_error = radius * (1 - math.cos(math.pi / 2 / 199 / 2)) + 1e-6
+    assert abs(float(dist) - (radius - lateral)) <= chord_error + abs(lateral) * 1e-3
+
+
+def test_cumulative_head_is_the_running_sum_of_the_location_outputs() -> None:
+    torch.manual_seed(0)
+    head = TrajectoryHead(8, 5, cumulative=True)
+    x = torch.randn(3, 8)
+    loc = head.loc(x).view(3, 5, 2)
+    out = head(x)
+    torch.testing.assert_close(out[..., :2], loc.cumsum(-2))
+    torch.testing.assert_close(out[..., 2:4], head.yaw(x).view(3, 5, 2))
+
+
+def test_assign_labels_two_lines_hand_case() -> None:
+    """GT 8 s endpoint at (arc 45, lateral 3.4) on line 0 and (45, 0.1) on line 1; bins of 20 m -> line 1, mode 2."""
+    projection = torch.zeros(1, 2, 8, 2)
+    projection[0, 0, -1] = torch.tensor([45.0, 3.4])
+    projection[0, 1, -1] = torch.tensor([45.0, -0.1])
+    line, mode, valid = assign_labels(projection, torch.tensor([[True, True]]), torch.ones(1, 80, dtype=torch.bool),
+                                      6, 20.0)
+    assert (line.item(), mode.item(), valid.item()) == (1, 2, True)
+
+
+def test_cpu_preset_parametrisation() -> None:
+    cpu, pluto = PRESETS["cpu"], PRESETS["pluto"]
+    assert cpu.cumulative_positions and cpu.plan_along_reference and cpu.state_dropout == 0.0
+    assert not pluto.cumulative_positions and not pluto.plan_along_reference and pluto.state_dropout == 0.75
+
+
+@pytest.fixture(scope="module")
+def procedural_batches():
+    data = DrivingDataModule(num_scenes=60, seed=3, stride=100, val_fraction=0.0, test_fraction=0.0, max_agents=8,
+                             max_polygons=16, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60,
+                             max_ref_lines=4)
+    data.setup("fit")
+    items = [x for x in (data.datasets["train"][i] for i in range(len(data.datasets["train"]))) if x is not None]
+    return collate(items)
+
+
+def _min_ade(net: PlutoNet, batch) -> float:
+    net.eval()
+    with torch.no_grad():
+        out = net(batch)
+    b = out.score.shape[0]
+    cand = out.trajectory[..., :2].reshape(b, -1, out.trajectory.shape[-2], 2)
+    ade, _, _ = top_k_displacements(cand, out.score.reshape(b, -1), batch.ego_target[..., :2],
+                                    batch.ego_target_valid, 6)
+    return float(ade.mean())
+
+
+def _fit(config_overrides: dict, batch, steps: int) -> PlutoNet:
+    torch.manual_seed(0)
+    net = PlutoNet(preset_config("cpu", **config_overrides))
+    module = PlutoModule(net=net)
+    optimizer = torch.optim.AdamW(net.parameters(), lr=1e-3)
+    for _ in range(steps):
+        losses = module._supervised_losses(batch, net(batch))
+        optimizer.zero_grad()
+        sum(losses.values()).backward()
+        optimizer.step()
+    return net
+
+
+def test_cpu_preset_beats_constant_velocity_after_few_steps(procedural_batches) -> None:
+    """60 procedural scenes, 40 full-batch steps: the cpu preset's minADE falls below constant velocity's, while
+    PLUTO's direct position regression (the former cpu preset) stays far above it after the same steps."""
+    batch = procedural_batches
+    t = torch.arange(1, 81) * 0.1
+    cv = torch.zeros(batch.batch_size, 1, 80, 2)
+    cv[:, 0, :, 0] = batch.ego_state[:, 3:4] * t
+    cv_ade = float(top_k_displacements(cv, torch.zeros(batch.batch_size, 1), batch.ego_target[..., :2],
+                                       batch.ego_target_valid, 1)[0].mean())
+    assert cv_ade > 3.0  # the scenes brake and accelerate: constant velocity is not a trivial bound
+    learned = _min_ade(_fit({}, batch, 40), batch)
+    direct = _min_ade(_fit({"cumulative_positions": False, "plan_along_reference": False}, batch, 40), batch)
+    assert learned < cv_ade
+    assert direct > 2 * cv_ade
