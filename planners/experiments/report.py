@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import zlib
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -51,7 +52,6 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
     for cell in cells:
         groups[_group_key(cell)].append(cell)
     rows = []
-    rng = np.random.default_rng(seed)
     for (variant, axes), members in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0] != baseline, kv[0][0])):
         row: dict[str, Any] = {"variant": variant, **dict(axes), "seeds": len(members)}
         for key in TABLE_COLUMNS:
@@ -63,7 +63,10 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
             by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
             by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
             try:
-                diff = paired_bootstrap(by_seed_v, by_seed_b, rng=rng)
+                # One generator per comparison, from (seed, variant, axes): a row's CI does not depend on
+                # which other variants are in the folder.
+                key = zlib.crc32(f"{variant}|{sorted(axes)}".encode())
+                diff = paired_bootstrap(by_seed_v, by_seed_b, rng=np.random.default_rng([seed, key]))
             except ValueError:
                 diff = None
             if diff is not None:

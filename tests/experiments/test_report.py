@@ -55,3 +55,14 @@ def test_build_report_writes_markdown_and_figure(tmp_path: Path):
 def test_empty_folder_is_an_error(tmp_path: Path):
     with pytest.raises(FileNotFoundError, match="no finished cell"):
         build_report(tmp_path)
+
+
+def test_a_rows_ci_does_not_depend_on_the_other_rows(tmp_path: Path):
+    scores = {"a": 0.2, "b": 0.4, "c": 0.9, "d": 0.1}
+    for seed in (0, 1):
+        _write_cell(tmp_path, "baseline", 100, seed, scores)
+        _write_cell(tmp_path, "aug", 100, seed, {k: v + (0.1 if k in "ab" else -0.05) for k, v in scores.items()})
+    alone = next(r for r in summarize(load_cells(tmp_path)) if r["variant"] == "aug")
+    _write_cell(tmp_path, "aaa_other", 100, 0, {k: v + 0.3 for k, v in scores.items()})
+    with_other = next(r for r in summarize(load_cells(tmp_path)) if r["variant"] == "aug")
+    assert (alone["delta_low"], alone["delta_high"]) == (with_other["delta_low"], with_other["delta_high"])
