@@ -65,7 +65,8 @@ def test_non_finite_where_invalid_is_fine():
     base = good_scene()
     pos, valid = base.tracks.position.copy(), base.tracks.valid.copy()
     pos[1, 3], valid[1, 3] = np.nan, False
-    base.replace(tracks=base.tracks.replace(position=pos, valid=valid))
+    scene = base.replace(tracks=base.tracks.replace(position=pos, valid=valid))  # validates: must not raise
+    assert np.isnan(scene.tracks.position[1, 3]).all() and not scene.tracks.valid[1, 3]
 
 
 def test_headings_in_degrees():
