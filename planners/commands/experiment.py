@@ -11,6 +11,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="experiment folder; finished cells are skipped")
     parser.add_argument("--jobs", type=int, default=1, help="cells run at once, each in its own process")
     parser.add_argument("--only", nargs="*", default=None, help="run only these cell ids")
+    parser.add_argument(
+        "--reuse",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="experiment folders whose finished cells with the same settings and test set are copied, not rerun",
+    )
     parser.add_argument("--list", action="store_true", help="list the cells and their state, run nothing")
 
 
@@ -24,11 +31,12 @@ def run(args: argparse.Namespace) -> int:
             state = "done" if is_done(args.out / "cells" / cell.cell_id) else "todo"
             print(f"{state:5s} {cell.cell_id}")
         return 0
-    status = run_grid(grid, args.out, jobs=args.jobs, only=args.only)
+    status = run_grid(grid, args.out, jobs=args.jobs, only=args.only, reuse=args.reuse)
     failed = {k: v for k, v in status.items() if v.startswith("failed")}
     print(
         f"{grid.name}: {sum(v == 'done' for v in status.values())} run, "
-        f"{sum(v == 'skipped' for v in status.values())} skipped, {len(failed)} failed"
+        f"{sum(v == 'skipped' for v in status.values())} skipped, "
+        f"{sum(v == 'reused' for v in status.values())} reused, {len(failed)} failed"
     )
     for k, v in failed.items():
         print(f"  {k}: {v}")

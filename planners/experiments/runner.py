@@ -8,10 +8,15 @@ Layout of an experiment folder::
     DIR/cells/<cell_id>/result.json   written last: summary metrics, timing, hardware
     DIR/cells/<cell_id>/scenarios.csv per-scenario closed-loop metrics
     DIR/cells/<cell_id>/log.txt   the cell process's output
+
+A cell that another experiment folder already ran with the same training settings and the same
+test set (``reuse=``) is copied instead of rerun; its ``result.json`` names the source in
+``reused_from`` and keeps the source's timing and code version.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -38,14 +43,36 @@ def _cli_args(options: dict[str, Any]) -> list[str]:
     return args
 
 
-def prepare_test_set(grid: Grid, out: Path) -> dict[str, Any]:
+def _copy_test_set(grid: Grid, out: Path, sources: Sequence[Path]) -> None:
+    """Copy a finished test set built from the same recipe (generation is seeded, curation deterministic)."""
+    from planners.experiments.grid import load_grid
+
+    for source in map(Path, sources):
+        if not (source / f"{TEST_SCENES}.done").is_file() or not (source / "grid.yaml").is_file():
+            continue
+        if "curate" in grid.test_set and not (source / HARD_SPLIT).is_file():
+            continue
+        if load_grid(source / "grid.yaml").test_set != grid.test_set:
+            continue
+        shutil.rmtree(out / TEST_SCENES, ignore_errors=True)
+        shutil.copytree(source / TEST_SCENES, out / TEST_SCENES)
+        if "curate" in grid.test_set:
+            shutil.copyfile(source / HARD_SPLIT, out / HARD_SPLIT)
+        (out / f"{TEST_SCENES}.done").write_text(f"copied from {source}\n")
+        return
+
+
+def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[str, Any]:
     """Build the grid's held-out test set once (scenes, then the hard split) and return the cell settings
-    that point at it; ``{}`` when the grid has none. Finished steps are skipped on resume."""
+    that point at it; ``{}`` when the grid has none. Finished steps are skipped on resume; a finished
+    test set in a ``reuse`` folder with the same recipe is copied instead of rebuilt."""
     if not grid.test_set:
         return {}
     scenes, split = out / TEST_SCENES, out / HARD_SPLIT
     cli = [sys.executable, "-m", "surround_aug.cli"]
     done = out / f"{TEST_SCENES}.done"  # beside the folder: inside it, loaders would report a stray file
+    if not done.is_file():
+        _copy_test_set(grid, out, reuse)
     if not done.is_file():
         gen = dict(grid.test_set.get("generate") or {})
         subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
@@ -70,6 +97,56 @@ def is_done(cell_dir: Path) -> bool:
     return True
 
 
+#: Cell settings that name where the test set lies, not what it holds; the test set's identity is
+#: compared by content (:func:`test_set_fingerprint`) instead.
+LOCATION_KEYS = {"variant", "test_paths", "test_split"}
+
+
+def test_set_fingerprint(folder: Path) -> str:
+    """sha256 of an experiment folder's test-set recipe (``grid.yaml`` key ``test_set``) and its
+    curated ``hard_split.yaml``; ``""`` when the folder has no generated test set."""
+    from planners.experiments.grid import load_grid
+
+    folder = Path(folder)
+    grid_file, split = folder / "grid.yaml", folder / HARD_SPLIT
+    if not grid_file.is_file() or not split.is_file():
+        return ""
+    recipe = json.dumps(load_grid(grid_file).test_set, sort_keys=True)
+    return hashlib.sha256(recipe.encode() + b"\0" + split.read_bytes()).hexdigest()
+
+
+def training_settings(params: dict[str, Any]) -> str:
+    """A cell's settings without its name and test-set location, as canonical JSON."""
+    return json.dumps({k: v for k, v in params.items() if k not in LOCATION_KEYS}, sort_keys=True)
+
+
+def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequence[Path]) -> Path | None:
+    """The first finished cell folder under ``sources`` with the same training settings and test set."""
+    want = training_settings(params)
+    for source in sources:
+        if test_set_fingerprint(source) != test_fingerprint:
+            continue
+        for cell_json in sorted(Path(source).glob("cells/*/cell.json")):
+            if not is_done(cell_json.parent):
+                continue
+            if training_settings(json.loads(cell_json.read_text())["params"]) == want:
+                return cell_json.parent
+    return None
+
+
+def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
+    """Copy a finished cell's results into ``cell_dir`` under this grid's cell id and variant name."""
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    if (source / "scenarios.csv").is_file():
+        shutil.copyfile(source / "scenarios.csv", cell_dir / "scenarios.csv")
+    (cell_dir / "cell.json").write_text(
+        json.dumps({**json.loads(cell.to_json()), "reused_from": str(source)}, indent=1)
+    )
+    result = json.loads((source / RESULT_FILE).read_text())
+    result.update(cell_id=cell.cell_id, variant=cell.variant, reused_from=str(source))
+    (cell_dir / RESULT_FILE).write_text(json.dumps(result, indent=1))  # last: marks the cell finished
+
+
 def default_command(cell_json: Path, cell_dir: Path) -> list[str]:
     return [sys.executable, "-m", "planners.experiments.cell", str(cell_json), str(cell_dir)]
 
@@ -81,25 +158,32 @@ def run_grid(
     jobs: int = 1,
     command=default_command,
     only: Sequence[str] | None = None,
+    reuse: Sequence[Path] = (),
 ) -> dict[str, str]:
     """Run the unfinished cells of ``grid`` under ``out`` with ``jobs`` processes at a time.
 
     ``command(cell_json, cell_dir) -> argv`` builds each cell's process. Returns
-    ``{cell_id: "done" | "skipped" | "failed (rc N)"}``. Threads are split between jobs and their loader
-    workers (``OMP_NUM_THREADS`` = cores // jobs // 2, at least 1) so parallel cells do not oversubscribe.
+    ``{cell_id: "done" | "skipped" | "reused" | "failed (rc N)"}``; ``reuse`` lists experiment folders
+    whose finished, identical cells (same training settings, same test set) are copied, not rerun.
+    Threads are split between jobs and their loader workers (``OMP_NUM_THREADS`` = cores // jobs // 2,
+    at least 1) so parallel cells do not oversubscribe.
     """
     out = Path(out)
     (out / "cells").mkdir(parents=True, exist_ok=True)
     if grid.path and Path(grid.path).is_file():
         shutil.copyfile(grid.path, out / "grid.yaml")
-    test_settings = prepare_test_set(grid, out)
+    test_settings = prepare_test_set(grid, out, reuse)
     cells: list[Cell] = [c for c in grid.cells if only is None or c.cell_id in only]
     status: dict[str, str] = {}
     todo = []
+    fingerprint = test_set_fingerprint(out)
     for cell in cells:
         cell_dir = out / "cells" / cell.cell_id
         if is_done(cell_dir):
             status[cell.cell_id] = "skipped"
+        elif reuse and (source := find_reusable(cell.params, fingerprint, reuse)) is not None:
+            copy_reused(source, Cell(cell.cell_id, cell.variant, cell.axes, {**cell.params, **test_settings}), cell_dir)
+            status[cell.cell_id] = "reused"
         else:
             todo.append(cell)
     # One compute thread per cell: its DataLoader workers use the other cores, and more intra-op threads

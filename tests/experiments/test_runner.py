@@ -71,3 +71,83 @@ def test_cli_args_follow_argparse_conventions():
 def test_test_set_keys_are_checked():
     with pytest.raises(ValueError, match="test_set takes 'generate' and 'curate'"):
         expand_grid({**SPEC, "test_set": {"bogus": {}}}, "g.yaml")
+
+
+def _fake_test_set(folder: Path, split: str) -> None:
+    """A finished experiment folder's test-set identity: its grid's recipe and curated split."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "grid.yaml").write_text(
+        "name: t\ntest_set:\n  generate: {n: 3, seed: 5}\naxes: {seed: [0]}\nvariants:\n- {name: baseline}\n"
+    )
+    (folder / "hard_split.yaml").write_text(split)
+
+
+def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
+    from planners.experiments.grid import Cell
+    from planners.experiments.runner import copy_reused, find_reusable, test_set_fingerprint
+
+    source, other_split = tmp_path / "source", tmp_path / "other"
+    _fake_test_set(source, "scenarios: [a]\n")
+    _fake_test_set(other_split, "scenarios: [b]\n")
+    fingerprint = test_set_fingerprint(source)
+    assert fingerprint and fingerprint != test_set_fingerprint(other_split)
+    for folder in (source, other_split):
+        done = Cell(
+            "per_scene__seed0",
+            "per_scene",
+            {"seed": 0},
+            {"seed": 0, "tau": 0.5, "variant": "per_scene", "test_paths": [str(folder / "test_scenes")]},
+        )
+        copy_reused_src = folder / "cells" / done.cell_id
+        copy_reused_src.mkdir(parents=True)
+        (copy_reused_src / "cell.json").write_text(done.to_json())
+        (copy_reused_src / "scenarios.csv").write_text("scenario_id,score\ns1,0.25\n")
+        (copy_reused_src / "result.json").write_text(
+            json.dumps({"cell_id": done.cell_id, "variant": "per_scene", "timing": {"total_s": 9.0}})
+        )
+    # Same settings under another name and another test-set location: found, in the folder with the same split.
+    params = {"seed": 0, "tau": 0.5, "variant": "ns1", "test_paths": ["elsewhere"]}
+    assert find_reusable(params, fingerprint, [other_split, source]) == source / "cells/per_scene__seed0"
+    # Any training setting that differs, or a different test set, is not reusable.
+    assert find_reusable({**params, "tau": 0.1}, fingerprint, [source]) is None
+    assert find_reusable(params, "0" * 64, [source, other_split]) is None
+    # The copy takes this grid's id and variant, keeps the source's timing and names it.
+    target = tmp_path / "target" / "cells" / "ns1__seed0"
+    copy_reused(source / "cells/per_scene__seed0", Cell("ns1__seed0", "ns1", {"seed": 0}, params), target)
+    result = json.loads((target / "result.json").read_text())
+    assert (result["cell_id"], result["variant"], result["timing"]) == ("ns1__seed0", "ns1", {"total_s": 9.0})
+    assert result["reused_from"] == str(source / "cells/per_scene__seed0")
+    assert (target / "scenarios.csv").read_text() == "scenario_id,score\ns1,0.25\n"
+    assert json.loads((target / "cell.json").read_text())["params"]["variant"] == "ns1"
+
+
+def test_run_grid_reuses_only_matching_cells(tmp_path: Path):
+    spec = {
+        "name": "t",
+        "axes": {"size": [10], "seed": [0]},
+        "variants": [{"name": "baseline"}, {"name": "aug", "tau": 0.5}],
+    }
+    first = tmp_path / "first"
+    run_grid(expand_grid(spec), first, command=_fake_command(set()))
+    # A second grid names the same baseline differently and adds a new variant.
+    spec2 = {**spec, "variants": [{"name": "base"}, {"name": "aug_tau01", "tau": 0.1}]}
+    status = run_grid(expand_grid(spec2), tmp_path / "second", command=_fake_command(set()), reuse=[first])
+    assert status == {"base__size10__seed0": "reused", "aug_tau01__size10__seed0": "done"}
+
+
+def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
+    from planners.experiments.grid import load_grid
+    from planners.experiments.runner import prepare_test_set
+
+    source = tmp_path / "source"
+    _fake_test_set(source, "scenarios: [a]\n")
+    (source / "test_scenes").mkdir()
+    (source / "test_scenes" / "x.scene.npz").write_bytes(b"scene")
+    (source / "test_scenes.done").write_text("ok\n")
+    grid = load_grid(source / "grid.yaml")
+    out = tmp_path / "out"
+    out.mkdir()
+    settings = prepare_test_set(grid, out, [tmp_path / "missing", source])
+    assert settings == {"test_source": "cache", "test_paths": [str(out / "test_scenes")]}
+    assert (out / "test_scenes" / "x.scene.npz").read_bytes() == b"scene"
+    assert (out / "test_scenes.done").read_text() == f"copied from {source}\n"
