@@ -38,15 +38,27 @@ TRAINER_DEFAULTS = {
 
 
 #: PlutoModule arguments that are closed-loop test settings: the config / command line wins over a checkpoint's.
-TEST_TIME_OPTIONS = ("closed_loop_horizon_s", "replan_interval_steps", "render", "render_format", "closed_loop_out",
-                     "post_processing")
+TEST_TIME_OPTIONS = (
+    "closed_loop_horizon_s",
+    "replan_interval_steps",
+    "render",
+    "render_format",
+    "closed_loop_out",
+    "post_processing",
+)
 
 
 def default_callbacks() -> list:
     """Checkpoints (best 3 on ``val/loss`` and the last) and the learning-rate monitor, added to every run."""
     return [
-        ModelCheckpoint(monitor="val/loss", mode="min", save_top_k=3, save_last=True,
-                        filename="epoch{epoch:02d}-step{step}", auto_insert_metric_name=False),
+        ModelCheckpoint(
+            monitor="val/loss",
+            mode="min",
+            save_top_k=3,
+            save_last=True,
+            filename="epoch{epoch:02d}-step{step}",
+            auto_insert_metric_name=False,
+        ),
         LearningRateMonitor(logging_interval="epoch"),
     ]
 
@@ -116,8 +128,11 @@ def _config_planner(argv: list[str]) -> str | None:
 
     planner = None
     for i, arg in enumerate(argv):
-        path = argv[i + 1] if arg == "--config" and i + 1 < len(argv) else (
-            arg.split("=", 1)[1] if arg.startswith("--config=") else None)
+        path = (
+            argv[i + 1]
+            if arg == "--config" and i + 1 < len(argv)
+            else (arg.split("=", 1)[1] if arg.startswith("--config=") else None)
+        )
         if path is not None:
             doc = yaml.safe_load(Path(path).read_text()) or {}
             model = doc.get("model") if isinstance(doc, dict) else None

@@ -174,7 +174,9 @@ class ContrastiveBatch:
 
     def pin_memory(self) -> ContrastiveBatch:
         return ContrastiveBatch(
-            self.anchor.pin_memory(), self.positive.pin_memory(), self.negative.pin_memory(),
+            self.anchor.pin_memory(),
+            self.positive.pin_memory(),
+            self.negative.pin_memory(),
             self.negative_valid.pin_memory(),
         )
 

@@ -175,10 +175,17 @@ class DrivingDataModule(L.LightningDataModule):
         self.save_hyperparameters()
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
-            max_agents=max_agents, map_radius=map_radius, max_polygons=max_polygons, static_radius=map_radius,
-            points_per_polyline=points_per_polyline, ref_line_length=ref_line_length,
-            ref_line_spacing=ref_line_spacing, max_ref_points=max_ref_points, max_ref_lines=max_ref_lines,
-            cost_map_size=cost_map_size, cost_map_resolution=cost_map_resolution,
+            max_agents=max_agents,
+            map_radius=map_radius,
+            max_polygons=max_polygons,
+            static_radius=map_radius,
+            points_per_polyline=points_per_polyline,
+            ref_line_length=ref_line_length,
+            ref_line_spacing=ref_line_spacing,
+            max_ref_points=max_ref_points,
+            max_ref_lines=max_ref_lines,
+            cost_map_size=cost_map_size,
+            cost_map_resolution=cost_map_resolution,
         )
         self.featurizer = PlutoFeaturizer(self.feature_config)
         self.selection = SelectionConfig(
@@ -247,8 +254,11 @@ class DrivingDataModule(L.LightningDataModule):
                 pool = self.test_scenes() if hp.test_source is not None else self._load_scenes()
                 self._test_scenarios = scenarios_from_split(hp.test_split, pool)
             else:
-                source = f"{hp.test_source} seed {hp.test_seed}" if hp.test_source == "procedural" else (
-                    hp.test_source or f"the test split of {hp.source}")
+                source = (
+                    f"{hp.test_source} seed {hp.test_seed}"
+                    if hp.test_source == "procedural"
+                    else (hp.test_source or f"the test split of {hp.source}")
+                )
                 self._test_scenarios = scenarios_from_scenes(self.test_scenes(), source=source)
             print(self._test_scenarios.describe())
             if not len(self._test_scenarios):
@@ -258,11 +268,14 @@ class DrivingDataModule(L.LightningDataModule):
     @property
     def dt(self) -> float:
         """Sampling period (s) shared by every scene; raises if the scenes disagree (the model's labels assume one)."""
-        periods = {round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values()
-                   for scene in split}
+        periods = {
+            round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values() for scene in split
+        }
         if len(periods) != 1:
-            raise ValueError(f"{self.hparams.source} data: scenes have several sampling periods "
-                             f"{sorted(periods)} s (e.g. scenes {sorted(periods.values())[:4]})")
+            raise ValueError(
+                f"{self.hparams.source} data: scenes have several sampling periods "
+                f"{sorted(periods)} s (e.g. scenes {sorted(periods.values())[:4]})"
+            )
         return next(iter(periods))
 
     # ---- datasets ---------------------------------------------------------------------------------------------
@@ -280,14 +293,20 @@ class DrivingDataModule(L.LightningDataModule):
         base_train = SceneSampleDataset(scenes["train"], self.window)
         if hp.augment:
             self.datasets["train"] = SurroundAugDataset(
-                base_train, policy=self.policy, selection=self.selection, include_original=True, seed=hp.seed,
-                transform=self._transform(train=True), progress=False,
+                base_train,
+                policy=self.policy,
+                selection=self.selection,
+                include_original=True,
+                seed=hp.seed,
+                transform=self._transform(train=True),
+                progress=False,
             )
         else:
             self.datasets["train"] = FeaturizedDataset(base_train, self._transform(train=True))
         for split in ("val", "test"):
-            self.datasets[split] = FeaturizedDataset(SceneSampleDataset(scenes[split], self.window),
-                                                     self._transform(train=False))
+            self.datasets[split] = FeaturizedDataset(
+                SceneSampleDataset(scenes[split], self.window), self._transform(train=False)
+            )
 
     def set_epoch(self, epoch: int) -> None:
         """Re-draw the augmentation (and the contrastive draws) for ``epoch``; called by the module each epoch."""

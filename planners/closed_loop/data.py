@@ -99,7 +99,8 @@ def scenarios_from_split(path: str | Path, scenes: Iterable[Scene]) -> ScenarioS
         scene = by_id.get(entry.scene_id)
         if scene is None:
             raise DataFormatError(
-                str(path), f"scenarios[{i}].scene_id",
+                str(path),
+                f"scenarios[{i}].scene_id",
                 f"scene '{entry.scene_id}' is not among the {len(by_id)} test scenes loaded",
             )
         if entry.scenario_id in seen:
@@ -166,4 +167,3 @@ def scenario_loader(
         collate_fn=collate_scenarios,
         num_workers=0,
     )
-

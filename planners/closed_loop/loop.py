@@ -116,9 +116,7 @@ class ClosedLoopTester(nn.Module):
             replan_interval_steps=cfg.replan_interval_steps,
             keep_plans=cfg.render > 0,
         )
-        rows = [
-            {"scenario_id": e.scenario_id, "scenario_type": e.scenario_type, **score_episode(e)} for e in episodes
-        ]
+        rows = [{"scenario_id": e.scenario_id, "scenario_type": e.scenario_type, **score_episode(e)} for e in episodes]
         self.metrics.update_scores([r["scenario_id"] for r in rows], rows)
         self.rows.extend(rows)
         if cfg.render > 0:
@@ -186,5 +184,10 @@ def learned_policy(module: L.LightningModule, datamodule: Any, post_processing: 
     from planners.collate import collate
     from planners.features.pluto import SkipInvalid
 
-    return LearnedPlannerPolicy(module, SkipInvalid(featurizer), collate, future_steps=hp.future_steps,
-                                post_process=PostProcessConfig() if post_processing else None)
+    return LearnedPlannerPolicy(
+        module,
+        SkipInvalid(featurizer),
+        collate,
+        future_steps=hp.future_steps,
+        post_process=PostProcessConfig() if post_processing else None,
+    )

@@ -63,8 +63,14 @@ class ReferencePlannerModule(L.LightningModule):
 
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         rows = self.closed_loop.step(self.policy, batch)
-        self.log("test/batch_cls_nr", float(sum(r["score"] for r in rows) / len(rows)), batch_size=len(rows),
-                 on_step=True, on_epoch=False, prog_bar=True)
+        self.log(
+            "test/batch_cls_nr",
+            float(sum(r["score"] for r in rows) / len(rows)),
+            batch_size=len(rows),
+            on_step=True,
+            on_epoch=False,
+            prog_bar=True,
+        )
 
     def on_test_epoch_end(self) -> None:
         extra = {"planner": self.hparams.planner}

@@ -35,7 +35,11 @@ def run(args: argparse.Namespace) -> int:
         f"2 s + {args.horizon} s, {rep.skipped_no_expert} windows without an expert, {rep.untagged} untagged"
     )
     entries, scores = curate_hard(
-        rep.by_type, pdm_closed_scorer, per_type_max=args.per_type_max, keep=args.keep, horizon_s=args.horizon,
+        rep.by_type,
+        pdm_closed_scorer,
+        per_type_max=args.per_type_max,
+        keep=args.keep,
+        horizon_s=args.horizon,
         rng=np.random.default_rng(args.seed),
     )
     meta = {

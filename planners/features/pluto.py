@@ -155,14 +155,17 @@ class PlutoFeaturizer:
         lanes = lane_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
         crosswalks = crosswalk_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
         polys = polygon_features(
-            sample.map, lanes, crosswalks, sample.route_lanes, sample.traffic_lights[:, cur], cfg.map_radius,
+            sample.map,
+            lanes,
+            crosswalks,
+            sample.route_lanes,
+            sample.traffic_lights[:, cur],
+            cfg.map_radius,
             cfg.max_polygons,
         )
         static = self._static_objects(sample, lanes)
         ref_pos, ref_vec, ref_orient = reference_arrays(lines)
-        projection = future_projection(
-            lines, tracks.position[0, cur + 1 :], tracks.valid[0, cur + 1 :], sample.dt
-        )
+        projection = future_projection(lines, tracks.position[0, cur + 1 :], tracks.valid[0, cur + 1 :], sample.dt)
         prov = sample.provenance
         cost_map = drivable_sdf(sample.map, cfg.cost_map_size, cfg.cost_map_resolution) if cfg.cost_map_size else None
         return PlutoFeatures(

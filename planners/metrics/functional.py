@@ -239,9 +239,9 @@ def _tracks(episode: ClosedLoopEpisode) -> _Tracks:
         speed=np.concatenate([ag.speed, np.zeros((o, t))]),
         valid=np.concatenate([ag.valid, np.ones((o, t), bool)]),
         is_agent=np.concatenate([np.ones(ag.num_agents, bool), np.zeros(o, bool)]),
-        group=np.concatenate(
-            [np.where(vru, TrackGroup.VRU, TrackGroup.VEHICLE), np.full(o, TrackGroup.OBJECT)]
-        ).astype(np.int64),
+        group=np.concatenate([np.where(vru, TrackGroup.VRU, TrackGroup.VEHICLE), np.full(o, TrackGroup.OBJECT)]).astype(
+            np.int64
+        ),
     )
 
 
@@ -276,9 +276,7 @@ class CollisionResult:
     score: float
 
 
-def ego_at_fault_collisions(
-    episode: ClosedLoopEpisode, in_common_lanes: np.ndarray | None = None
-) -> CollisionResult:
+def ego_at_fault_collisions(episode: ClosedLoopEpisode, in_common_lanes: np.ndarray | None = None) -> CollisionResult:
     """Classify every new ego collision (nuPlan's ``no_ego_at_fault_collisions``).
 
     ``in_common_lanes``: ``(T,)`` bool from :func:`ego_lane_context` (computed when omitted).

@@ -60,8 +60,17 @@ class PlutoConfig:
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
-        dim=64, encoder_depth=2, decoder_depth=2, history_depth=0, num_modes=6, num_freq=16, drop_path=0.0,
-        dropout=0.0, state_dropout=0.0, cumulative_positions=True, plan_along_reference=True,
+        dim=64,
+        encoder_depth=2,
+        decoder_depth=2,
+        history_depth=0,
+        num_modes=6,
+        num_freq=16,
+        drop_path=0.0,
+        dropout=0.0,
+        state_dropout=0.0,
+        cumulative_positions=True,
+        plan_along_reference=True,
     ),
 }
 
@@ -140,8 +149,9 @@ class PlutoNet(nn.Module):
         super().__init__()
         self.config = config = config or PlutoConfig()
         d = config.dim
-        self.history_encoder = AgentHistoryEncoder(d, config.num_heads, config.history_depth, config.history_steps,
-                                                   config.dropout)
+        self.history_encoder = AgentHistoryEncoder(
+            d, config.num_heads, config.history_depth, config.history_steps, config.dropout
+        )
         self.state_encoder = StateAttentionEncoder(d, config.num_heads, config.state_dropout)
         self.agent_type_embedding = nn.Embedding(4, d)
         self.map_encoder = MapEncoder(d, config.num_freq)
@@ -153,9 +163,17 @@ class PlutoNet(nn.Module):
         )
         self.encoder_norm = nn.LayerNorm(d)
         self.prediction_head = AgentPredictionHead(d, config.future_steps, config.cumulative_positions)
-        self.decoder = PlanningDecoder(d, config.num_heads, config.decoder_depth, config.num_modes,
-                                       config.future_steps, config.num_freq, config.dropout,
-                                       config.cumulative_positions, config.plan_along_reference)
+        self.decoder = PlanningDecoder(
+            d,
+            config.num_heads,
+            config.decoder_depth,
+            config.num_modes,
+            config.future_steps,
+            config.num_freq,
+            config.dropout,
+            config.cumulative_positions,
+            config.plan_along_reference,
+        )
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
 

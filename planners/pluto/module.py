@@ -132,8 +132,14 @@ class PlutoModule(L.LightningModule):
             setattr(self, f"{stage}_min_fde", MinFDE(top_k))
             setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
         self.closed_loop = ClosedLoopTester(
-            ClosedLoopConfig(closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out,
-                             name="pluto_refine" if post_processing else "pluto")
+            ClosedLoopConfig(
+                closed_loop_horizon_s,
+                replan_interval_steps,
+                render,
+                render_format,
+                closed_loop_out,
+                name="pluto_refine" if post_processing else "pluto",
+            )
         )
         self.closed_loop_policy: LearnedPlannerPolicy | None = None
 
@@ -146,8 +152,9 @@ class PlutoModule(L.LightningModule):
         """Refuse data whose sampling period differs from ``dt`` (the labels would pick the wrong second)."""
         data_dt = getattr(getattr(self.trainer, "datamodule", None), "dt", None) if self._trainer else None
         if data_dt is not None and abs(data_dt - self.hparams.dt) > 1e-6:
-            raise ValueError(f"model.dt = {self.hparams.dt} s but the data are sampled every {data_dt} s; "
-                             "set model.dt to match")
+            raise ValueError(
+                f"model.dt = {self.hparams.dt} s but the data are sampled every {data_dt} s; set model.dt to match"
+            )
 
     def forward(self, batch: PlutoBatch) -> PlutoOutput:
         return self.net(batch)
@@ -223,8 +230,7 @@ class PlutoModule(L.LightningModule):
         total = sum(self.weights[name] * value for name, value in losses.items() if self.weights[name] != 0)
         for name, value in losses.items():
             self.log(f"{stage}/{name}_loss", value.detach(), on_step=stage == "train", on_epoch=True, batch_size=b)
-        self.log(f"{stage}/loss", total.detach(), on_step=stage == "train", on_epoch=True, prog_bar=True,
-                 batch_size=b)
+        self.log(f"{stage}/loss", total.detach(), on_step=stage == "train", on_epoch=True, prog_bar=True, batch_size=b)
         skipped = batch.num_skipped
         self.log(f"{stage}/skipped", float(skipped), on_step=False, on_epoch=True, reduce_fx="sum", batch_size=b)
         self._update_metrics(stage, metric_batch, metric_out)
@@ -256,26 +262,35 @@ class PlutoModule(L.LightningModule):
     def on_test_epoch_start(self) -> None:
         """Closed-loop test: the learned policy with the datamodule's featurizer (``planners.closed_loop``)."""
         self.closed_loop.reset()
-        self.closed_loop_policy = learned_policy(self, getattr(self.trainer, "datamodule", None),
-                                                 self.hparams.post_processing)
+        self.closed_loop_policy = learned_policy(
+            self, getattr(self.trainer, "datamodule", None), self.hparams.post_processing
+        )
 
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         """One batched closed-loop rollout of the batch's scenarios with the argmax-scored plan."""
         rows = self.closed_loop.step(self.closed_loop_policy, batch)
-        self.log("test/batch_cls_nr", float(sum(r["score"] for r in rows) / len(rows)), batch_size=len(rows),
-                 on_step=True, on_epoch=False, prog_bar=True)
+        self.log(
+            "test/batch_cls_nr",
+            float(sum(r["score"] for r in rows) / len(rows)),
+            batch_size=len(rows),
+            on_step=True,
+            on_epoch=False,
+            prog_bar=True,
+        )
 
     def on_test_epoch_end(self) -> None:
         policy = self.closed_loop_policy
         self.log("test/fallbacks", float(policy.num_fallbacks), sync_dist=False)
-        self.closed_loop.finish(self, {
-            "planner": "pluto_refine" if self.hparams.post_processing else "pluto",
-            "constant_velocity_fallback_steps": policy.num_fallbacks,
-            "emergency_brakes": policy.num_emergency_brakes,
-        })
+        self.closed_loop.finish(
+            self,
+            {
+                "planner": "pluto_refine" if self.hparams.post_processing else "pluto",
+                "constant_velocity_fallback_steps": policy.num_fallbacks,
+                "emergency_brakes": policy.num_emergency_brakes,
+            },
+        )
 
     def transfer_batch_to_device(self, batch, device: torch.device, dataloader_idx: int):
         if isinstance(batch, list):  # closed-loop scenarios stay on the host
             return batch
         return batch.to(device)
-

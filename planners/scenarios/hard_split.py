@@ -142,9 +142,7 @@ def pdm_closed_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.n
     from planners.sim.rollout import rollout
     from planners.sim.scenarios import ClosedLoopScenario
 
-    specs = [
-        ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates
-    ]
+    specs = [ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates]
     episodes = rollout(PDMClosedPolicy(), specs, horizon_s=horizon_s)
     return np.array([score_episode(e)["score"] for e in episodes])
 

@@ -72,9 +72,7 @@ def tag_scenario(scene: Scene, start_step: int, horizon_steps: int, expert_row: 
     ``[start_step, start_step + horizon_steps]`` of ``scene``."""
     stop = start_step + horizon_steps + 1
     if start_step < 0 or stop > scene.num_steps:
-        raise ValueError(
-            f"scene '{scene.scene_id}': window [{start_step}, {stop}) outside its {scene.num_steps} steps"
-        )
+        raise ValueError(f"scene '{scene.scene_id}': window [{start_step}, {stop}) outside its {scene.num_steps} steps")
     tr = scene.tracks.take(steps=slice(start_step, stop))
     if not tr.valid[expert_row].all():
         raise ValueError(f"scene '{scene.scene_id}': expert row {expert_row} is not observed over the window")
@@ -188,4 +186,3 @@ def _waiting_for_pedestrian(scene, tr, others, rel, speed, in_traffic, ev) -> bo
     close = np.linalg.norm(rel, axis=-1) < PEDESTRIAN_DISTANCE
     waiting = (speed < WAITING_SPEED) & ~in_traffic
     return bool(((ped & on_walk & close).any(0) & waiting)[ev].any())
-

@@ -43,11 +43,15 @@ def road_scene(seed: int, scene_id: str | None = None, num_steps: int = 46, elig
     tracks = tracks_from_positions(pos, DT, valid=valid, agent_type=types)
     heading = tracks.heading.copy()
     heading[-4] = 0.0  # parked: heading along the road
-    tracks = tracks.replace(
-        heading=heading, track_id=np.asarray([f"{scene_id or seed}-{i}" for i in range(len(pos))])
+    tracks = tracks.replace(heading=heading, track_id=np.asarray([f"{scene_id or seed}-{i}" for i in range(len(pos))]))
+    return scene_from_tracks(
+        tracks,
+        straight_road(3, length=400.0, x0=-100.0),
+        dt=DT,
+        expert_index=0,
+        scene_id=scene_id or f"road-{seed}",
+        route_lanes=np.asarray([0], np.int64),
     )
-    return scene_from_tracks(tracks, straight_road(3, length=400.0, x0=-100.0), dt=DT, expert_index=0,
-                             scene_id=scene_id or f"road-{seed}", route_lanes=np.asarray([0], np.int64))
 
 
 def pluto_sized_sample(seed: int = 0):

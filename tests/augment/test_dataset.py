@@ -57,8 +57,7 @@ def test_items_originals_then_augmented_with_provenance(base):
 
 
 def test_include_original_false_and_transform(base):
-    ds = SurroundAugDataset(base, PerScene(1), include_original=False, transform=lambda s: s.provenance,
-                            progress=False)
+    ds = SurroundAugDataset(base, PerScene(1), include_original=False, transform=lambda s: s.provenance, progress=False)
     assert len(ds) == 16
     assert all(ds[i].augmented for i in range(len(ds)))
     assert ds.stats["originals"] == 0 and ds.stats["augmented"] == 16

@@ -27,8 +27,16 @@ def base(road_scenes):
 def sample_digest(s: Sample) -> tuple:
     """Identity and a hash of every reframed array of a sample (ego track, all tracks, map, pose, route)."""
     h = hashlib.sha256()
-    for arr in (s.tracks.position, s.tracks.heading, s.tracks.velocity, s.tracks.valid, s.scene_from_sample,
-                s.route_lanes, s.map.centerlines.points, s.map.left_boundaries.points):
+    for arr in (
+        s.tracks.position,
+        s.tracks.heading,
+        s.tracks.velocity,
+        s.tracks.valid,
+        s.scene_from_sample,
+        s.route_lanes,
+        s.map.centerlines.points,
+        s.map.left_boundaries.points,
+    ):
         h.update(np.ascontiguousarray(arr).tobytes())
     p = s.provenance
     return p.scene_id, p.current_step, p.ego_track_id, round(p.probability, 12), s.expert_row, h.hexdigest()
@@ -38,7 +46,7 @@ def featurize(s: Sample) -> dict[str, torch.Tensor]:
     """A small featurizer (module level, so workers can pickle it): ego future and the agents' current xy."""
     cur = s.current
     return {
-        "ego_future": torch.from_numpy(s.tracks.position[0, cur + 1:].copy()),
+        "ego_future": torch.from_numpy(s.tracks.position[0, cur + 1 :].copy()),
         "agents_now": torch.from_numpy(np.where(s.tracks.valid[:, cur, None], s.tracks.position[:, cur], 0.0)),
         "probability": torch.tensor(s.provenance.probability),
     }
@@ -56,16 +64,18 @@ def epoch_items(ds: SurroundAugDataset, epoch: int, workers: int) -> list:
     ds.set_epoch(epoch)
     g = torch.Generator().manual_seed(100 + epoch)
     digest = sample_digest if ds.transform is None else feature_digest
-    loader = DataLoader(ds, batch_size=3, shuffle=True, generator=g, num_workers=workers,
-                        collate_fn=lambda b: [digest(x) for x in b])
+    loader = DataLoader(
+        ds, batch_size=3, shuffle=True, generator=g, num_workers=workers, collate_fn=lambda b: [digest(x) for x in b]
+    )
     return [x for batch in loader for x in batch]
 
 
 @pytest.mark.parametrize("transform", [None, featurize], ids=["samples", "transform"])
 @pytest.mark.parametrize("policy", [PerScene(n_s=2), PerEgo()], ids=["per_scene", "per_ego"])
 def test_same_samples_for_any_worker_count_and_after_resume(base, policy, transform):
-    ds = SurroundAugDataset(base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=11,
-                            transform=transform, progress=False)
+    ds = SurroundAugDataset(
+        base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=11, transform=transform, progress=False
+    )
     assert len(ds.plan) > 0
     runs = {0: [epoch_items(ds, e, 0) for e in (0, 1)]}
     assert len(set(runs[0][0])) == len(ds)  # every item distinct: the digest sees the reframing
@@ -74,13 +84,15 @@ def test_same_samples_for_any_worker_count_and_after_resume(base, policy, transf
         assert epoch_items(ds, 1, w) == runs[0][1]
     # Resume: a fresh dataset (other seed) restored from epoch 1's state reproduces epoch 1 exactly.
     ds.set_epoch(1)
-    fresh = SurroundAugDataset(base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=3,
-                               transform=transform, progress=False)
+    fresh = SurroundAugDataset(
+        base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=3, transform=transform, progress=False
+    )
     fresh.load_state_dict(ds.state_dict())
     assert epoch_items(fresh, 1, 2) == runs[0][1]
     # and a different seed is a different draw (the test can fail)
-    other = SurroundAugDataset(base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=12,
-                               transform=transform, progress=False)
+    other = SurroundAugDataset(
+        base, policy, filters=FilterConfig.parse("disp", d_min=1.0), seed=12, transform=transform, progress=False
+    )
     assert sorted(epoch_items(other, 0, 0)) != sorted(runs[0][0])
 
 

@@ -21,8 +21,13 @@ def circle_tracks(radius: float, speed: float, num_steps: int = 30, accel: float
     heading = phi
     vel = v[:, None] * np.stack([np.cos(heading), np.sin(heading)], -1)
     return AgentTracks(
-        position=pos[None], heading=heading[None], velocity=vel[None], size=np.full((1, num_steps, 2), 2.0),
-        valid=np.ones((1, num_steps), bool), agent_type=np.ones(1, np.int8), track_id=np.asarray(["a"]),
+        position=pos[None],
+        heading=heading[None],
+        velocity=vel[None],
+        size=np.full((1, num_steps, 2), 2.0),
+        valid=np.ones((1, num_steps), bool),
+        agent_type=np.ones(1, np.int8),
+        track_id=np.asarray(["a"]),
     )
 
 
@@ -74,9 +79,13 @@ def test_heading_wrap_and_first_step_and_invalid_previous():
 
 def test_vectorized_matches_single_rows():
     a, b = circle_tracks(20.0, 8.0), circle_tracks(-15.0, 12.0, accel=-1.0)
-    both = AgentTracks(**{k: np.concatenate([getattr(a, k), getattr(b, k)]) for k in
-                          ("position", "heading", "velocity", "size", "valid", "agent_type")},
-                       track_id=np.asarray(["a", "b"]))
+    both = AgentTracks(
+        **{
+            k: np.concatenate([getattr(a, k), getattr(b, k)])
+            for k in ("position", "heading", "velocity", "size", "valid", "agent_type")
+        },
+        track_id=np.asarray(["a", "b"]),
+    )
     states = ego_current_states(both, np.asarray([1, 0]), 12, DT)
     np.testing.assert_allclose(states[0], ego_current_state(b, 0, 12, DT))
     np.testing.assert_allclose(states[1], ego_current_state(a, 0, 12, DT))

@@ -34,8 +34,10 @@ def test_base_dataset_index_and_fingerprint(road_scenes, base, tmp_path):
     assert sample.expert_row == 0 and sample.provenance.current_step == 15
     assert base.fingerprint() == SceneSampleDataset(road_scenes, WINDOW).fingerprint()
     assert base.fingerprint() != SceneSampleDataset(road_scenes[:-1], WINDOW).fingerprint()
-    assert base.fingerprint() != SceneSampleDataset([road_scene(s + 1) for s in range(4)] + road_scenes[-1:],
-                                                    WINDOW).fingerprint()
+    assert (
+        base.fingerprint()
+        != SceneSampleDataset([road_scene(s + 1) for s in range(4)] + road_scenes[-1:], WINDOW).fingerprint()
+    )
     paths = write_scenes(road_scenes, tmp_path / "cache")
     cached = CachedSceneDataset(paths, WINDOW, cache_size=2)
     assert len(cached) == len(base) and cached.scene_id_of(5) == base.scene_id_of(5)
@@ -54,8 +56,15 @@ def test_index_matches_candidate_stats_per_sample(base):
     for i in range(len(base)):
         ref = candidate_stats(base[i], ALL_FILTERS)
         got = idx.stats_of(i)
-        for name in ("rows", "heading_deviation", "displacement", "comfort_violations", "ttc_violations",
-                     "passes_filters", "observed_heading_deviation"):
+        for name in (
+            "rows",
+            "heading_deviation",
+            "displacement",
+            "comfort_violations",
+            "ttc_violations",
+            "passes_filters",
+            "observed_heading_deviation",
+        ):
             np.testing.assert_array_equal(getattr(got, name), getattr(ref, name), err_msg=name)
         assert got.expert_displacement == ref.expert_displacement
         assert idx.scene_ids[i] == base.scene_id_of(i)
@@ -164,8 +173,9 @@ def test_per_ego_pool_size_and_default_n_e(index):
     assert np.all(np.diff(plan.base_index) >= 0)
     pooled_h = index.heading_deviation[index.passes_filters]
     z = np.exp(pooled_h / 0.5).sum()
-    cand = {(int(b), int(r)): h for b, r, h in zip(index.candidate_sample, index.rows, index.heading_deviation,
-                                                    strict=True)}
+    cand = {
+        (int(b), int(r)): h for b, r, h in zip(index.candidate_sample, index.rows, index.heading_deviation, strict=True)
+    }
     for b, r, p in zip(plan.base_index, plan.row, plan.probability, strict=True):
         assert p == pytest.approx(np.exp(cand[(int(b), int(r))] / 0.5) / z)
     assert len(PerEgo(n_e=5).plan(index, 1, 0)) == 5

@@ -92,8 +92,9 @@ def test_recenter_puts_new_ego_at_origin_and_keeps_geometry(row, tx, ty, theta):
     np.testing.assert_allclose(d1, d0, atol=1e-8)
     h0, h1 = sample.tracks.heading[order], out.tracks.heading
     np.testing.assert_allclose(wrap_angle(wrap_angle(h1[:, None] - h1[None]) - (h0[:, None] - h0[None])), 0, atol=1e-9)
-    np.testing.assert_allclose(np.linalg.norm(out.tracks.velocity, axis=-1),
-                               np.linalg.norm(sample.tracks.velocity[order], axis=-1), atol=1e-9)
+    np.testing.assert_allclose(
+        np.linalg.norm(out.tracks.velocity, axis=-1), np.linalg.norm(sample.tracks.velocity[order], axis=-1), atol=1e-9
+    )
     # back to the scene frame: the same points, rows swapped
     scene = to_scene_frame(out)
     np.testing.assert_allclose(scene.tracks.position, SAMPLE.tracks.position[order], atol=1e-7)

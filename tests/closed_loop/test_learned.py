@@ -36,8 +36,9 @@ def test_learned_batch_gives_the_same_rows_as_one_at_a_time(tmp_path):
 
 @pytest.mark.parametrize("post_processing", [False, True])
 def test_post_processing_flag_reaches_the_policy(tmp_path, post_processing):
-    module = PlutoModule(preset="cpu", closed_loop_horizon_s=1.0, closed_loop_out=str(tmp_path),
-                         post_processing=post_processing)
+    module = PlutoModule(
+        preset="cpu", closed_loop_horizon_s=1.0, closed_loop_out=str(tmp_path), post_processing=post_processing
+    )
     _test(module, _datamodule(2, batch_size=2))
     assert (module.closed_loop_policy.post_process is not None) == post_processing
     report = json.loads((tmp_path / "summary.json").read_text())
@@ -58,18 +59,77 @@ def test_fit_then_closed_loop_test_through_the_cli(tmp_path):
     from surround_aug.cli import main
 
     logs = tmp_path / "logs.yaml"
-    logs.write_text(yaml.safe_dump({"trainer": {"logger": [{"class_path": "lightning.pytorch.loggers.CSVLogger",
-                                                           "init_args": {"save_dir": str(tmp_path / "csv")}}]}}))
-    common = ["--config", "examples/configs/baseline.yaml", "--config", str(logs), "--data.num_scenes", "8",
-              "--data.num_workers", "0", "--trainer.enable_progress_bar", "false"]
+    logs.write_text(
+        yaml.safe_dump(
+            {
+                "trainer": {
+                    "logger": [
+                        {
+                            "class_path": "lightning.pytorch.loggers.CSVLogger",
+                            "init_args": {"save_dir": str(tmp_path / "csv")},
+                        }
+                    ]
+                }
+            }
+        )
+    )
+    common = [
+        "--config",
+        "examples/configs/baseline.yaml",
+        "--config",
+        str(logs),
+        "--data.num_scenes",
+        "8",
+        "--data.num_workers",
+        "0",
+        "--trainer.enable_progress_bar",
+        "false",
+    ]
     root = tmp_path / "fit"
-    assert main(["fit", *common, "--trainer.max_epochs", "1", "--trainer.limit_train_batches", "1",
-                 "--trainer.limit_val_batches", "1", "--trainer.default_root_dir", str(root)]) == 0
+    assert (
+        main(
+            [
+                "fit",
+                *common,
+                "--trainer.max_epochs",
+                "1",
+                "--trainer.limit_train_batches",
+                "1",
+                "--trainer.limit_val_batches",
+                "1",
+                "--trainer.default_root_dir",
+                str(root),
+            ]
+        )
+        == 0
+    )
     ckpt = next(tmp_path.rglob("last.ckpt"))
     out = tmp_path / "test"
-    assert main(["test", *common, "--ckpt_path", str(ckpt), "--render", "1", "--data.test_source", "procedural",
-                 "--data.test_num_scenes", "3", "--data.test_batch_size", "3", "--model.closed_loop_horizon_s", "2",
-                 "--model.closed_loop_out", str(out), "--trainer.default_root_dir", str(tmp_path / "test_root")]) == 0
+    assert (
+        main(
+            [
+                "test",
+                *common,
+                "--ckpt_path",
+                str(ckpt),
+                "--render",
+                "1",
+                "--data.test_source",
+                "procedural",
+                "--data.test_num_scenes",
+                "3",
+                "--data.test_batch_size",
+                "3",
+                "--model.closed_loop_horizon_s",
+                "2",
+                "--model.closed_loop_out",
+                str(out),
+                "--trainer.default_root_dir",
+                str(tmp_path / "test_root"),
+            ]
+        )
+        == 0
+    )
     rows = read_per_scenario_csv(out / "scenarios.csv")
     assert len(rows) == 3
     report = json.loads((out / "summary.json").read_text())

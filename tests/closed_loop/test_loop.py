@@ -16,19 +16,34 @@ from planners.metrics.report import read_per_scenario_csv
 from surround_aug.errors import DataFormatError
 from surround_aug.io.procedural.generator import generate_scenes
 
-FEATURES = dict(max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60,
-                max_ref_lines=4)
+FEATURES = dict(
+    max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60, max_ref_lines=4
+)
 
 
 def _datamodule(num_scenes: int, batch_size: int, seed: int = 1, **kw) -> DrivingDataModule:
-    return DrivingDataModule(source="procedural", num_scenes=4, val_fraction=0.5, test_fraction=0.0,
-                             test_source="procedural", test_num_scenes=num_scenes, test_seed=seed,
-                             test_batch_size=batch_size, **FEATURES, **kw)
+    return DrivingDataModule(
+        source="procedural",
+        num_scenes=4,
+        val_fraction=0.5,
+        test_fraction=0.0,
+        test_source="procedural",
+        test_num_scenes=num_scenes,
+        test_seed=seed,
+        test_batch_size=batch_size,
+        **FEATURES,
+        **kw,
+    )
 
 
 def _test(module: L.LightningModule, dm: DrivingDataModule) -> dict:
-    trainer = L.Trainer(accelerator="cpu", logger=False, enable_progress_bar=False, enable_checkpointing=False,
-                        enable_model_summary=False)
+    trainer = L.Trainer(
+        accelerator="cpu",
+        logger=False,
+        enable_progress_bar=False,
+        enable_checkpointing=False,
+        enable_model_summary=False,
+    )
     return trainer.test(module, datamodule=dm, verbose=False)[0]
 
 
@@ -69,8 +84,9 @@ def test_batch_gives_the_same_rows_as_one_at_a_time(tmp_path, planner):
 
 
 def test_render_writes_the_k_worst(tmp_path):
-    module = ReferencePlannerModule("constant_velocity", closed_loop_horizon_s=4.0, render=2,
-                                    closed_loop_out=str(tmp_path))
+    module = ReferencePlannerModule(
+        "constant_velocity", closed_loop_horizon_s=4.0, render=2, closed_loop_out=str(tmp_path)
+    )
     _test(module, _datamodule(3, batch_size=3))
     rows = sorted(read_per_scenario_csv(tmp_path / "scenarios.csv"), key=lambda r: (r["score"], r["scenario_id"]))
     files = sorted(p.name for p in (tmp_path / "render").iterdir())
@@ -83,15 +99,23 @@ def test_scenarios_from_split(tmp_path):
     scenes = list(generate_scenes(2, 5))
     a, b = scenes[0].scene_id, scenes[1].scene_id
     split = tmp_path / "split.yaml"
-    split.write_text(yaml.safe_dump({
-        "scenarios": [{"scene_id": a, "start_step": 20, "type": "following_lane_with_lead"},
-                      {"scene_id": a, "start_step": 20, "type": "starting_straight"},
-                      {"scene_id": b, "start_step": 30, "type": "stationary"}],
-        "meta": {"horizon_s": 6.0},
-    }))
+    split.write_text(
+        yaml.safe_dump(
+            {
+                "scenarios": [
+                    {"scene_id": a, "start_step": 20, "type": "following_lane_with_lead"},
+                    {"scene_id": a, "start_step": 20, "type": "starting_straight"},
+                    {"scene_id": b, "start_step": 30, "type": "stationary"},
+                ],
+                "meta": {"horizon_s": 6.0},
+            }
+        )
+    )
     got = scenarios_from_split(split, scenes)
     assert [(s.scenario_id, s.scenario_type, s.expert_row) for s in got] == [
-        (f"{a}@20", "following_lane_with_lead", scenes[0].expert_index), (f"{b}@30", "stationary", 0)]
+        (f"{a}@20", "following_lane_with_lead", scenes[0].expert_index),
+        (f"{b}@30", "stationary", 0),
+    ]
     assert got.skipped == {"split entries repeating a window under another type": 1}
     with pytest.raises(DataFormatError, match="split.yaml.*scenarios\\[0\\].scene_id"):
         scenarios_from_split(split, scenes[1:])
@@ -107,10 +131,29 @@ def test_cli_reference_planner_with_render(tmp_path):
     from surround_aug.cli import main
 
     out = tmp_path / "out"
-    rc = main(["test", "--config", "examples/configs/closed_loop_pdm.yaml", "--planner", "log_replay", "--render", "1",
-               "--model.closed_loop_out", str(out), "--model.closed_loop_horizon_s", "3", "--data.test_num_scenes", "2",
-               "--trainer.logger", "false", "--trainer.enable_progress_bar", "false",
-               "--trainer.default_root_dir", str(tmp_path)])
+    rc = main(
+        [
+            "test",
+            "--config",
+            "examples/configs/closed_loop_pdm.yaml",
+            "--planner",
+            "log_replay",
+            "--render",
+            "1",
+            "--model.closed_loop_out",
+            str(out),
+            "--model.closed_loop_horizon_s",
+            "3",
+            "--data.test_num_scenes",
+            "2",
+            "--trainer.logger",
+            "false",
+            "--trainer.enable_progress_bar",
+            "false",
+            "--trainer.default_root_dir",
+            str(tmp_path),
+        ]
+    )
     assert rc == 0
     assert {p.name for p in out.iterdir()} == {"scenarios.csv", "summary.json", "summary.md", "render"}
     assert len(list((out / "render").glob("*.png"))) == 1

@@ -13,6 +13,7 @@ def test_heading_holds_while_still_and_is_zero_before_the_first_move():
     p1 = np.array([[0, 0], [1, 0], [2, 0], [2, 0], [2, 0], [2, 0], [1, 0], [0, 0], [-1, 0], [-2, 0]], float)
     h = tracks_from_positions(np.stack([p0, p1]), 1.0).heading
     # np.gradient (central differences): agent 0 moves from step 3 (v = 0.5 m/s) to step 7 (0.5 m/s)
-    np.testing.assert_allclose(h[0], [0, 0, 0, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2,
-                                      np.pi / 2, np.pi / 2])
+    np.testing.assert_allclose(
+        h[0], [0, 0, 0, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2]
+    )
     np.testing.assert_allclose(h[1], [0, 0, 0, 0, 0, np.pi, np.pi, np.pi, np.pi, np.pi])

@@ -34,8 +34,14 @@ def test_good_scene_builds():
 
 @pytest.mark.parametrize(
     "name, shape",
-    [("heading", (2, T + 1)), ("velocity", (2, T, 3)), ("size", (1, T, 2)), ("valid", (2, T - 1)),
-     ("agent_type", (3,)), ("track_id", (1,))],
+    [
+        ("heading", (2, T + 1)),
+        ("velocity", (2, T, 3)),
+        ("size", (1, T, 2)),
+        ("valid", (2, T - 1)),
+        ("agent_type", (3,)),
+        ("track_id", (1,)),
+    ],
 )
 def test_track_shape_mismatch(name, shape):
     base = good_scene()
@@ -134,10 +140,12 @@ def test_error_names_the_file():
 
 # --- malformed raw files -----------------------------------------------------------------------------------------
 
-_XML = ('<commonRoad benchmarkID="B" timeStepSize="0.1"><dynamicObstacle id="7"><type>car</type><shape><rectangle>'
-        "<length>4</length><width>2</width></rectangle></shape><initialState>{pos}<orientation><exact>0</exact>"
-        "</orientation><time><exact>0</exact></time><velocity><exact>{v}</exact></velocity></initialState>"
-        "</dynamicObstacle></commonRoad>")
+_XML = (
+    '<commonRoad benchmarkID="B" timeStepSize="0.1"><dynamicObstacle id="7"><type>car</type><shape><rectangle>'
+    "<length>4</length><width>2</width></rectangle></shape><initialState>{pos}<orientation><exact>0</exact>"
+    "</orientation><time><exact>0</exact></time><velocity><exact>{v}</exact></velocity></initialState>"
+    "</dynamicObstacle></commonRoad>"
+)
 _POS = "<position><point><x>1.0</x><y>2.0</y></point></position>"
 
 
@@ -171,14 +179,20 @@ def test_truncated_xml(tmp_path):
 def test_missing_x(tmp_path):
     path = tmp_path / "m.xml"
     path.write_text(_XML.format(pos="<position><point><y>2.0</y></point></position>", v="3"))
-    with pytest.raises(DataFormatError, match=r"m\.xml', element 'dynamicObstacle 7/state\[0\]/position/point/x': "
-                                              "missing"):
+    with pytest.raises(
+        DataFormatError,
+        match=r"m\.xml', element 'dynamicObstacle 7/state\[0\]/position/point/x': "
+        "missing",
+    ):
         _load(path)
 
 
 def test_non_numeric_value(tmp_path):
     path = tmp_path / "n.xml"
     path.write_text(_XML.format(pos=_POS, v="fast"))
-    with pytest.raises(DataFormatError, match=r"n\.xml', element 'dynamicObstacle 7/state\[0\]/velocity/exact': "
-                                              "'fast' is not a number"):
+    with pytest.raises(
+        DataFormatError,
+        match=r"n\.xml', element 'dynamicObstacle 7/state\[0\]/velocity/exact': "
+        "'fast' is not a number",
+    ):
         _load(path)

@@ -73,16 +73,19 @@ def test_wrap_angle_range(a):
 
 
 def test_wrap_angle_hand_cases():
-    np.testing.assert_allclose(se2.wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2, 0.5])),
-                               [-np.pi, -np.pi, -np.pi / 2, 0.5])
+    np.testing.assert_allclose(
+        se2.wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2, 0.5])), [-np.pi, -np.pi, -np.pi / 2, 0.5]
+    )
 
 
 def test_transform_hand_case():
     # rotate +90 deg then shift by (1, 2): (1, 0) -> (0, 1) -> (1, 3)
-    np.testing.assert_allclose(se2.transform_points(np.array([[1.0, 0.0]]), np.array([1.0, 2.0, np.pi / 2])),
-                               [[1.0, 3.0]], atol=1e-12)
-    np.testing.assert_allclose(se2.rotate_vectors(np.array([1.0, 0.0]), np.array([5.0, 5.0, np.pi / 2])),
-                               [0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(
+        se2.transform_points(np.array([[1.0, 0.0]]), np.array([1.0, 2.0, np.pi / 2])), [[1.0, 3.0]], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        se2.rotate_vectors(np.array([1.0, 0.0]), np.array([5.0, 5.0, np.pi / 2])), [0.0, 1.0], atol=1e-12
+    )
     np.testing.assert_allclose(se2.transform_headings(np.array([3.0]), np.array([0, 0, 1.0])), [4.0 - 2 * np.pi])
 
 

@@ -38,15 +38,36 @@ def write_scenario(folder, rows=None, raw_map=None):
     if raw_map is None:
         raw_map = {
             "lane_segments": {
-                "1": {"centerline": [_pt(90, 50), _pt(120, 50)], "left_lane_boundary": [_pt(90, 52), _pt(120, 52)],
-                      "right_lane_boundary": [_pt(90, 48), _pt(105, 48), _pt(120, 48)], "is_intersection": False,
-                      "successors": [2, 999], "predecessors": [], "left_neighbor_id": 3, "right_neighbor_id": None},
-                "2": {"centerline": [_pt(120, 50), _pt(140, 55)], "left_lane_boundary": [_pt(120, 52), _pt(140, 57)],
-                      "right_lane_boundary": [_pt(120, 48), _pt(140, 53)], "is_intersection": True,
-                      "successors": [], "predecessors": [1], "left_neighbor_id": None, "right_neighbor_id": None},
-                "3": {"centerline": [_pt(120, 54), _pt(90, 54)], "left_lane_boundary": [_pt(120, 52), _pt(90, 52)],
-                      "right_lane_boundary": [_pt(120, 56), _pt(90, 56)], "is_intersection": False,
-                      "successors": [], "predecessors": [], "left_neighbor_id": 1, "right_neighbor_id": None},
+                "1": {
+                    "centerline": [_pt(90, 50), _pt(120, 50)],
+                    "left_lane_boundary": [_pt(90, 52), _pt(120, 52)],
+                    "right_lane_boundary": [_pt(90, 48), _pt(105, 48), _pt(120, 48)],
+                    "is_intersection": False,
+                    "successors": [2, 999],
+                    "predecessors": [],
+                    "left_neighbor_id": 3,
+                    "right_neighbor_id": None,
+                },
+                "2": {
+                    "centerline": [_pt(120, 50), _pt(140, 55)],
+                    "left_lane_boundary": [_pt(120, 52), _pt(140, 57)],
+                    "right_lane_boundary": [_pt(120, 48), _pt(140, 53)],
+                    "is_intersection": True,
+                    "successors": [],
+                    "predecessors": [1],
+                    "left_neighbor_id": None,
+                    "right_neighbor_id": None,
+                },
+                "3": {
+                    "centerline": [_pt(120, 54), _pt(90, 54)],
+                    "left_lane_boundary": [_pt(120, 52), _pt(90, 52)],
+                    "right_lane_boundary": [_pt(120, 56), _pt(90, 56)],
+                    "is_intersection": False,
+                    "successors": [],
+                    "predecessors": [],
+                    "left_neighbor_id": 1,
+                    "right_neighbor_id": None,
+                },
             },
             "drivable_areas": {"5": {"area_boundary": [_pt(80, 40), _pt(150, 40), _pt(150, 60), _pt(80, 40)]}},
             "pedestrian_crossings": {
@@ -92,8 +113,9 @@ def test_missing_map_and_unknown_type(tmp_path):
     (tmp_path / f"log_map_archive_{SID}.json").unlink()
     with pytest.raises(DataFormatError, match="map file is missing"):
         load_argoverse2(tmp_path)
-    write_scenario(tmp_path, rows=[("AV", "vehicle", 0, 0.0, 0.0, 0.0, 0.0, 0.0),
-                                   ("x", "spaceship", 0, 0.0, 0.0, 0.0, 0.0, 0.0)])
+    write_scenario(
+        tmp_path, rows=[("AV", "vehicle", 0, 0.0, 0.0, 0.0, 0.0, 0.0), ("x", "spaceship", 0, 0.0, 0.0, 0.0, 0.0, 0.0)]
+    )
     with pytest.raises(DataFormatError, match=r"element 'column object_type': unsupported types \['spaceship'\]"):
         load_argoverse2(tmp_path)
 

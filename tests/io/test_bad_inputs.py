@@ -37,8 +37,9 @@ def test_av2_nan_position_names_file_column_and_row(tmp_path):
     write_scenario(tmp_path, rows=rows)
     with pytest.raises(DataFormatError) as err:
         load_argoverse2(tmp_path)
-    assert str(err.value) == (f"file '{tmp_path / f'scenario_{SID}.parquet'}', element 'column position_x': "
-                              "non-finite value in row 3")
+    assert str(err.value) == (
+        f"file '{tmp_path / f'scenario_{SID}.parquet'}', element 'column position_x': non-finite value in row 3"
+    )
 
 
 def test_av2_missing_column_and_empty_table(tmp_path):
@@ -128,8 +129,10 @@ def test_scene_cache_nan_where_valid_names_cache_file_scene_and_field(tmp_path):
     with pytest.raises(SceneValidationError) as err:
         read_scene(path)
     msg = str(err.value)
-    assert msg == (f"file '{path}', scene 's1', field 'tracks.position': non-finite value where valid "
-                   "(agent 0, track 'ego', step 3) (the scene was cached from '/x/y.xml.gz')")
+    assert msg == (
+        f"file '{path}', scene 's1', field 'tracks.position': non-finite value where valid "
+        "(agent 0, track 'ego', step 3) (the scene was cached from '/x/y.xml.gz')"
+    )
 
 
 def test_scene_cache_degrees_heading_is_rejected(tmp_path):
@@ -145,8 +148,9 @@ def test_scene_cache_degrees_heading_is_rejected(tmp_path):
 
 def test_empty_and_zero_step_scenes_are_counted():
     road = straight_road(1)
-    empty = scene_from_tracks(tracks_from_positions(np.zeros((0, 40, 2)), 0.1), road, 0.1, expert_index=-1,
-                              scene_id="no-agents")
+    empty = scene_from_tracks(
+        tracks_from_positions(np.zeros((0, 40, 2)), 0.1), road, 0.1, expert_index=-1, scene_id="no-agents"
+    )
     short = scene_from_tracks(tracks_from_positions(np.zeros((1, 5, 2)), 0.1), road, 0.1, scene_id="short")
     ds = SceneSampleDataset([empty, short], SampleWindow(11, 20))
     assert len(ds) == 0 and ds.scenes_without_samples == 2

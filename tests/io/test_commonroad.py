@@ -81,8 +81,11 @@ def test_unequal_bounds_are_an_error(tmp_path):
     bad = lanelet(10, [(0, 2), (5, 2), (10, 2)], [(0, -2), (10, -2)])
     path = tmp_path / "x.xml"
     path.write_text(scenario(lanelets=bad, obstacles=obstacle(1, "car", [state(0, 0, 0, 0, 1)])))
-    with pytest.raises(DataFormatError, match=r"x\.xml', element 'lanelet 10': leftBound has 3 points and "
-                                              r"rightBound 2"):
+    with pytest.raises(
+        DataFormatError,
+        match=r"x\.xml', element 'lanelet 10': leftBound has 3 points and "
+        r"rightBound 2",
+    ):
         load_commonroad(path)
 
 

@@ -32,8 +32,12 @@ def test_scene_files_expands_and_detects(tree, caplog):
     with caplog.at_level(logging.WARNING):
         found = scan([tree])
     got = [(p.relative_to(tree).as_posix(), f) for p, f in found.files]
-    assert got == [("av2/scenario_abc-123.parquet", "argoverse2"), ("c.scene.npz", "scene_cache"),
-                   ("cr/a.xml", "commonroad"), ("cr/deep/b.xml.gz", "commonroad")]
+    assert got == [
+        ("av2/scenario_abc-123.parquet", "argoverse2"),
+        ("c.scene.npz", "scene_cache"),
+        ("cr/a.xml", "commonroad"),
+        ("cr/deep/b.xml.gz", "commonroad"),
+    ]
     assert sorted(p.name for p in found.unknown) == ["README.md", "notes.xml"]  # counted, not silently skipped
     assert [p.name for p in found.companions] == ["log_map_archive_abc-123.json"]
     assert "skipped 2 file(s) of no known format" in caplog.text

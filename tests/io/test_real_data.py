@@ -40,13 +40,13 @@ def test_ngsim_matches_manifest(shared_data, ngsim):
         long_tracks += int((s.tracks.valid.sum(1) >= 80).sum())
         assert (s.tracks.agent_type == AgentType.VEHICLE).all() and s.expert_index == -1
         # lights only where the manifest has traffic lights
-        assert ((s.traffic_lights != TrafficLight.UNKNOWN).any() == (int(r["n_traffic_lights"]) > 0))
+        assert (s.traffic_lights != TrafficLight.UNKNOWN).any() == (int(r["n_traffic_lights"]) > 0)
         assert s.map.is_connector.any() == (int(r["n_intersections"]) > 0)
     assert long_tracks == 900  # README: tracks >= 8 s
 
 
 def test_ngsim_geometry_is_consistent(ngsim):
-    for s in ngsim[:: 7]:
+    for s in ngsim[::7]:
         tr = s.tracks
         v = tr.valid
         # velocity is along the heading (scalar speed in the file)
@@ -60,10 +60,30 @@ def test_ngsim_geometry_is_consistent(ngsim):
 @pytest.mark.parametrize(
     "window, expected",
     [
-        (SampleWindow(21, 80), {"scenes": 56, "vehicles": 2283, "steps": 3983, "lanes": 3286, "lights": 1036,
-                                "samples": 172, "too_short": 48}),
-        (SampleWindow(11, 30), {"scenes": 56, "vehicles": 2283, "steps": 3983, "lanes": 3286, "lights": 1036,
-                                "samples": 1985, "too_short": 11}),
+        (
+            SampleWindow(21, 80),
+            {
+                "scenes": 56,
+                "vehicles": 2283,
+                "steps": 3983,
+                "lanes": 3286,
+                "lights": 1036,
+                "samples": 172,
+                "too_short": 48,
+            },
+        ),
+        (
+            SampleWindow(11, 30),
+            {
+                "scenes": 56,
+                "vehicles": 2283,
+                "steps": 3983,
+                "lanes": 3286,
+                "lights": 1036,
+                "samples": 1985,
+                "too_short": 11,
+            },
+        ),
     ],
 )
 def test_ngsim_inspect_totals(ngsim, window, expected):
@@ -74,8 +94,19 @@ def test_ngsim_inspect_totals(ngsim, window, expected):
 @pytest.mark.parametrize("window, samples", [(SampleWindow(21, 80), 10), (SampleWindow(11, 30), 70)])
 def test_av2_inspect_totals(av2, window, samples):
     total = total_row([scene_row(s, window) for s in av2], 0, 0, window)
-    expected = {"scenes": 1, "agents": 58, "vehicles": 40, "pedestrians": 14, "bicycles": 4, "steps": 110,
-                "lanes": 71, "crosswalks": 6, "lights": 0, "samples": samples, "too_short": 0}
+    expected = {
+        "scenes": 1,
+        "agents": 58,
+        "vehicles": 40,
+        "pedestrians": 14,
+        "bicycles": 4,
+        "steps": 110,
+        "lanes": 71,
+        "crosswalks": 6,
+        "lights": 0,
+        "samples": samples,
+        "too_short": 0,
+    }
     assert {k: total[k] for k in expected} == expected
 
 
@@ -100,5 +131,9 @@ def test_real_scene_cache_round_trip(ngsim, tmp_path):
 def test_unknown_files_are_counted(shared_data):
     found = scan([shared_data])
     assert len(found.files) == 57
-    assert sorted(p.name for p in found.unknown) == ["LICENSE-argoverse2.txt", "LICENSE-commonroad_ngsim.txt",
-                                                      "README.md", "manifest.csv"]
+    assert sorted(p.name for p in found.unknown) == [
+        "LICENSE-argoverse2.txt",
+        "LICENSE-commonroad_ngsim.txt",
+        "README.md",
+        "manifest.csv",
+    ]

@@ -18,12 +18,18 @@ def rich_scene(scene_id: str = "rich/scene 1"):
     """A scene with every optional map layer filled, so each array takes part in the round trip."""
     t = 12
     xs = np.arange(t) * 1.5
-    pos = np.stack([np.stack([xs, np.zeros(t)], -1), np.stack([xs + 10, np.full(t, 3.5)], -1),
-                    np.stack([np.full(t, 5.0), np.linspace(-3, 3, t)], -1)])
+    pos = np.stack(
+        [
+            np.stack([xs, np.zeros(t)], -1),
+            np.stack([xs + 10, np.full(t, 3.5)], -1),
+            np.stack([np.full(t, 5.0), np.linspace(-3, 3, t)], -1),
+        ]
+    )
     valid = np.ones((3, t), bool)
     valid[1, 8:] = False
-    tracks = tracks_from_positions(pos, 0.1, valid=valid, agent_type=[AgentType.VEHICLE, AgentType.VEHICLE,
-                                                                       AgentType.PEDESTRIAN])
+    tracks = tracks_from_positions(
+        pos, 0.1, valid=valid, agent_type=[AgentType.VEHICLE, AgentType.VEHICLE, AgentType.PEDESTRIAN]
+    )
     tracks = tracks.replace(track_id=np.asarray(["ego", "car-7", "ped"]))
     base = straight_road(2)
     m = base.replace(
@@ -34,15 +40,25 @@ def rich_scene(scene_id: str = "rich/scene 1"):
         stop_lines=np.array([[[20.0, -1.75], [20.0, 1.75]]]),
         stop_line_lane=np.array([0]),
         drivable_areas=Polylines.from_list([np.array([[-5, -5], [5, -5], [5, 5.0]])]),
-        static_objects=StaticObjects(np.array([[3.0, 4.0]]), np.array([0.3]), np.array([[0.5, 0.5]]),
-                                     np.array([2], np.int8)),
+        static_objects=StaticObjects(
+            np.array([[3.0, 4.0]]), np.array([0.3]), np.array([[0.5, 0.5]]), np.array([2], np.int8)
+        ),
     )
     lights = np.full((2, t), TrafficLight.UNKNOWN, np.int8)
     lights[0, :5] = TrafficLight.RED
-    return scene_from_tracks(tracks, m, 0.1, expert_index=0, scene_id=scene_id, source="commonroad",
-                             traffic_lights=lights, route_lanes=np.array([0, 1]),
-                             world_from_scene=np.array([100.0, -20.0, 0.5]), source_file="/x/y.xml.gz",
-                             tags=("urban", "intersection"))
+    return scene_from_tracks(
+        tracks,
+        m,
+        0.1,
+        expert_index=0,
+        scene_id=scene_id,
+        source="commonroad",
+        traffic_lights=lights,
+        route_lanes=np.array([0, 1]),
+        world_from_scene=np.array([100.0, -20.0, 0.5]),
+        source_file="/x/y.xml.gz",
+        tags=("urban", "intersection"),
+    )
 
 
 def assert_same_scene(a, b):
@@ -64,8 +80,15 @@ def test_round_trip_is_exact(tmp_path):
     assert back.tracks.track_id.tolist() == ["ego", "car-7", "ped"]
     # every dataclass array field took part (no field silently left out)
     arrays, _ = scene_to_arrays(scene)
-    assert {"tracks.position", "map.centerlines.offsets", "map.static_objects.object_type", "traffic_lights",
-            "map.stop_line_lane", "route_lanes", "world_from_scene"} <= arrays.keys()
+    assert {
+        "tracks.position",
+        "map.centerlines.offsets",
+        "map.static_objects.object_type",
+        "traffic_lights",
+        "map.stop_line_lane",
+        "route_lanes",
+        "world_from_scene",
+    } <= arrays.keys()
 
 
 def test_folder_target_and_write_scenes(tmp_path):

@@ -75,8 +75,11 @@ def test_report_tables(tmp_path):
     rows = [
         {"scenario_id": "a", "scenario_type": "stopping_with_lead", **dict.fromkeys(METRIC_NAMES, 1.0), "score": 1.0},
         {
-            "scenario_id": "b", "scenario_type": "unknown", **dict.fromkeys(METRIC_NAMES, 0.0),
-            "speed_limit_compliance": float("nan"), "score": 0.0,
+            "scenario_id": "b",
+            "scenario_type": "unknown",
+            **dict.fromkeys(METRIC_NAMES, 0.0),
+            "speed_limit_compliance": float("nan"),
+            "score": 0.0,
         },
     ]
     s = summary(rows)

@@ -99,7 +99,9 @@ def test_pedestrian_collision_is_zero():
     road = straight_road(1)
     ego = straight_path(0.0, 5.0, 40)
     ped = tracks_from_positions(
-        np.stack([np.full(40, 12.0), np.linspace(-3, 3, 40)], -1)[None], DT, size=(0.5, 0.5),
+        np.stack([np.full(40, 12.0), np.linspace(-3, 3, 40)], -1)[None],
+        DT,
+        size=(0.5, 0.5),
         agent_type=[AgentType.PEDESTRIAN],
     )
     col = F.ego_at_fault_collisions(episode_from_path(ego, DT, road, agents=ped))
@@ -224,7 +226,9 @@ def test_progress_across_a_lane_change_and_successor():
     xs = np.linspace(0.0, 50.0, 11)
     c = [np.stack([xs + dx, np.full(11, y)], -1) for dx in (0.0, 50.0) for y in (0.0, 3.5)]
     road = map_from_centerlines(
-        [c[0], c[1], c[2], c[3]], successors=[(0, 2), (1, 3)], left_neighbors=[(0, 1), (2, 3)],
+        [c[0], c[1], c[2], c[3]],
+        successors=[(0, 2), (1, 3)],
+        left_neighbors=[(0, 1), (2, 3)],
         right_neighbors=[(1, 0), (3, 2)],
     )
     n = 81
@@ -252,16 +256,23 @@ def test_connector_limit_is_max_of_neighbours():
     xs = np.linspace(0, 10, 3)
     road = map_from_centerlines(
         [np.stack([xs, 0 * xs], -1), np.stack([xs + 10, 0 * xs], -1), np.stack([xs + 20, 0 * xs], -1)],
-        successors=[(0, 1), (1, 2)], is_connector=[False, True, False], speed_limit=[10.0, np.nan, 14.0],
+        successors=[(0, 1), (1, 2)],
+        is_connector=[False, True, False],
+        speed_limit=[10.0, np.nan, 14.0],
     )
     assert F.lane_speed_limits(road) == pytest.approx([10.0, 14.0, 14.0])
 
 
 def test_cls_nr_hand_numbers():
     s = {
-        "no_ego_at_fault_collisions": 0.5, "drivable_area_compliance": 1.0, "ego_is_making_progress": 1.0,
-        "driving_direction_compliance": 1.0, "ego_progress_along_expert_route": 0.8,
-        "time_to_collision_within_bound": 0.0, "speed_limit_compliance": 0.5, "ego_is_comfortable": 1.0,
+        "no_ego_at_fault_collisions": 0.5,
+        "drivable_area_compliance": 1.0,
+        "ego_is_making_progress": 1.0,
+        "driving_direction_compliance": 1.0,
+        "ego_progress_along_expert_route": 0.8,
+        "time_to_collision_within_bound": 0.0,
+        "speed_limit_compliance": 0.5,
+        "ego_is_comfortable": 1.0,
     }
     assert F.cls_nr_score(s) == pytest.approx(0.5 * (5 * 0.8 + 0 + 4 * 0.5 + 2) / 16)
     na = {**s, "speed_limit_compliance": float("nan")}

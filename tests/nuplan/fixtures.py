@@ -165,46 +165,93 @@ def write_gpkg(path: Path, scene: Scene, srs: int = 32611, omit: tuple[str, ...]
     )
     con.execute("INSERT INTO gpkg_spatial_ref_sys VALUES ('WGS 84', 4326, 'EPSG', 4326, '', '')")
     con.execute("INSERT INTO gpkg_spatial_ref_sys VALUES ('UTM 11N', 32611, 'EPSG', 32611, '', '')")
-    con.executemany("INSERT INTO meta VALUES (?, ?)", [("projectedCoordSystem", "EPSG:32611"),
-                                                        ("geographicCoordSystem", "epsg:4326")])
+    con.executemany(
+        "INSERT INTO meta VALUES (?, ?)",
+        [("projectedCoordSystem", "EPSG:32611"), ("geographicCoordSystem", "epsg:4326")],
+    )
     bounds, lanes, conns, cpolys, paths = [], [], [], [], []
     for i in range(n):
         lb, rb = world(m.left_boundaries[i]), world(m.right_boundaries[i])
         if i % 2:  # nuPlan boundaries are not oriented with the lane: store every other one reversed
             lb = lb[::-1]
-        bounds += [(20000 + 2 * i, gpkg_blob(shapely.LineString(lb), srs)),
-                   (20001 + 2 * i, gpkg_blob(shapely.LineString(rb), srs))]
+        bounds += [
+            (20000 + 2 * i, gpkg_blob(shapely.LineString(lb), srs)),
+            (20001 + 2 * i, gpkg_blob(shapely.LineString(rb), srs)),
+        ]
         poly = gpkg_blob(shapely.Polygon(world(m.lane_polygon(i))), srs)
         speed = None if not np.isfinite(m.speed_limit[i]) else float(m.speed_limit[i])
-        paths.append((30000 + i, int(lane_fid[i]) if not m.is_connector[i] else None,
-                      int(lane_fid[i]) if m.is_connector[i] else None,
-                      gpkg_blob(shapely.LineString(world(m.centerlines[i])), srs)))
+        paths.append(
+            (
+                30000 + i,
+                int(lane_fid[i]) if not m.is_connector[i] else None,
+                int(lane_fid[i]) if m.is_connector[i] else None,
+                gpkg_blob(shapely.LineString(world(m.centerlines[i])), srs),
+            )
+        )
         if m.is_connector[i]:
             preds, succs = m.predecessors_of(i), m.successors_of(i)
             exit_fid = int(lane_fid[preds[0]]) if len(preds) else None
             entry_fid = int(lane_fid[succs[0]]) if len(succs) else None
-            conns.append((int(lane_fid[i]), exit_fid, entry_fid, int(conn_group[i]), speed, "", None,
-                          gpkg_blob(shapely.LineString(world(m.centerlines[i])), srs)))
+            conns.append(
+                (
+                    int(lane_fid[i]),
+                    exit_fid,
+                    entry_fid,
+                    int(conn_group[i]),
+                    speed,
+                    "",
+                    None,
+                    gpkg_blob(shapely.LineString(world(m.centerlines[i])), srs),
+                )
+            )
             cpolys.append((40000 + i, int(lane_fid[i]), 20000 + 2 * i, 20001 + 2 * i, poly))
         else:
             lanes.append((int(lane_fid[i]), int(group[i]), int(index[i]), 20000 + 2 * i, 20001 + 2 * i, speed, poly))
     layers = {
         "boundaries": ("LINESTRING", {"boundary_type_fid": "INTEGER"}, [(f, 2, g) for f, g in bounds]),
-        "lanes_polygons": ("POLYGON", {"lane_group_fid": "INTEGER", "lane_index": "INTEGER",
-                                        "left_boundary_fid": "INTEGER", "right_boundary_fid": "INTEGER",
-                                        "speed_limit_mps": "REAL"}, lanes),
-        "lane_connectors": ("LINESTRING", {"exit_lane_fid": "INTEGER", "entry_lane_fid": "INTEGER",
-                                           "lane_group_connector_fid": "INTEGER", "speed_limit_mps": "REAL",
-                                           "traffic_light_stop_line_fids": "TEXT", "intersection_fid": "INTEGER"},
-                            conns),
-        "gen_lane_connectors_scaled_width_polygons": ("POLYGON", {"lane_connector_fid": "INTEGER",
-                                                                  "left_boundary_fid": "INTEGER",
-                                                                  "right_boundary_fid": "INTEGER"}, cpolys),
+        "lanes_polygons": (
+            "POLYGON",
+            {
+                "lane_group_fid": "INTEGER",
+                "lane_index": "INTEGER",
+                "left_boundary_fid": "INTEGER",
+                "right_boundary_fid": "INTEGER",
+                "speed_limit_mps": "REAL",
+            },
+            lanes,
+        ),
+        "lane_connectors": (
+            "LINESTRING",
+            {
+                "exit_lane_fid": "INTEGER",
+                "entry_lane_fid": "INTEGER",
+                "lane_group_connector_fid": "INTEGER",
+                "speed_limit_mps": "REAL",
+                "traffic_light_stop_line_fids": "TEXT",
+                "intersection_fid": "INTEGER",
+            },
+            conns,
+        ),
+        "gen_lane_connectors_scaled_width_polygons": (
+            "POLYGON",
+            {"lane_connector_fid": "INTEGER", "left_boundary_fid": "INTEGER", "right_boundary_fid": "INTEGER"},
+            cpolys,
+        ),
         "baseline_paths": ("LINESTRING", {"lane_fid": "INTEGER", "lane_connector_fid": "INTEGER"}, paths),
-        "crosswalks": ("POLYGON", {}, [(60000 + k, gpkg_blob(shapely.Polygon(world(c)), srs))
-                                       for k, c in enumerate(m.crosswalks)]),
-        "intersections": ("POLYGON", {}, [(70000 + k, gpkg_blob(shapely.Polygon(world(c)), srs))
-                                          for k, c in enumerate(m.drivable_areas) if len(c) >= 3]),
+        "crosswalks": (
+            "POLYGON",
+            {},
+            [(60000 + k, gpkg_blob(shapely.Polygon(world(c)), srs)) for k, c in enumerate(m.crosswalks)],
+        ),
+        "intersections": (
+            "POLYGON",
+            {},
+            [
+                (70000 + k, gpkg_blob(shapely.Polygon(world(c)), srs))
+                for k, c in enumerate(m.drivable_areas)
+                if len(c) >= 3
+            ],
+        ),
     }
     for name, (gtype, cols, rows) in layers.items():
         if name in omit:
@@ -231,8 +278,15 @@ def _upsample(arr: np.ndarray, valid: np.ndarray, angle: bool = False) -> tuple[
     return out, v
 
 
-def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadblock_fid: np.ndarray,
-              route_lanes: np.ndarray, drop_column: tuple[str, str] | None = None) -> Fixture:
+def write_log(
+    path: Path,
+    scene: Scene,
+    ego: int,
+    lane_fid: np.ndarray,
+    roadblock_fid: np.ndarray,
+    route_lanes: np.ndarray,
+    drop_column: tuple[str, str] | None = None,
+) -> Fixture:
     """Write the nuPlan log of ``scene`` with agent ``ego`` as the ego; the main tag is at scene step 20."""
     tok = Tokens()
     tr = scene.tracks
@@ -242,36 +296,55 @@ def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadbloc
     con = sqlite3.connect(path)
     con.executescript(LOG_DDL)
     log_tok, lidar_tok = tok(), tok()
-    con.execute("INSERT INTO log VALUES (?, 'veh-35', '2021.07.16', ?, 'fixture', 'las_vegas', ?)",
-                (log_tok, T0_US, MAP_NAME))
+    con.execute(
+        "INSERT INTO log VALUES (?, 'veh-35', '2021.07.16', ?, 'fixture', 'las_vegas', ?)", (log_tok, T0_US, MAP_NAME)
+    )
     con.execute("INSERT INTO lidar VALUES (?, ?, 'MergedPointCloud', 'fixture', NULL, NULL)", (lidar_tok, log_tok))
-    cats = {name: tok() for name in ("vehicle", "pedestrian", "bicycle", "traffic_cone", "barrier", "czone_sign",
-                                     "generic_object")}
+    cats = {
+        name: tok()
+        for name in ("vehicle", "pedestrian", "bicycle", "traffic_cone", "barrier", "czone_sign", "generic_object")
+    }
     con.executemany("INSERT INTO category VALUES (?, ?, '')", [(t, n) for n, t in cats.items()])
     # scenes: 0/1 and 3/4 are 10 rows each at the ends (the devkit skips them), 2 holds the rest
     bounds = [0, 10, 20, n_rows - 20, n_rows - 10, n_rows]
     scene_toks = [tok() for _ in range(5)]
     rb_text = " ".join(str(int(r)) for r in dict.fromkeys(roadblock_fid[route_lanes].tolist()))
-    con.executemany("INSERT INTO scene VALUES (?, ?, ?, NULL, ?)",
-                    [(scene_toks[k], log_tok, f"scene-{k:04d}", rb_text) for k in range(5)])
+    con.executemany(
+        "INSERT INTO scene VALUES (?, ?, ?, NULL, ?)",
+        [(scene_toks[k], log_tok, f"scene-{k:04d}", rb_text) for k in range(5)],
+    )
     # ego poses (rear axle, quaternion about z, body-frame velocity)
     rng = np.random.default_rng(3)
     pos, _ = _upsample(tr.position[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1])
     yaw, _ = _upsample(tr.heading[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1], angle=True)
     vel, _ = _upsample(tr.velocity[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1])
     rear = pos - REAR_AXLE_TO_CENTER * np.stack([np.cos(yaw), np.sin(yaw)], -1) + UTM_OFFSET
-    body = np.stack([np.cos(yaw) * vel[:, 0] + np.sin(yaw) * vel[:, 1],
-                     -np.sin(yaw) * vel[:, 0] + np.cos(yaw) * vel[:, 1]], -1)
+    body = np.stack(
+        [np.cos(yaw) * vel[:, 0] + np.sin(yaw) * vel[:, 1], -np.sin(yaw) * vel[:, 0] + np.cos(yaw) * vel[:, 1]], -1
+    )
     frame_toks = [tok() for _ in range(n_rows)]
     ts = T0_US + np.arange(n_rows) * 50_000 + rng.integers(-800, 800, n_rows)  # jittered 20 Hz
     for r in range(n_rows):
         pose_tok = tok()
         scene_k = int(np.searchsorted(bounds, r, side="right") - 1)
-        con.execute("INSERT INTO ego_pose VALUES (?,?,?,?,0,?,0,0,?,?,?,0,0,0,0,0,0,0,32611,?)",
-                    (pose_tok, int(ts[r]) + 317, float(rear[r, 0]), float(rear[r, 1]), float(np.cos(yaw[r] / 2)),
-                     float(np.sin(yaw[r] / 2)), float(body[r, 0]), float(body[r, 1]), log_tok))
-        con.execute("INSERT INTO lidar_pc VALUES (?,?,?,?,?,?,?,?)",
-                    (frame_toks[r], None, None, pose_tok, lidar_tok, scene_toks[scene_k], f"{r}.pcd", int(ts[r])))
+        con.execute(
+            "INSERT INTO ego_pose VALUES (?,?,?,?,0,?,0,0,?,?,?,0,0,0,0,0,0,0,32611,?)",
+            (
+                pose_tok,
+                int(ts[r]) + 317,
+                float(rear[r, 0]),
+                float(rear[r, 1]),
+                float(np.cos(yaw[r] / 2)),
+                float(np.sin(yaw[r] / 2)),
+                float(body[r, 0]),
+                float(body[r, 1]),
+                log_tok,
+            ),
+        )
+        con.execute(
+            "INSERT INTO lidar_pc VALUES (?,?,?,?,?,?,?,?)",
+            (frame_toks[r], None, None, pose_tok, lidar_tok, scene_toks[scene_k], f"{r}.pcd", int(ts[r])),
+        )
     # other vehicles
     track_of = {}
     for a in range(tr.num_agents):
@@ -288,9 +361,27 @@ def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadbloc
         track_of[track_tok.hex()] = a
         length, width = tr.size[a, np.flatnonzero(tr.valid[a])[0]]
         con.execute("INSERT INTO track VALUES (?,?,?,?,1.5)", (track_tok, cats["vehicle"], float(width), float(length)))
-        rows = [(tok(), frame_toks[r], track_tok, None, None, float(p[r, 0] + UTM_OFFSET[0]),
-                 float(p[r, 1] + UTM_OFFSET[1]), 0.0, float(sz[r, 1]), float(sz[r, 0]), 1.5, float(vv[r, 0]),
-                 float(vv[r, 1]), 0.0, float(h[r]), 0.9) for r in np.flatnonzero(v)]
+        rows = [
+            (
+                tok(),
+                frame_toks[r],
+                track_tok,
+                None,
+                None,
+                float(p[r, 0] + UTM_OFFSET[0]),
+                float(p[r, 1] + UTM_OFFSET[1]),
+                0.0,
+                float(sz[r, 1]),
+                float(sz[r, 0]),
+                1.5,
+                float(vv[r, 0]),
+                float(vv[r, 1]),
+                0.0,
+                float(h[r]),
+                0.9,
+            )
+            for r in np.flatnonzero(v)
+        ]
         con.executemany("INSERT INTO lidar_box VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
     # a traffic cone beside the ego at the main tag
     tag_row = 40
@@ -298,9 +389,10 @@ def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadbloc
     cone_xy = pos[tag_row] + np.array([3.0, 4.0])
     con.execute("INSERT INTO track VALUES (?,?,0.4,0.4,0.7)", (cone_tok, cats["traffic_cone"]))
     for r in range(tag_row - 4, tag_row + 5, 2):
-        con.execute("INSERT INTO lidar_box VALUES (?,?,?,NULL,NULL,?,?,0,0.4,0.5,0.7,0,0,0,0.3,0.9)",
-                    (tok(), frame_toks[r], cone_tok, float(cone_xy[0] + UTM_OFFSET[0]),
-                     float(cone_xy[1] + UTM_OFFSET[1])))
+        con.execute(
+            "INSERT INTO lidar_box VALUES (?,?,?,NULL,NULL,?,?,0,0.4,0.5,0.7,0,0,0,0.3,0.9)",
+            (tok(), frame_toks[r], cone_tok, float(cone_xy[0] + UTM_OFFSET[0]), float(cone_xy[1] + UTM_OFFSET[1])),
+        )
     # traffic lights on connectors, every frame (10 Hz states held over the odd rows)
     names = {TrafficLight.GREEN: "green", TrafficLight.YELLOW: "yellow", TrafficLight.RED: "red"}
     conns = np.flatnonzero(scene.map.is_connector)
@@ -309,11 +401,17 @@ def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadbloc
         for lane in conns:
             state = int(scene.traffic_lights[lane, step])
             if state != TrafficLight.UNKNOWN:
-                con.execute("INSERT INTO traffic_light_status VALUES (?,?,?,?)",
-                            (tok(), frame_toks[r], int(lane_fid[lane]), names[TrafficLight(state)]))
+                con.execute(
+                    "INSERT INTO traffic_light_status VALUES (?,?,?,?)",
+                    (tok(), frame_toks[r], int(lane_fid[lane]), names[TrafficLight(state)]),
+                )
     # tags: the main one at row 40 (step 20), a second type at row 60, one in scene 0 (skipped), two on row 40
-    tags = [(40, "starting_left_turn"), (40, "near_multiple_vehicles"), (60, "stationary_in_traffic"),
-            (4, "changing_lane")]
+    tags = [
+        (40, "starting_left_turn"),
+        (40, "near_multiple_vehicles"),
+        (60, "stationary_in_traffic"),
+        (4, "changing_lane"),
+    ]
     con.executemany("INSERT INTO scenario_tag VALUES (?,?,?,NULL)", [(tok(), frame_toks[r], k) for r, k in tags])
     if drop_column is not None:
         table, col = drop_column
@@ -321,15 +419,29 @@ def write_log(path: Path, scene: Scene, ego: int, lane_fid: np.ndarray, roadbloc
     con.commit()
     con.close()
     return Fixture(
-        db=path, maps_root=Path(), gpkg=Path(), ego=ego,
-        tag_tokens={k: frame_toks[r].hex() for r, k in tags}, tag_step=20, lane_fid=lane_fid,
-        roadblock_fid=roadblock_fid, route_roadblocks=[int(x) for x in rb_text.split()],
-        static_xy=cone_xy, track_of=track_of,
+        db=path,
+        maps_root=Path(),
+        gpkg=Path(),
+        ego=ego,
+        tag_tokens={k: frame_toks[r].hex() for r, k in tags},
+        tag_step=20,
+        lane_fid=lane_fid,
+        roadblock_fid=roadblock_fid,
+        route_roadblocks=[int(x) for x in rb_text.split()],
+        static_xy=cone_xy,
+        track_of=track_of,
     )
 
 
-def write_log_and_map(folder: Path, scene: Scene, ego: int, route_lanes: np.ndarray, srs: int = 32611,
-                      drop_column: tuple[str, str] | None = None, omit_layers: tuple[str, ...] = ()) -> Fixture:
+def write_log_and_map(
+    folder: Path,
+    scene: Scene,
+    ego: int,
+    route_lanes: np.ndarray,
+    srs: int = 32611,
+    drop_column: tuple[str, str] | None = None,
+    omit_layers: tuple[str, ...] = (),
+) -> Fixture:
     """A nuPlan dataset tree under ``folder``: ``maps/`` (json + gpkg) and ``nuplan-v1.1/splits/mini/<log>.db``."""
     maps = folder / "maps"
     gpkg = maps / MAP_NAME / MAP_VERSION / "map.gpkg"
@@ -337,7 +449,8 @@ def write_log_and_map(folder: Path, scene: Scene, ego: int, route_lanes: np.ndar
     (maps / "nuplan-maps-v1.0.json").write_text(json.dumps({MAP_NAME: {"version": MAP_VERSION}}))
     db_dir = folder / "nuplan-v1.1" / "splits" / "mini"
     db_dir.mkdir(parents=True, exist_ok=True)
-    fx = write_log(db_dir / "2021.07.16.20.45.29_veh-35_01095_01486.db", scene, ego, lane_fid, roadblock,
-                   route_lanes, drop_column)
+    fx = write_log(
+        db_dir / "2021.07.16.20.45.29_veh-35_01095_01486.db", scene, ego, lane_fid, roadblock, route_lanes, drop_column
+    )
     fx.maps_root, fx.gpkg = maps, gpkg
     return fx

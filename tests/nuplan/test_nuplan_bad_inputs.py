@@ -22,7 +22,9 @@ def test_unknown_light_status_names_file_and_column(nuplan_fixture, tmp_path):
     con.close()
     with pytest.raises(DataFormatError) as err:
         list(load_nuplan(db, maps_root=nuplan_fixture.maps_root))
-    assert str(err.value) == (f"file '{db}', element 'traffic_light_status.status': unknown status 'purple' "
-                              "(expected green, yellow, red or unknown)")
+    assert str(err.value) == (
+        f"file '{db}', element 'traffic_light_status.status': unknown status 'purple' "
+        "(expected green, yellow, red or unknown)"
+    )
     # the original log reads
     assert len(list(load_nuplan(nuplan_fixture.db, maps_root=nuplan_fixture.maps_root))) > 0

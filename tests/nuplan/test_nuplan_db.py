@@ -126,8 +126,11 @@ def test_round_trip_of_a_real_scene(ngsim_scene, nuplan_fixture):
             assert (int(pre), int(c)) in edges
         for suc in src_map.successors_of(c)[:1]:
             assert (int(c), int(suc)) in edges
-    src_left = {(int(a), int(b)) for a, b in src_map.left_neighbors
-                if not src_map.is_connector[a] and not src_map.is_connector[b]}
+    src_left = {
+        (int(a), int(b))
+        for a, b in src_map.left_neighbors
+        if not src_map.is_connector[a] and not src_map.is_connector[b]
+    }
     assert {(int(lane[a]), int(lane[b])) for a, b in m.left_neighbors} == src_left
     # route: the lanes of the route's roadblocks, covering the ego's matched route
     on_route = set(lane[out.route_lanes].tolist())

@@ -34,8 +34,16 @@ def test_datamodule_trains_on_a_nuplan_log(nuplan_fixture):
     """The DataModule reads .db files through load_scenes (``source: cache`` until ``nuplan`` joins its Literal)."""
     from planners.datamodule import DrivingDataModule
 
-    dm = DrivingDataModule(source="cache", paths=[str(nuplan_fixture.db)], val_fraction=0.0, test_fraction=0.0,
-                           augment=True, n_s=2, batch_size=4, stride=10)
+    dm = DrivingDataModule(
+        source="cache",
+        paths=[str(nuplan_fixture.db)],
+        val_fraction=0.0,
+        test_fraction=0.0,
+        augment=True,
+        n_s=2,
+        batch_size=4,
+        stride=10,
+    )
     dm.setup("fit")
     assert dm.summary()["train_scenes"] == 2
     batch = next(iter(dm.train_dataloader()))

@@ -17,27 +17,45 @@ from surround_aug.reframe import recenter_on, to_scene_frame
 
 #: key -> (dtype, shape with A/M/R/S/T symbols), NUPLAN_SCHEMA.md §4.2.
 TABLE = {
-    "current_state": ("float64", (7,)), "origin": ("float64", (2,)),
-    "agent.position": ("float64", ("A", 101, 2)), "agent.heading": ("float64", ("A", 101)),
-    "agent.velocity": ("float64", ("A", 101, 2)), "agent.shape": ("float64", ("A", 101, 2)),
-    "agent.category": ("int8", ("A",)), "agent.valid_mask": ("bool", ("A", 101)),
+    "current_state": ("float64", (7,)),
+    "origin": ("float64", (2,)),
+    "agent.position": ("float64", ("A", 101, 2)),
+    "agent.heading": ("float64", ("A", 101)),
+    "agent.velocity": ("float64", ("A", 101, 2)),
+    "agent.shape": ("float64", ("A", 101, 2)),
+    "agent.category": ("int8", ("A",)),
+    "agent.valid_mask": ("bool", ("A", 101)),
     "agent.target": ("float64", ("A", 80, 3)),
-    "static_objects.position": ("float64", ("S", 2)), "static_objects.heading": ("float64", ("S",)),
-    "static_objects.shape": ("float64", ("S", 2)), "static_objects.category": ("float64", ("S",)),
+    "static_objects.position": ("float64", ("S", 2)),
+    "static_objects.heading": ("float64", ("S",)),
+    "static_objects.shape": ("float64", ("S", 2)),
+    "static_objects.category": ("float64", ("S",)),
     "static_objects.valid_mask": ("bool", ("S",)),
-    "map.point_position": ("float64", ("M", 3, 20, 2)), "map.point_vector": ("float64", ("M", 3, 20, 2)),
-    "map.point_orientation": ("float64", ("M", 3, 20)), "map.point_side": ("int8", ("M", 3)),
-    "map.polygon_center": ("float64", ("M", 3)), "map.polygon_position": ("float64", ("M", 2)),
-    "map.polygon_orientation": ("float64", ("M",)), "map.polygon_type": ("int8", ("M",)),
-    "map.polygon_on_route": ("bool", ("M",)), "map.polygon_tl_status": ("int8", ("M",)),
-    "map.polygon_speed_limit": ("float64", ("M",)), "map.polygon_has_speed_limit": ("bool", ("M",)),
-    "map.polygon_road_block_id": ("int32", ("M",)), "map.valid_mask": ("bool", ("M", 20)),
-    "reference_line.position": ("float64", ("R", 120, 2)), "reference_line.vector": ("float64", ("R", 120, 2)),
-    "reference_line.orientation": ("float64", ("R", 120)), "reference_line.valid_mask": ("bool", ("R", 120)),
+    "map.point_position": ("float64", ("M", 3, 20, 2)),
+    "map.point_vector": ("float64", ("M", 3, 20, 2)),
+    "map.point_orientation": ("float64", ("M", 3, 20)),
+    "map.point_side": ("int8", ("M", 3)),
+    "map.polygon_center": ("float64", ("M", 3)),
+    "map.polygon_position": ("float64", ("M", 2)),
+    "map.polygon_orientation": ("float64", ("M",)),
+    "map.polygon_type": ("int8", ("M",)),
+    "map.polygon_on_route": ("bool", ("M",)),
+    "map.polygon_tl_status": ("int8", ("M",)),
+    "map.polygon_speed_limit": ("float64", ("M",)),
+    "map.polygon_has_speed_limit": ("bool", ("M",)),
+    "map.polygon_road_block_id": ("int32", ("M",)),
+    "map.valid_mask": ("bool", ("M", 20)),
+    "reference_line.position": ("float64", ("R", 120, 2)),
+    "reference_line.vector": ("float64", ("R", 120, 2)),
+    "reference_line.orientation": ("float64", ("R", 120)),
+    "reference_line.valid_mask": ("bool", ("R", 120)),
     "reference_line.future_projection": ("float64", ("R", 8, 2)),
-    "causal.leading_agent_mask": ("bool", ("A",)), "causal.leading_distance": ("float64", ("A",)),
-    "causal.interaction_label": ("float64", ("A",)), "causal.ego_care_red_light_mask": ("bool", ("M",)),
-    "causal.fixed_ego_future_valid_mask": ("bool", (80,)), "cost_maps": ("float16", (600, 600, 1)),
+    "causal.leading_agent_mask": ("bool", ("A",)),
+    "causal.leading_distance": ("float64", ("A",)),
+    "causal.interaction_label": ("float64", ("A",)),
+    "causal.ego_care_red_light_mask": ("bool", ("M",)),
+    "causal.fixed_ego_future_valid_mask": ("bool", (80,)),
+    "cost_maps": ("float16", (600, 600, 1)),
 }
 
 
@@ -56,8 +74,13 @@ def nuplan_sample(nuplan_fixture):
 @pytest.fixture(scope="module")
 def cache(nuplan_sample, tmp_path_factory):
     root = tmp_path_factory.mktemp("cache")
-    entry = pc.write_entry(root, "2021.07.16.20.45.29_veh-35_01095_01486", "starting_left_turn",
-                           nuplan_sample.provenance.scene_id, nuplan_sample)
+    entry = pc.write_entry(
+        root,
+        "2021.07.16.20.45.29_veh-35_01095_01486",
+        "starting_left_turn",
+        nuplan_sample.provenance.scene_id,
+        nuplan_sample,
+    )
     return root, entry
 
 
@@ -137,9 +160,20 @@ def test_rewrite_is_stable(cache, tmp_path):
     _, entry = cache
     first = pc.read_gz_pickle(entry / "feature.gz")
     again, _ = pc.sample_to_feature(pc.read_entry(entry / "feature.gz"))
-    for key in ("origin", "agent.position", "agent.heading", "agent.velocity", "agent.shape", "agent.valid_mask",
-                "agent.target", "map.polygon_type", "map.polygon_on_route", "map.polygon_road_block_id",
-                "map.polygon_tl_status", "static_objects.position"):
+    for key in (
+        "origin",
+        "agent.position",
+        "agent.heading",
+        "agent.velocity",
+        "agent.shape",
+        "agent.valid_mask",
+        "agent.target",
+        "map.polygon_type",
+        "map.polygon_on_route",
+        "map.polygon_road_block_id",
+        "map.polygon_tl_status",
+        "static_objects.position",
+    ):
         a, b = _get(first, key), _get(again, key)
         assert a.shape == b.shape and np.allclose(a, b, atol=1e-6), key
     assert np.allclose(first["angle"], again["angle"])

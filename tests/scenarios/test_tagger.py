@@ -55,9 +55,9 @@ def test_stationary_in_traffic_and_near_multiple_vehicles():
     ring = [line(dx, 0.0, y=dy) for dx in (-7.0, 7.0) for dy in (-3.5, 0.0, 3.5)] + [line(0.0, 0.0, 3.5)]
     assert "stationary_in_traffic" in tags([ego, *ring])
     assert "stationary_in_traffic" not in tags([ego, *ring[:5]])
-    moving = [line(0, 8.0)] + [line(dx, 8.0, y=dy) for dx in (-7.0, 7.0) for dy in (-3.5, 0.0, 3.5)] + [
-        line(0.0, 8.0, 3.5)
-    ]
+    moving = (
+        [line(0, 8.0)] + [line(dx, 8.0, y=dy) for dx in (-7.0, 7.0) for dy in (-3.5, 0.0, 3.5)] + [line(0.0, 8.0, 3.5)]
+    )
     assert "near_multiple_vehicles" in tags(moving)
 
 
@@ -96,7 +96,8 @@ def test_straight_traffic_light_traversal():
     xs = np.linspace(0, 40, 9)
     road = map_from_centerlines(
         [np.stack([xs - 40, 0 * xs], -1), np.stack([xs, 0 * xs], -1), np.stack([xs + 40, 0 * xs], -1)],
-        successors=[(0, 1), (1, 2)], is_connector=[False, True, False],
+        successors=[(0, 1), (1, 2)],
+        is_connector=[False, True, False],
     )
     lights = np.full((3, T), TrafficLight.UNKNOWN, np.int8)
     lights[1] = TrafficLight.GREEN

@@ -145,8 +145,9 @@ def test_ego_targets_start_from_the_origin():
     assert f.ego_target_valid.all()
     np.testing.assert_allclose(f.ego_state, [0, 0, 0, 10.0, 0, 0, 0], atol=1e-4)
     # the GT future at 1..8 s projected on the (straight) reference line: arc = 10 t, lateral 0
-    np.testing.assert_allclose(f.reference_future_projection[0], np.stack([10.0 * np.arange(1, 9), np.zeros(8)], -1),
-                               atol=1e-4)
+    np.testing.assert_allclose(
+        f.reference_future_projection[0], np.stack([10.0 * np.arange(1, 9), np.zeros(8)], -1), atol=1e-4
+    )
 
 
 def test_on_route_traffic_lights_speed_limits_and_validity():

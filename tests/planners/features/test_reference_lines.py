@@ -118,9 +118,7 @@ def test_crosswalk_rectangle_midline_and_edges():
 
 
 @settings(max_examples=30, deadline=None)
-@given(
-    st.floats(0.5, 20.0), st.floats(0.5, 20.0), st.floats(-np.pi, np.pi), st.floats(-50, 50), st.floats(-50, 50)
-)
+@given(st.floats(0.5, 20.0), st.floats(0.5, 20.0), st.floats(-np.pi, np.pi), st.floats(-50, 50), st.floats(-50, 50))
 def test_crosswalk_edges_match_shapely_rectangle(length, width, theta, cx, cy):
     c, s = np.cos(theta), np.sin(theta)
     local = np.asarray([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * [length / 2, width / 2]

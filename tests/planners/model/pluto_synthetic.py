@@ -92,14 +92,39 @@ def make_batch(
 
 #: Axis padded by collate for each variable-size field (axis 1 after the batch axis), and the mask it owns.
 PAD_GROUPS: dict[str, tuple[str, ...]] = {
-    "agent_mask": ("agent_history", "agent_position", "agent_heading", "agent_velocity", "agent_shape", "agent_type",
-                   "agent_valid", "agent_target", "agent_target_valid"),
-    "map_mask": ("map_point_position", "map_point_vector", "map_point_orientation", "map_polygon_center",
-                 "map_polygon_position", "map_polygon_orientation", "map_polygon_type", "map_polygon_on_route",
-                 "map_polygon_tl_status", "map_polygon_speed_limit", "map_polygon_has_speed_limit", "map_valid"),
+    "agent_mask": (
+        "agent_history",
+        "agent_position",
+        "agent_heading",
+        "agent_velocity",
+        "agent_shape",
+        "agent_type",
+        "agent_valid",
+        "agent_target",
+        "agent_target_valid",
+    ),
+    "map_mask": (
+        "map_point_position",
+        "map_point_vector",
+        "map_point_orientation",
+        "map_polygon_center",
+        "map_polygon_position",
+        "map_polygon_orientation",
+        "map_polygon_type",
+        "map_polygon_on_route",
+        "map_polygon_tl_status",
+        "map_polygon_speed_limit",
+        "map_polygon_has_speed_limit",
+        "map_valid",
+    ),
     "static_mask": ("static_position", "static_heading", "static_shape", "static_type", "static_valid"),
-    "reference_mask": ("reference_position", "reference_vector", "reference_orientation", "reference_valid",
-                       "reference_future_projection"),
+    "reference_mask": (
+        "reference_position",
+        "reference_vector",
+        "reference_orientation",
+        "reference_valid",
+        "reference_future_projection",
+    ),
 }
 
 

@@ -28,8 +28,14 @@ from surround_aug.datatypes.builders import (
 )
 
 RADIUS = 1.2364  # sqrt(2.297^2 + (5.176 / 3)^2) / 2 - 0.2 = sqrt(8.252984) / 2 - 0.2
-QUIET = dict(logger=False, enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False,
-             accelerator="cpu", devices=1)
+QUIET = dict(
+    logger=False,
+    enable_checkpointing=False,
+    enable_progress_bar=False,
+    enable_model_summary=False,
+    accelerator="cpu",
+    devices=1,
+)
 
 
 def _road(width: float, y: float = 0.0):
@@ -139,8 +145,9 @@ def test_module_collision_term() -> None:
     with pytest.raises(ValueError, match="cost_map_size"):
         module._supervised_losses(batch, module.net(batch))
     cost_map = torch.from_numpy(drivable_sdf(straight_road(1, width=3.5), 60, 1.0))
-    with_map = dataclasses.replace(batch, cost_map=cost_map.expand(2, 60, 60).clone(),
-                                   cost_map_resolution=torch.ones(2))
+    with_map = dataclasses.replace(
+        batch, cost_map=cost_map.expand(2, 60, 60).clone(), cost_map_resolution=torch.ones(2)
+    )
     losses = module._supervised_losses(with_map, module.net(with_map))
     assert set(losses) == {"reg", "cls", "prediction", "collision"}
     assert torch.isfinite(losses["collision"]) and losses["collision"] > 0  # an untrained plan leaves the lane
@@ -152,10 +159,23 @@ def test_module_collision_term() -> None:
 
 def test_datamodule_cost_maps_train_with_the_collision_loss() -> None:
     torch.manual_seed(0)
-    dm = DrivingDataModule(num_scenes=6, seed=1, future_steps=30, stride=20, batch_size=4, val_fraction=0.2,
-                           test_fraction=0.0, max_agents=8, max_polygons=16, points_per_polyline=6,
-                           ref_line_spacing=4.0, max_ref_points=30, max_ref_lines=2, cost_map_size=64,
-                           cost_map_resolution=1.0)
+    dm = DrivingDataModule(
+        num_scenes=6,
+        seed=1,
+        future_steps=30,
+        stride=20,
+        batch_size=4,
+        val_fraction=0.2,
+        test_fraction=0.0,
+        max_agents=8,
+        max_polygons=16,
+        points_per_polyline=6,
+        ref_line_spacing=4.0,
+        max_ref_points=30,
+        max_ref_lines=2,
+        cost_map_size=64,
+        cost_map_resolution=1.0,
+    )
     module = PlutoModule(preset="cpu", future_steps=30, collision_weight=1.0, max_epochs=1, warmup_epochs=1)
     trainer = L.Trainer(max_steps=1, limit_val_batches=0, **QUIET)
     trainer.fit(module, datamodule=dm)

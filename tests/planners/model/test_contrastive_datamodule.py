@@ -13,15 +13,33 @@ from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_feature
 from planners.pluto.module import PlutoModule
 from surround_aug.rng import generator_for
 
-QUIET = dict(logger=False, enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False,
-             accelerator="cpu", devices=1)
-SIZES = dict(max_agents=8, max_polygons=16, points_per_polyline=6, ref_line_spacing=4.0, max_ref_points=30,
-             max_ref_lines=2)
+QUIET = dict(
+    logger=False,
+    enable_checkpointing=False,
+    enable_progress_bar=False,
+    enable_model_summary=False,
+    accelerator="cpu",
+    devices=1,
+)
+SIZES = dict(
+    max_agents=8, max_polygons=16, points_per_polyline=6, ref_line_spacing=4.0, max_ref_points=30, max_ref_lines=2
+)
 
 
 def _datamodule(**kw) -> DrivingDataModule:
-    return DrivingDataModule(num_scenes=8, seed=3, history_steps=21, future_steps=30, stride=20, batch_size=4,
-                             val_fraction=0.2, test_fraction=0.0, contrastive=True, **SIZES, **kw)
+    return DrivingDataModule(
+        num_scenes=8,
+        seed=3,
+        history_steps=21,
+        future_steps=30,
+        stride=20,
+        batch_size=4,
+        val_fraction=0.2,
+        test_fraction=0.0,
+        contrastive=True,
+        **SIZES,
+        **kw,
+    )
 
 
 class _Recorder(L.Callback):

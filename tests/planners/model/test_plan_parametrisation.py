@@ -88,8 +88,9 @@ def test_assign_labels_two_lines_hand_case() -> None:
     projection = torch.zeros(1, 2, 8, 2)
     projection[0, 0, -1] = torch.tensor([45.0, 3.4])
     projection[0, 1, -1] = torch.tensor([45.0, -0.1])
-    line, mode, valid = assign_labels(projection, torch.tensor([[True, True]]), torch.ones(1, 80, dtype=torch.bool),
-                                      6, 20.0)
+    line, mode, valid = assign_labels(
+        projection, torch.tensor([[True, True]]), torch.ones(1, 80, dtype=torch.bool), 6, 20.0
+    )
     assert (line.item(), mode.item(), valid.item()) == (1, 2, True)
 
 
@@ -101,9 +102,19 @@ def test_cpu_preset_parametrisation() -> None:
 
 @pytest.fixture(scope="module")
 def procedural_batches():
-    data = DrivingDataModule(num_scenes=60, seed=3, stride=100, val_fraction=0.0, test_fraction=0.0, max_agents=8,
-                             max_polygons=16, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60,
-                             max_ref_lines=4)
+    data = DrivingDataModule(
+        num_scenes=60,
+        seed=3,
+        stride=100,
+        val_fraction=0.0,
+        test_fraction=0.0,
+        max_agents=8,
+        max_polygons=16,
+        points_per_polyline=11,
+        ref_line_spacing=2.0,
+        max_ref_points=60,
+        max_ref_lines=4,
+    )
     data.setup("fit")
     items = [x for x in (data.datasets["train"][i] for i in range(len(data.datasets["train"]))) if x is not None]
     return collate(items)
@@ -115,8 +126,9 @@ def _min_ade(net: PlutoNet, batch) -> float:
         out = net(batch)
     b = out.score.shape[0]
     cand = out.trajectory[..., :2].reshape(b, -1, out.trajectory.shape[-2], 2)
-    ade, _, _ = top_k_displacements(cand, out.score.reshape(b, -1), batch.ego_target[..., :2],
-                                    batch.ego_target_valid, 6)
+    ade, _, _ = top_k_displacements(
+        cand, out.score.reshape(b, -1), batch.ego_target[..., :2], batch.ego_target_valid, 6
+    )
     return float(ade.mean())
 
 
@@ -140,8 +152,11 @@ def test_cpu_preset_beats_constant_velocity_after_few_steps(procedural_batches) 
     t = torch.arange(1, 81) * 0.1
     cv = torch.zeros(batch.batch_size, 1, 80, 2)
     cv[:, 0, :, 0] = batch.ego_state[:, 3:4] * t
-    cv_ade = float(top_k_displacements(cv, torch.zeros(batch.batch_size, 1), batch.ego_target[..., :2],
-                                       batch.ego_target_valid, 1)[0].mean())
+    cv_ade = float(
+        top_k_displacements(cv, torch.zeros(batch.batch_size, 1), batch.ego_target[..., :2], batch.ego_target_valid, 1)[
+            0
+        ].mean()
+    )
     assert cv_ade > 3.0  # the scenes brake and accelerate: constant velocity is not a trivial bound
     learned = _min_ade(_fit({}, batch, 40), batch)
     direct = _min_ade(_fit({"cumulative_positions": False, "plan_along_reference": False}, batch, 40), batch)

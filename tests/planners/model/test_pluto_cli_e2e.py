@@ -13,14 +13,38 @@ CONFIGS = Path(__file__).resolve().parents[3] / "examples" / "configs"
 
 
 def _tiny(data: list[str]) -> list[str]:
-    return [*data, "--data.batch_size", "4", "--data.num_workers", "0", "--trainer.max_epochs", "2",
-            "--model.max_epochs", "2", "--trainer.limit_train_batches", "2", "--trainer.limit_val_batches", "1",
-            "--trainer.enable_progress_bar", "false"]
+    return [
+        *data,
+        "--data.batch_size",
+        "4",
+        "--data.num_workers",
+        "0",
+        "--trainer.max_epochs",
+        "2",
+        "--model.max_epochs",
+        "2",
+        "--trainer.limit_train_batches",
+        "2",
+        "--trainer.limit_val_batches",
+        "1",
+        "--trainer.enable_progress_bar",
+        "false",
+    ]
 
 
 def _commonroad(shared_data: Path) -> list[str]:
-    return ["--data.source", "commonroad", "--data.paths", f"[{shared_data / 'commonroad_ngsim' / 'us101'}]",
-            "--data.stride", "20", "--data.val_fraction", "0.2", "--data.test_fraction", "0.2"]
+    return [
+        "--data.source",
+        "commonroad",
+        "--data.paths",
+        f"[{shared_data / 'commonroad_ngsim' / 'us101'}]",
+        "--data.stride",
+        "20",
+        "--data.val_fraction",
+        "0.2",
+        "--data.test_fraction",
+        "0.2",
+    ]
 
 
 PROCEDURAL = ["--data.num_scenes", "12", "--data.val_fraction", "0.2", "--data.test_fraction", "0.2"]
@@ -35,8 +59,10 @@ def _fit_then_validate(config: str, data: list[str], root: Path) -> None:
     rows = list(csv.DictReader(open(root / "runs" / "csv" / name / "version_0" / "metrics.csv")))
     assert {r["epoch"] for r in rows if r.get("val/loss")} == {"0", "1"}
     assert any(r.get("train/reg_loss_epoch") for r in rows)
-    assert lightning_main(["validate", "--config", str(CONFIGS / config), *_tiny(data),
-                           "--ckpt_path", str(checkpoint)]) == 0
+    assert (
+        lightning_main(["validate", "--config", str(CONFIGS / config), *_tiny(data), "--ckpt_path", str(checkpoint)])
+        == 0
+    )
 
 
 @pytest.mark.e2e

@@ -14,8 +14,14 @@ from planners.collate import ContrastiveBatch
 from planners.pluto.model import PlutoConfig, PlutoNet
 from planners.pluto.module import PlutoModule
 
-QUIET = dict(logger=False, enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False,
-             accelerator="cpu", devices=1)
+QUIET = dict(
+    logger=False,
+    enable_checkpointing=False,
+    enable_progress_bar=False,
+    enable_model_summary=False,
+    accelerator="cpu",
+    devices=1,
+)
 
 
 def _loader(item, n: int) -> DataLoader:
@@ -32,8 +38,19 @@ def _total_loss(module: PlutoModule, batch) -> float:
 
 def test_single_batch_overfits() -> None:
     torch.manual_seed(0)
-    config = PlutoConfig(dim=32, num_heads=2, encoder_depth=1, decoder_depth=1, history_depth=1, num_modes=3,
-                         num_freq=8, dropout=0.0, drop_path=0.0, state_dropout=0.0, future_steps=20)
+    config = PlutoConfig(
+        dim=32,
+        num_heads=2,
+        encoder_depth=1,
+        decoder_depth=1,
+        history_depth=1,
+        num_modes=3,
+        num_freq=8,
+        dropout=0.0,
+        drop_path=0.0,
+        state_dropout=0.0,
+        future_steps=20,
+    )
     batch = make_batch(b=4, n=3, m=4, s=1, r=2, f=20, seed=4)
     module = PlutoModule(net=PlutoNet(config), lr=3e-3, warmup_epochs=0, max_epochs=1, weight_decay=0.0)
     before = _total_loss(module, batch)

@@ -10,8 +10,9 @@ from pluto_synthetic import PAD_GROUPS, make_batch, pad
 
 from planners.pluto.model import PRESETS, PlutoConfig, PlutoNet, preset_config
 
-TINY = PlutoConfig(dim=32, num_heads=2, encoder_depth=1, decoder_depth=1, history_depth=1, num_modes=3, num_freq=8,
-                   future_steps=80)
+TINY = PlutoConfig(
+    dim=32, num_heads=2, encoder_depth=1, decoder_depth=1, history_depth=1, num_modes=3, num_freq=8, future_steps=80
+)
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +52,9 @@ def test_real_entries_do_change_outputs(net: PlutoNet) -> None:
     """Guards the padding test: the same extra rows marked real must change the plan."""
     batch = make_batch(b=2, n=4, m=5, s=2, r=2, seed=1)
     padded = pad(batch, "agent_mask", extra=2)
-    real = dataclasses.replace(padded, agent_mask=torch.ones_like(padded.agent_mask),
-                               agent_valid=torch.ones_like(padded.agent_valid))
+    real = dataclasses.replace(
+        padded, agent_mask=torch.ones_like(padded.agent_mask), agent_valid=torch.ones_like(padded.agent_valid)
+    )
     with torch.no_grad():
         diff = (net(real).trajectory - net(batch).trajectory).abs().max()
     assert diff > 1e-4

@@ -64,12 +64,29 @@ def test_module_refuses_data_with_another_sampling_period() -> None:
     from planners.datamodule import DrivingDataModule
     from planners.pluto.module import PlutoModule
 
-    dm = DrivingDataModule(num_scenes=4, future_steps=30, stride=40, batch_size=2, val_fraction=0.0,
-                           test_fraction=0.0, max_agents=4, max_polygons=8, points_per_polyline=5, max_ref_points=20)
+    dm = DrivingDataModule(
+        num_scenes=4,
+        future_steps=30,
+        stride=40,
+        batch_size=2,
+        val_fraction=0.0,
+        test_fraction=0.0,
+        max_agents=4,
+        max_polygons=8,
+        points_per_polyline=5,
+        max_ref_points=20,
+    )
     assert dm.dt == 0.1
     module = PlutoModule(preset="cpu", future_steps=30, dt=0.05)
     assert module.steps_per_second == 20
-    trainer = L.Trainer(max_steps=1, logger=False, enable_checkpointing=False, enable_progress_bar=False,
-                        enable_model_summary=False, accelerator="cpu", limit_val_batches=0)
+    trainer = L.Trainer(
+        max_steps=1,
+        logger=False,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        accelerator="cpu",
+        limit_val_batches=0,
+    )
     with pytest.raises(ValueError, match="model.dt = 0.05"):
         trainer.fit(module, datamodule=dm)
