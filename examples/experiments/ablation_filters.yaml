@@ -1,5 +1,6 @@
 # Filter combinations at two sizes (the paper's Fig. 7 bottom): D = displacement, T = TTC, C = comfort.
-#   surround-aug experiment examples/experiments/ablation_filters.yaml --out runs/ablation_filters
+# 300 and 1K scenes: the sizes whose 54 cells fit a CPU session (see docs/RESULTS.md); add 10000 on a GPU.
+#   surround-aug experiment examples/experiments/ablation_filters.yaml --out runs/ablation_filters --jobs 2 --reuse runs/table1
 name: ablation_filters
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}
@@ -8,7 +9,7 @@ defaults: {source: procedural, preset: cpu, max_epochs: 12, warmup_epochs: 1, st
   batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
   max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
 axes:
-  size: [1000, 3000]
+  size: [300, 1000]
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}

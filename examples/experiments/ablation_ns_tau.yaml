@@ -1,5 +1,5 @@
 # Ablations of the paper's Fig. 4.2-4.3: N_s in {1, 2} and tau in {0.1, 0.5, inf} (uniform), per-scene, no filter.
-#   surround-aug experiment examples/experiments/ablation_ns_tau.yaml --out runs/ablation_ns_tau
+#   surround-aug experiment examples/experiments/ablation_ns_tau.yaml --out runs/ablation_ns_tau --jobs 2 --reuse runs/table1
 name: ablation_ns_tau
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}

@@ -1,5 +1,5 @@
 # Per-scene against per-ego sampling (the paper's Fig. 7 top), tau = 0.5, N_s = 1, N_e = number of expert samples.
-#   surround-aug experiment examples/experiments/ablation_sampling.yaml --out runs/ablation_sampling
+#   surround-aug experiment examples/experiments/ablation_sampling.yaml --out runs/ablation_sampling --jobs 2 --reuse runs/table1
 name: ablation_sampling
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}

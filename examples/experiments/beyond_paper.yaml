@@ -1,6 +1,6 @@
 # Beyond the paper: selection weights side by side with heading deviation (jerk, interaction exposure),
 # and the adaptive policy (N_s from 1 to 2 where the expert's behaviour is rare). Per-scene, tau in the weight's units.
-#   surround-aug experiment examples/experiments/beyond_paper.yaml --out runs/beyond_paper
+#   surround-aug experiment examples/experiments/beyond_paper.yaml --out runs/beyond_paper --jobs 2 --reuse runs/table1
 name: beyond_paper
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}

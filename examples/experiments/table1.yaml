@@ -1,7 +1,9 @@
 # Paper Table I on procedural data: dataset size x {baseline, per-scene no filter (N_s = 1, tau = 0.5),
 # +Disp, +Disp+TTC, +Disp+TTC+Comfort}, 3 seeds, closed-loop on a hard split of held-out scenes.
-# 1K: ~15 cells x ~6 min on 2 CPU cores (see docs/RESULTS.md for the measured wall time); 10K is ~10x longer per cell.
-#   surround-aug experiment examples/experiments/table1.yaml --out runs/table1 && surround-aug report runs/table1
+# Per cell on 1 CPU thread (docs/RESULTS.md): 1K ~2.2 min baseline / ~3.5 min augmented; 300 ~1/3, 3K ~3x, 10K ~10x.
+# The 1K row (15 cells, --jobs 2 on 2 cores) takes ~30 min; the 300 row is shared with ablation_filters.yaml (--reuse).
+#   surround-aug experiment examples/experiments/table1.yaml --out runs/table1 --jobs 2 --reuse runs/ablation_filters
+#   surround-aug report runs/table1
 name: table1
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}
@@ -10,7 +12,7 @@ defaults: {source: procedural, preset: cpu, max_epochs: 12, warmup_epochs: 1, st
   batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
   max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
 axes:
-  size: [1000, 10000]
+  size: [300, 1000, 3000, 10000]
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}

@@ -22,6 +22,8 @@ TABLE_COLUMNS = {
     "comfort": "Comfort",
     "progress": "Progress",
 }
+#: Augmentation settings of a variant (cell ``params``) that ablation figures put on the x axis.
+SETTING_KEYS = ("policy", "n_s", "tau", "filters", "selection_weight")
 
 
 def load_cells(folder: Path) -> list[dict[str, Any]]:
@@ -54,6 +56,9 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
     rows = []
     for (variant, axes), members in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0] != baseline, kv[0][0])):
         row: dict[str, Any] = {"variant": variant, **dict(axes), "seeds": len(members)}
+        params = members[0].get("params", {})
+        if params.get("augment"):
+            row["settings"] = {k: params[k] for k in SETTING_KEYS if k in params}
         for key in TABLE_COLUMNS:
             vals = np.asarray([m["summary"][key] for m in members if key in m["summary"]], float) * 100.0
             row[key], row[f"{key}_std"] = mean_std(vals)
@@ -80,7 +85,7 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
 _NON_AXIS_KEYS = (
     set(TABLE_COLUMNS)
     | {f"{k}_std" for k in TABLE_COLUMNS}
-    | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict"}
+    | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings"}
 )
 
 
@@ -131,6 +136,54 @@ def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) 
     return path
 
 
+def _setting_label(value: Any) -> str:
+    return "inf (uniform)" if value == float("inf") else str(value)
+
+
+def plot_against_setting(
+    rows: list[dict[str, Any]], key: str, path: Path, title: str, baseline: str = "baseline"
+) -> Path | None:
+    """Score (mean ± std) against one augmentation setting (``n_s``, ``tau``...) among variants whose
+    other settings are equal, at each size; the baseline at that size as a dashed line. None if no group
+    of variants differs in ``key`` alone (the paper's Fig. 4.2-4.3)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS - {"seed"})
+    lines: dict[tuple, list[tuple[Any, float, float]]] = defaultdict(list)
+    for r in rows:
+        settings = r.get("settings")
+        if not settings or key not in settings:
+            continue
+        others = tuple(sorted((k, str(v)) for k, v in settings.items() if k != key))
+        lines[(tuple(r.get(k) for k in axis_keys), others)].append((settings[key], r["score"], r["score_std"]))
+    lines = {k: v for k, v in lines.items() if len({x for x, _, _ in v}) >= 2}
+    if not lines:
+        return None
+    values = sorted({x for pts in lines.values() for x, _, _ in pts}, key=float)
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for (axes, others), pts in sorted(lines.items(), key=str):
+        pts.sort(key=lambda p: float(p[0]))
+        x = [values.index(v) for v, _, _ in pts]
+        label = ", ".join([f"{k}={v}" for k, v in zip(axis_keys, axes, strict=True)] + [f"{k}={v}" for k, v in others])
+        line = ax.errorbar(x, [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", capsize=3, label=label)
+        base = [b for b in rows if b["variant"] == baseline and tuple(b.get(k) for k in axis_keys) == axes]
+        if base:
+            ax.axhline(base[0]["score"], ls="--", color=line[0].get_color(), lw=1)
+    ax.set_xticks(range(len(values)))
+    ax.set_xticklabels([_setting_label(v) for v in values])
+    ax.set_xlabel(f"{key} (dashed: {baseline})")
+    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
+    ax.set_title(title)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     """Score (mean ± std over seeds) of every variant as bars, one group per setting of the other axes
     (the paper's ablation panels: N_s, tau, per-scene vs per-ego, filter sets)."""
@@ -175,15 +228,26 @@ def build_report(folder: Path, baseline: str = "baseline") -> Path:
     rows = summarize(cells, baseline)
     (folder / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
     parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells.", "", markdown_table(rows), ""]
-    for axis in ("size", "n_s", "tau"):
+    for axis in ("size",):
         fig = plot_against(rows, axis, folder / f"score_vs_{axis}.png", f"score vs {axis}")
         if fig is not None:
             parts.append(f"![score vs {axis}]({fig.name})")
+    for key in ("n_s", "tau"):
+        fig = plot_against_setting(rows, key, folder / f"score_vs_{key}.png", f"score vs {key}", baseline)
+        if fig is not None:
+            parts.append(f"![score vs {key}]({fig.name})")
     bars = plot_variants(rows, folder / "score_by_variant.png", f"{folder.name}: score by variant")
     parts.append(f"![score by variant]({bars.name})")
-    total = sum(c.get("timing", {}).get("total_s", 0.0) for c in cells)
+    ran = [c for c in cells if "reused_from" not in c]
+    total = sum(c.get("timing", {}).get("total_s", 0.0) for c in ran)
     hardware = cells[0].get("hardware", {})
-    parts += ["", f"Total wall time {total / 3600:.2f} h on {hardware}."]
+    parts += ["", f"Total wall time of the {len(ran)} cells run here: {total / 3600:.2f} h on {hardware}."]
+    if len(ran) < len(cells):
+        reused = sum(c.get("timing", {}).get("total_s", 0.0) for c in cells if "reused_from" in c)
+        parts.append(
+            f"{len(cells) - len(ran)} cells were copied from identical cells of other folders "
+            f"(`--reuse`; their own runs took {reused / 3600:.2f} h)."
+        )
     out = folder / "report.md"
     out.write_text("\n".join(parts) + "\n")
     return out

@@ -66,3 +66,32 @@ def test_a_rows_ci_does_not_depend_on_the_other_rows(tmp_path: Path):
     _write_cell(tmp_path, "aaa_other", 100, 0, {k: v + 0.3 for k, v in scores.items()})
     with_other = next(r for r in summarize(load_cells(tmp_path)) if r["variant"] == "aug")
     assert (alone["delta_low"], alone["delta_high"]) == (with_other["delta_low"], with_other["delta_high"])
+
+
+def _set_params(root: Path, cell_id: str, params: dict, reused_from: str | None = None):
+    path = root / "cells" / cell_id / "result.json"
+    data = json.loads(path.read_text())
+    data["params"] = params
+    if reused_from:
+        data["reused_from"] = reused_from
+    path.write_text(json.dumps(data))
+
+
+def test_setting_figures_and_reused_wall_time(tmp_path: Path):
+    from planners.experiments.report import plot_against_setting
+
+    _write_cell(tmp_path, "baseline", 100, 0, {"a": 0.5})
+    _set_params(tmp_path, "baseline__size100__seed0", {"augment": False})
+    for name, tau, score in (("t01", 0.1, 0.4), ("t05", 0.5, 0.7), ("tinf", float("inf"), 0.6)):
+        _write_cell(tmp_path, name, 100, 0, {"a": score})
+        _set_params(tmp_path, f"{name}__size100__seed0", {"augment": True, "n_s": 1, "tau": tau}, "elsewhere")
+    rows = summarize(load_cells(tmp_path))
+    assert next(r for r in rows if r["variant"] == "tinf")["settings"] == {"n_s": 1, "tau": float("inf")}
+    assert "settings" not in next(r for r in rows if r["variant"] == "baseline")
+    # tau varies with n_s fixed: a figure; n_s never varies alone: none.
+    assert plot_against_setting(rows, "tau", tmp_path / "tau.png", "t") == tmp_path / "tau.png"
+    assert plot_against_setting(rows, "n_s", tmp_path / "ns.png", "t") is None
+    md = build_report(tmp_path).read_text()
+    assert "![score vs tau](score_vs_tau.png)" in md and "score_vs_n_s" not in md
+    # 1 cell ran here (10 s); 3 were copied from elsewhere (30 s), counted apart.
+    assert "the 1 cells run here: 0.00 h" in md and "3 cells were copied" in md and "took 0.01 h" in md
