@@ -106,12 +106,29 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) -> Path | None:
-    """Score (mean ± std) against a numeric axis, one line per variant; None if the axis does not vary."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save_score_figure(fig, ax, path: Path, title: str, **legend: Any) -> Path:
+    """Label the score axis, title, legend, save at 120 dpi and close."""
+    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
+    ax.set_title(title)
+    ax.legend(**legend)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _pyplot().close(fig)
+    return path
+
+
+def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) -> Path | None:
+    """Score (mean ± std) against a numeric axis, one line per variant; None if the axis does not vary."""
+    plt = _pyplot()
 
     series: dict[str, list[tuple[float, float, float]]] = defaultdict(list)
     for r in rows:
@@ -127,13 +144,7 @@ def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) 
     if axis == "size":
         ax.set_xscale("log")
     ax.set_xlabel(axis)
-    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
-    ax.set_title(title)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save_score_figure(fig, ax, path, title, fontsize=7)
 
 
 def _setting_label(value: Any) -> str:
@@ -146,10 +157,7 @@ def plot_against_setting(
     """Score (mean ± std) against one augmentation setting (``n_s``, ``tau``...) among variants whose
     other settings are equal, at each size; the baseline at that size as a dashed line. None if no group
     of variants differs in ``key`` alone (the paper's Fig. 4.2-4.3)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS - {"seed"})
     lines: dict[tuple, list[tuple[Any, float, float]]] = defaultdict(list)
@@ -175,22 +183,13 @@ def plot_against_setting(
     ax.set_xticks(range(len(values)))
     ax.set_xticklabels([_setting_label(v) for v in values])
     ax.set_xlabel(f"{key} (dashed: {baseline})")
-    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
-    ax.set_title(title)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save_score_figure(fig, ax, path, title, fontsize=6)
 
 
 def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     """Score (mean ± std over seeds) of every variant as bars, one group per setting of the other axes
     (the paper's ablation panels: N_s, tau, per-scene vs per-ego, filter sets)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
     groups = sorted({tuple(r.get(k) for k in axis_keys) for r in rows}, key=str)
@@ -210,13 +209,7 @@ def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     ax.set_xticklabels(
         [", ".join(f"{k}={v}" for k, v in zip(axis_keys, key, strict=True)) for key in groups], fontsize=7
     )
-    ax.set_ylabel("CLS-NR x100 (mean ± std over seeds)")
-    ax.set_title(title)
-    ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save_score_figure(fig, ax, path, title, fontsize=6, ncol=2)
 
 
 def build_report(folder: Path, baseline: str = "baseline") -> Path:
