@@ -64,6 +64,18 @@ class ClosedLoopConfig:
             raise ValueError(f"render_format must be 'png' or 'gif', got {self.render_format!r}")
 
 
+def log_batch_score(module: L.LightningModule, rows: Sequence[dict]) -> None:
+    """Log a test batch's mean CLS-NR (``test/batch_cls_nr``) to the progress bar, per step."""
+    module.log(
+        "test/batch_cls_nr",
+        float(sum(r["score"] for r in rows) / len(rows)),
+        batch_size=len(rows),
+        on_step=True,
+        on_epoch=False,
+        prog_bar=True,
+    )
+
+
 def safe_name(scenario_id: str) -> str:
     """A file-name-safe form of a scenario id (``@``, ``/`` and the like become ``_``)."""
     return re.sub(r"[^A-Za-z0-9._-]+", "_", scenario_id)

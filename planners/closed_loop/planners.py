@@ -9,7 +9,7 @@ from typing import Literal
 import lightning as L
 import torch
 
-from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester
+from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, log_batch_score
 from planners.rule_based import ConstantVelocityPolicy, LogReplayPolicy, PDMClosedPolicy
 from planners.sim.rollout import Policy
 from planners.sim.scenarios import ClosedLoopScenario
@@ -63,14 +63,7 @@ class ReferencePlannerModule(L.LightningModule):
 
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         rows = self.closed_loop.step(self.policy, batch)
-        self.log(
-            "test/batch_cls_nr",
-            float(sum(r["score"] for r in rows) / len(rows)),
-            batch_size=len(rows),
-            on_step=True,
-            on_epoch=False,
-            prog_bar=True,
-        )
+        log_batch_score(self, rows)
 
     def on_test_epoch_end(self) -> None:
         extra = {"planner": self.hparams.planner}

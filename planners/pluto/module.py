@@ -15,7 +15,7 @@ import lightning as L
 import torch
 from torch import nn
 
-from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learned_policy
+from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learned_policy, log_batch_score
 from planners.collate import ContrastiveBatch, PlutoBatch
 from planners.metrics.open_loop import MinADE, MinFDE, MissRate
 from planners.pluto.losses import (
@@ -269,14 +269,7 @@ class PlutoModule(L.LightningModule):
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         """One batched closed-loop rollout of the batch's scenarios with the argmax-scored plan."""
         rows = self.closed_loop.step(self.closed_loop_policy, batch)
-        self.log(
-            "test/batch_cls_nr",
-            float(sum(r["score"] for r in rows) / len(rows)),
-            batch_size=len(rows),
-            on_step=True,
-            on_epoch=False,
-            prog_bar=True,
-        )
+        log_batch_score(self, rows)
 
     def on_test_epoch_end(self) -> None:
         policy = self.closed_loop_policy
