@@ -102,17 +102,25 @@ def is_done(cell_dir: Path) -> bool:
 LOCATION_KEYS = {"variant", "test_paths", "test_split"}
 
 
-def test_set_fingerprint(folder: Path) -> str:
-    """sha256 of an experiment folder's test-set recipe (``grid.yaml`` key ``test_set``) and its
-    curated ``hard_split.yaml``; ``""`` when the folder has no generated test set."""
+def test_set_fingerprint(recipe: dict[str, Any] | None, folder: Path) -> str:
+    """sha256 of a test-set recipe (grid key ``test_set``) and, when it curates, the ``hard_split.yaml``
+    in ``folder``; ``""`` for a grid without a generated test set."""
+    if not recipe:
+        return ""
+    split = Path(folder) / HARD_SPLIT
+    curated = split.read_bytes() if "curate" in recipe and split.is_file() else b""
+    return hashlib.sha256(json.dumps(recipe, sort_keys=True).encode() + b"\0" + curated).hexdigest()
+
+
+def folder_test_set_fingerprint(folder: Path) -> str | None:
+    """:func:`test_set_fingerprint` of a finished experiment folder (from its copied ``grid.yaml``);
+    None when the folder has no ``grid.yaml``."""
     from planners.experiments.grid import load_grid
 
-    folder = Path(folder)
-    grid_file, split = folder / "grid.yaml", folder / HARD_SPLIT
-    if not grid_file.is_file() or not split.is_file():
-        return ""
-    recipe = json.dumps(load_grid(grid_file).test_set, sort_keys=True)
-    return hashlib.sha256(recipe.encode() + b"\0" + split.read_bytes()).hexdigest()
+    grid_file = Path(folder) / "grid.yaml"
+    if not grid_file.is_file():
+        return None
+    return test_set_fingerprint(load_grid(grid_file).test_set, folder)
 
 
 def training_settings(params: dict[str, Any]) -> str:
@@ -124,7 +132,7 @@ def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequen
     """The first finished cell folder under ``sources`` with the same training settings and test set."""
     want = training_settings(params)
     for source in sources:
-        if test_set_fingerprint(source) != test_fingerprint:
+        if folder_test_set_fingerprint(source) != test_fingerprint:
             continue
         for cell_json in sorted(Path(source).glob("cells/*/cell.json")):
             if not is_done(cell_json.parent):
@@ -176,12 +184,12 @@ def run_grid(
     cells: list[Cell] = [c for c in grid.cells if only is None or c.cell_id in only]
     status: dict[str, str] = {}
     todo = []
-    fingerprint = test_set_fingerprint(out)
+    fingerprint = test_set_fingerprint(grid.test_set, out)
     for cell in cells:
         cell_dir = out / "cells" / cell.cell_id
         if is_done(cell_dir):
             status[cell.cell_id] = "skipped"
-        elif reuse and (source := find_reusable(cell.params, fingerprint, reuse)) is not None:
+        elif reuse and (source := find_reusable({**cell.params, **test_settings}, fingerprint, reuse)) is not None:
             copy_reused(source, Cell(cell.cell_id, cell.variant, cell.axes, {**cell.params, **test_settings}), cell_dir)
             status[cell.cell_id] = "reused"
         else:

@@ -77,20 +77,22 @@ def _fake_test_set(folder: Path, split: str) -> None:
     """A finished experiment folder's test-set identity: its grid's recipe and curated split."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "grid.yaml").write_text(
-        "name: t\ntest_set:\n  generate: {n: 3, seed: 5}\naxes: {seed: [0]}\nvariants:\n- {name: baseline}\n"
+        "name: t\ntest_set:\n  generate: {n: 3, seed: 5}\n  curate: {keep: 1}\n"
+        "axes: {seed: [0]}\nvariants:\n- {name: baseline}\n"
     )
     (folder / "hard_split.yaml").write_text(split)
 
 
 def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
     from planners.experiments.grid import Cell
-    from planners.experiments.runner import copy_reused, find_reusable, test_set_fingerprint
+    from planners.experiments.runner import copy_reused, find_reusable, folder_test_set_fingerprint
 
     source, other_split = tmp_path / "source", tmp_path / "other"
     _fake_test_set(source, "scenarios: [a]\n")
     _fake_test_set(other_split, "scenarios: [b]\n")
-    fingerprint = test_set_fingerprint(source)
-    assert fingerprint and fingerprint != test_set_fingerprint(other_split)
+    fingerprint = folder_test_set_fingerprint(source)
+    assert fingerprint and fingerprint != folder_test_set_fingerprint(other_split)
+    assert folder_test_set_fingerprint(tmp_path / "no_grid_here") is None
     for folder in (source, other_split):
         done = Cell(
             "per_scene__seed0",
@@ -124,15 +126,25 @@ def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
 def test_run_grid_reuses_only_matching_cells(tmp_path: Path):
     spec = {
         "name": "t",
+        "test_set": {"generate": {"n": 3, "seed": 5}, "curate": {"keep": 1}},
         "axes": {"size": [10], "seed": [0]},
         "variants": [{"name": "baseline"}, {"name": "aug", "tau": 0.5}],
     }
     first = tmp_path / "first"
+    _fake_test_set(first, "scenarios: [a]\n")  # a finished test set, so no scenes are generated
+    (first / "test_scenes").mkdir()
+    (first / "test_scenes.done").write_text("ok\n")
     run_grid(expand_grid(spec), first, command=_fake_command(set()))
-    # A second grid names the same baseline differently and adds a new variant.
+    assert json.loads((first / "cells/baseline__size10__seed0/cell.json").read_text())["params"]["test_source"]
+    # A second grid names the same baseline differently and adds a new variant; its test set is copied.
     spec2 = {**spec, "variants": [{"name": "base"}, {"name": "aug_tau01", "tau": 0.1}]}
-    status = run_grid(expand_grid(spec2), tmp_path / "second", command=_fake_command(set()), reuse=[first])
+    second = tmp_path / "second"
+    status = run_grid(expand_grid(spec2), second, command=_fake_command(set()), reuse=[first])
     assert status == {"base__size10__seed0": "reused", "aug_tau01__size10__seed0": "done"}
+    assert (second / "test_scenes.done").read_text() == f"copied from {first}\n"
+    params = json.loads((second / "cells/base__size10__seed0/cell.json").read_text())["params"]
+    assert params["test_paths"] == [str(second / "test_scenes")]
+    assert params["test_split"] == str(second / "hard_split.yaml")
 
 
 def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
@@ -148,6 +160,11 @@ def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
     out = tmp_path / "out"
     out.mkdir()
     settings = prepare_test_set(grid, out, [tmp_path / "missing", source])
-    assert settings == {"test_source": "cache", "test_paths": [str(out / "test_scenes")]}
+    assert settings == {
+        "test_source": "cache",
+        "test_paths": [str(out / "test_scenes")],
+        "test_split": str(out / "hard_split.yaml"),
+    }
+    assert (out / "hard_split.yaml").read_text() == "scenarios: [a]\n"
     assert (out / "test_scenes" / "x.scene.npz").read_bytes() == b"scene"
     assert (out / "test_scenes.done").read_text() == f"copied from {source}\n"
