@@ -143,15 +143,15 @@ def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequen
 
 
 def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
-    """Copy a finished cell's results into ``cell_dir`` under this grid's cell id and variant name."""
+    """Copy a finished cell's results into ``cell_dir`` under this grid's cell id, variant name and
+    settings (the same training settings; this folder's test-set location)."""
     cell_dir.mkdir(parents=True, exist_ok=True)
     if (source / "scenarios.csv").is_file():
         shutil.copyfile(source / "scenarios.csv", cell_dir / "scenarios.csv")
-    (cell_dir / "cell.json").write_text(
-        json.dumps({**json.loads(cell.to_json()), "reused_from": str(source)}, indent=1)
-    )
     result = json.loads((source / RESULT_FILE).read_text())
-    result.update(cell_id=cell.cell_id, variant=cell.variant, reused_from=str(source))
+    origin = result.get("reused_from", str(source))  # a copy of a copy names the cell that ran
+    (cell_dir / "cell.json").write_text(json.dumps({**json.loads(cell.to_json()), "reused_from": origin}, indent=1))
+    result.update(cell_id=cell.cell_id, variant=cell.variant, params=cell.params, reused_from=origin)
     (cell_dir / RESULT_FILE).write_text(json.dumps(result, indent=1))  # last: marks the cell finished
 
 

@@ -121,6 +121,11 @@ def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
     assert result["reused_from"] == str(source / "cells/per_scene__seed0")
     assert (target / "scenarios.csv").read_text() == "scenario_id,score\ns1,0.25\n"
     assert json.loads((target / "cell.json").read_text())["params"]["variant"] == "ns1"
+    assert result["params"] == params
+    # A copy of the copy still names the cell that ran.
+    again = tmp_path / "third" / "cells" / "x__seed0"
+    copy_reused(target, Cell("x__seed0", "x", {"seed": 0}, params), again)
+    assert json.loads((again / "result.json").read_text())["reused_from"] == str(source / "cells/per_scene__seed0")
 
 
 def test_run_grid_reuses_only_matching_cells(tmp_path: Path):
