@@ -58,7 +58,10 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
         row: dict[str, Any] = {"variant": variant, **dict(axes), "seeds": len(members)}
         params = members[0].get("params", {})
         if params.get("augment"):
-            row["settings"] = {k: params[k] for k in SETTING_KEYS if k in params}
+            # "inf" as a string: summary.json stays strict JSON (no Infinity literal).
+            row["settings"] = {
+                k: "inf" if params[k] == float("inf") else params[k] for k in SETTING_KEYS if k in params
+            }
         for key in TABLE_COLUMNS:
             vals = np.asarray([m["summary"][key] for m in members if key in m["summary"]], float) * 100.0
             row[key], row[f"{key}_std"] = mean_std(vals)
@@ -148,7 +151,7 @@ def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) 
 
 
 def _setting_label(value: Any) -> str:
-    return "inf (uniform)" if value == float("inf") else str(value)
+    return "inf (uniform)" if float(value) == float("inf") else str(value)
 
 
 def plot_against_setting(

@@ -86,12 +86,13 @@ def test_setting_figures_and_reused_wall_time(tmp_path: Path):
         _write_cell(tmp_path, name, 100, 0, {"a": score})
         _set_params(tmp_path, f"{name}__size100__seed0", {"augment": True, "n_s": 1, "tau": tau}, "elsewhere")
     rows = summarize(load_cells(tmp_path))
-    assert next(r for r in rows if r["variant"] == "tinf")["settings"] == {"n_s": 1, "tau": float("inf")}
+    assert next(r for r in rows if r["variant"] == "tinf")["settings"] == {"n_s": 1, "tau": "inf"}
     assert "settings" not in next(r for r in rows if r["variant"] == "baseline")
     # tau varies with n_s fixed: a figure; n_s never varies alone: none.
     assert plot_against_setting(rows, "tau", tmp_path / "tau.png", "t") == tmp_path / "tau.png"
     assert plot_against_setting(rows, "n_s", tmp_path / "ns.png", "t") is None
     md = build_report(tmp_path).read_text()
+    json.loads((tmp_path / "summary.json").read_text(), parse_constant=lambda c: pytest.fail(f"non-JSON {c}"))
     assert "![score vs tau](score_vs_tau.png)" in md and "score_vs_n_s" not in md
     # 1 cell ran here (10 s); 3 were copied from elsewhere (30 s), counted apart.
     assert "the 1 cells run here: 0.00 h" in md and "3 cells were copied" in md and "took 0.01 h" in md
