@@ -79,7 +79,11 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
                 diff = None
             if diff is not None:
                 row.update(
-                    delta=diff.mean * 100, delta_low=diff.low * 100, delta_high=diff.high * 100, verdict=diff.verdict
+                    delta=diff.mean * 100,
+                    delta_low=diff.low * 100,
+                    delta_high=diff.high * 100,
+                    verdict=diff.verdict,
+                    delta_by_seed=[d * 100 for d in diff.per_seed],
                 )
         rows.append(row)
     return rows
@@ -88,22 +92,24 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
 _NON_AXIS_KEYS = (
     set(TABLE_COLUMNS)
     | {f"{k}_std" for k in TABLE_COLUMNS}
-    | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings"}
+    | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings", "delta_by_seed"}
 )
 
 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI."""
+    """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI and each seed's Δ."""
     axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
-    head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values()) + ["Δ score (95 % CI)", "wall (s)"]
+    head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values())
+    head += ["Δ score (95 % CI)", "Δ per seed", "wall (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], str(r["seeds"])]
         cells += [f"{r[k]:.2f} ± {r[f'{k}_std']:.2f}" for k in TABLE_COLUMNS]
         if "delta" in r:
             cells.append(f"{r['delta']:+.2f} [{r['delta_low']:+.2f}, {r['delta_high']:+.2f}] {r['verdict']}")
+            cells.append(" / ".join(f"{d:+.1f}" for d in r["delta_by_seed"]))
         else:
-            cells.append("")
+            cells += ["", ""]
         cells.append(f"{r['wall_s']:.0f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

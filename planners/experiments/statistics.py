@@ -10,13 +10,15 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PairedDifference:
-    """Mean difference (variant - baseline) and its bootstrap CI, in the scores' units."""
+    """Mean difference (variant - baseline) and its bootstrap CI, in the scores' units; ``per_seed`` holds
+    each shared seed's mean difference (seed order), the training-run spread the CI does not resample."""
 
     mean: float
     low: float
     high: float
     num_seeds: int
     num_scenarios: int
+    per_seed: tuple[float, ...] = ()
 
     @property
     def verdict(self) -> str:
@@ -68,4 +70,5 @@ def paired_bootstrap(
     boot /= len(diffs)
     alpha = (1.0 - confidence) / 2.0
     low, high = np.quantile(boot, [alpha, 1.0 - alpha])
-    return PairedDifference(point, float(low), float(high), len(seeds), int(sum(len(d) for d in diffs)))
+    per_seed = tuple(float(d.mean()) for d in diffs)
+    return PairedDifference(point, float(low), float(high), len(seeds), int(sum(len(d) for d in diffs)), per_seed)

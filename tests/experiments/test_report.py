@@ -39,6 +39,7 @@ def test_summary_means_and_paired_delta(tmp_path: Path):
     assert base["score"] == pytest.approx(35.0) and base["score_std"] == pytest.approx(7.0710678, rel=1e-6)
     assert aug["delta"] == pytest.approx(10.0) and aug["verdict"] == "better"
     assert aug["delta_low"] == pytest.approx(10.0) and aug["seeds"] == 2
+    assert aug["delta_by_seed"] == pytest.approx([10.0, 10.0])
     assert "delta" not in base
 
 
@@ -48,7 +49,7 @@ def test_build_report_writes_markdown_and_figure(tmp_path: Path):
         _write_cell(tmp_path, "aug", size, 0, {"a": 0.6, "b": 0.6})
     md = build_report(tmp_path).read_text()
     assert "| size | variant | seeds | Score |" in md
-    assert "+5.00" in md
+    assert "+5.00" in md and "| +5.0 |" in md  # the CI, then the one seed's Δ
     assert (tmp_path / "score_vs_size.png").is_file() and (tmp_path / "score_by_variant.png").is_file()
 
 

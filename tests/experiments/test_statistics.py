@@ -41,3 +41,11 @@ def test_unpaired_input_is_rejected():
         paired_bootstrap({0: {"a": 1.0}}, {1: {"a": 1.0}}, rng=np.random.default_rng(0))
     with pytest.raises(ValueError, match="seed 0: no test scenario"):
         paired_bootstrap({0: {"a": 1.0}}, {0: {"b": 1.0}}, rng=np.random.default_rng(0))
+
+
+def test_per_seed_differences_are_each_seeds_mean_gap():
+    base = {0: {"a": 0.5, "b": 0.7}, 2: {"a": 0.1, "b": 0.9}, 5: {"a": 0.3}}
+    var = {0: {"a": 0.7, "b": 0.7}, 2: {"a": 0.0, "b": 0.6}}  # seed 0: +0.1; seed 2: (-0.1 - 0.3) / 2 = -0.2
+    diff = paired_bootstrap(var, base, rng=np.random.default_rng(0))
+    assert diff.per_seed == pytest.approx((0.1, -0.2))
+    assert diff.mean == pytest.approx(-0.05) and diff.num_seeds == 2
