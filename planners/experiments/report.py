@@ -71,9 +71,11 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
             by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
             by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
             try:
-                # One generator per comparison, from (seed, variant, axes): a row's CI does not depend on
-                # which other variants are in the folder.
-                key = zlib.crc32(f"{variant}|{sorted(axes)}".encode())
+                # One generator per comparison, from (seed, what the variant is, axes): a row's CI does not
+                # depend on which other variants are in the folder, nor on the name a grid gives the variant
+                # (the same cells reused under two names get the same CI).
+                what = json.dumps(row["settings"], sort_keys=True) if "settings" in row else variant
+                key = zlib.crc32(f"{what}|{sorted(axes)}".encode())
                 diff = paired_bootstrap(by_seed_v, by_seed_b, rng=np.random.default_rng([seed, key]))
             except ValueError:
                 diff = None

@@ -97,3 +97,15 @@ def test_setting_figures_and_reused_wall_time(tmp_path: Path):
     assert "![score vs tau](score_vs_tau.png)" in md and "score_vs_n_s" not in md
     # 1 cell ran here (10 s); 3 were copied from elsewhere (30 s), counted apart.
     assert "the 1 cells run here: 0.00 h" in md and "3 cells were copied" in md and "took 0.01 h" in md
+
+
+def test_the_same_cells_under_another_name_get_the_same_ci(tmp_path: Path):
+    scores = {"a": 0.2, "b": 0.4, "c": 0.9, "d": 0.1}
+    found = []
+    for folder, name in ((tmp_path / "one", "per_scene"), (tmp_path / "two", "ns1_tau0.5")):
+        for seed in (0, 1):
+            _write_cell(folder, "baseline", 100, seed, scores)
+            _write_cell(folder, name, 100, seed, {k: v + (0.1 if k in "ab" else -0.05) for k, v in scores.items()})
+            _set_params(folder, f"{name}__size100__seed{seed}", {"augment": True, "n_s": 1, "tau": 0.5})
+        found.append(next(r for r in summarize(load_cells(folder)) if r["variant"] == name))
+    assert (found[0]["delta_low"], found[0]["delta_high"]) == (found[1]["delta_low"], found[1]["delta_high"])
