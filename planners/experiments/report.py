@@ -223,24 +223,28 @@ def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     return _save_score_figure(fig, ax, path, title, fontsize=6, ncol=2)
 
 
-def build_report(folder: Path, baseline: str = "baseline") -> Path:
-    """Write ``report.md``, ``summary.json`` and figures into ``folder``; returns the Markdown path."""
+def build_report(folder: Path, baseline: str = "baseline", out: Path | None = None) -> Path:
+    """Write ``report.md``, ``summary.json`` and figures into ``out`` (default ``folder``); returns the
+    Markdown path. ``baseline`` names the variant every other is compared with."""
     folder = Path(folder)
+    out = folder if out is None else Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     cells = load_cells(folder)
     if not cells:
         raise FileNotFoundError(f"no finished cell under {folder / 'cells'}")
     rows = summarize(cells, baseline)
-    (folder / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
-    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells.", "", markdown_table(rows), ""]
+    (out / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
+    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`.", ""]
+    parts += [markdown_table(rows), ""]
     for axis in ("size",):
-        fig = plot_against(rows, axis, folder / f"score_vs_{axis}.png", f"score vs {axis}")
+        fig = plot_against(rows, axis, out / f"score_vs_{axis}.png", f"score vs {axis}")
         if fig is not None:
             parts.append(f"![score vs {axis}]({fig.name})")
     for key in ("n_s", "tau"):
-        fig = plot_against_setting(rows, key, folder / f"score_vs_{key}.png", f"score vs {key}", baseline)
+        fig = plot_against_setting(rows, key, out / f"score_vs_{key}.png", f"score vs {key}", baseline)
         if fig is not None:
             parts.append(f"![score vs {key}]({fig.name})")
-    bars = plot_variants(rows, folder / "score_by_variant.png", f"{folder.name}: score by variant")
+    bars = plot_variants(rows, out / "score_by_variant.png", f"{folder.name}: score by variant")
     parts.append(f"![score by variant]({bars.name})")
     ran = [c for c in cells if "reused_from" not in c]
     total = sum(c.get("timing", {}).get("total_s", 0.0) for c in ran)
@@ -252,6 +256,6 @@ def build_report(folder: Path, baseline: str = "baseline") -> Path:
             f"{len(cells) - len(ran)} cells were copied from identical cells of other folders "
             f"(`--reuse`; their own runs took {reused / 3600:.2f} h)."
         )
-    out = folder / "report.md"
-    out.write_text("\n".join(parts) + "\n")
-    return out
+    report = out / "report.md"
+    report.write_text("\n".join(parts) + "\n")
+    return report

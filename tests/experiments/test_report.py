@@ -109,3 +109,15 @@ def test_the_same_cells_under_another_name_get_the_same_ci(tmp_path: Path):
             _set_params(folder, f"{name}__size100__seed{seed}", {"augment": True, "n_s": 1, "tau": 0.5})
         found.append(next(r for r in summarize(load_cells(folder)) if r["variant"] == name))
     assert (found[0]["delta_low"], found[0]["delta_high"]) == (found[1]["delta_low"], found[1]["delta_high"])
+
+
+def test_report_against_another_variant_into_another_folder(tmp_path: Path):
+    for seed in (0, 1):
+        _write_cell(tmp_path / "runs", "baseline", 100, seed, {"a": 0.2, "b": 0.4})
+        _write_cell(tmp_path / "runs", "hd", 100, seed, {"a": 0.3, "b": 0.4})
+        _write_cell(tmp_path / "runs", "jerk", 100, seed, {"a": 0.5, "b": 0.6})
+    md = build_report(tmp_path / "runs", baseline="hd", out=tmp_path / "vs_hd").read_text()
+    rows = {r["variant"]: r for r in json.loads((tmp_path / "vs_hd" / "summary.json").read_text())}
+    assert rows["jerk"]["delta"] == pytest.approx(20.0) and rows["baseline"]["delta"] == pytest.approx(-5.0)
+    assert "delta" not in rows["hd"] and "against `hd`" in md
+    assert not (tmp_path / "runs" / "report.md").exists()
