@@ -23,6 +23,7 @@ from surround_aug.selection import (
     filtered_probabilities,
     select_rows,
 )
+from surround_aug.selection.criteria import WEIGHTS
 
 
 def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +34,13 @@ def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--radius", type=float, default=50.0, help="Eq. 1 radius around the expert, m (default 50)")
     parser.add_argument(
         "--filters", default="", help="comma list of disp,ttc,comf applied before the draw (default: none)"
+    )
+    parser.add_argument(
+        "--weight",
+        choices=WEIGHTS,
+        default="heading_deviation",
+        help="the softmax's score: the paper's heading deviation (rad), or jerk (m/s^2) / interaction (s); "
+        "tau is in its units (default heading_deviation)",
     )
     parser.add_argument("--d-min", type=float, default=3.0, help="displacement filter, m (default 3)")
     parser.add_argument("--k-comf", type=int, default=5, help="max comfort violations (default 5)")
@@ -67,7 +75,11 @@ def selection_config_from_args(args: argparse.Namespace) -> SelectionConfig:
         args.filters, d_min=args.d_min, k_comf=args.k_comf, k_ttc=args.k_ttc, comfort_mode=args.comfort_mode
     )
     return SelectionConfig(
-        radius=args.radius, observed=args.observed, drivable_tolerance=args.drivable_tolerance, filters=filters
+        radius=args.radius,
+        observed=args.observed,
+        drivable_tolerance=args.drivable_tolerance,
+        filters=filters,
+        weight=args.weight,
     )
 
 

@@ -53,6 +53,9 @@ class SelectionSummary:
         other_ttc, other_comf: ``(K,)`` int violation counts of the pool.
         other_passes: ``(K,)`` bool, kept by the enabled filters.
         history_steps: steps each count is over.
+        pool_weight, sampled_weight: ``(K,)`` / ``(S,)`` the configured selection weight (its units).
+        top_probability: ``(N,)`` the largest draw probability of each sample with a filter-passing vehicle
+            (1 / pool size when uniform, near 1 when the softmax is peaked).
     """
 
     observed_h: np.ndarray
@@ -67,6 +70,9 @@ class SelectionSummary:
     history_steps: int
     num_scenes: int
     num_samples: int
+    pool_weight: np.ndarray
+    sampled_weight: np.ndarray
+    top_probability: np.ndarray
 
 
 def summarize(
@@ -80,13 +86,19 @@ def summarize(
 ) -> SelectionSummary:
     """One pass over every sample: pool statistics, expert statistics and the draws."""
     scenes = list(scenes)
-    acc: dict[str, list] = {k: [] for k in ("obs", "samp", "pool", "eh", "et", "ec", "ot", "oc", "op")}
+    keys = ("obs", "samp", "pool", "eh", "et", "ec", "ot", "oc", "op", "pw", "sw", "pmax")
+    acc: dict[str, list] = {k: [] for k in keys}
     n = 0
     for index, _, sample in iter_samples(scenes, window, limit):
         sel = select_sample(index, sample, config, tau, n_s, seed)
         st = sel.stats
         acc["obs"].append(st.observed_heading_deviation)
-        acc["samp"].append(st.heading_deviation[np.searchsorted(st.rows, sel.selected)])
+        picked = np.searchsorted(st.rows, sel.selected)
+        acc["samp"].append(st.heading_deviation[picked])
+        acc["pw"].append(st.selection_weight)
+        acc["sw"].append(st.selection_weight[picked])
+        if sel.probabilities.size and sel.probabilities.max() > 0:
+            acc["pmax"].append([sel.probabilities.max()])
         acc["pool"].append(st.heading_deviation)
         acc["eh"].append([st.expert_heading_deviation])
         acc["et"].append([st.expert_ttc_violations])
@@ -110,6 +122,9 @@ def summarize(
         history_steps=window.history_steps,
         num_scenes=len(scenes),
         num_samples=n,
+        pool_weight=cat["pw"].astype(float),
+        sampled_weight=cat["sw"].astype(float),
+        top_probability=cat["pmax"].astype(float),
     )
 
 
@@ -158,6 +173,12 @@ def summary_numbers(summary: SelectionSummary, config: SelectionConfig, tau: flo
         "config": config.to_dict(),
         "fingerprint": config.fingerprint(),
         "h": {"observed": q(s.observed_h), "pool": q(s.pool_h), "sampled": q(s.sampled_h), "expert": q(s.expert_h)},
+        "selection_weight": {
+            "name": config.weight,
+            "pool": q(s.pool_weight),
+            "sampled": q(s.sampled_weight),
+            "top_probability": q(s.top_probability),
+        },
         "ttc": {
             "expert": _rates(s.expert_ttc, s.history_steps, f.k_ttc),
             "others": _rates(s.other_ttc, s.history_steps, f.k_ttc),
@@ -270,12 +291,15 @@ def run(args: argparse.Namespace) -> int:
     numbers = summary_numbers(summary, config, args.tau, args.n_s)
     for path in write_outputs(summary, numbers, Path(args.out), args.prefix):
         print(path)
-    h, t, c = numbers["h"], numbers["ttc"], numbers["comfort"]
+    h, t, c, w = numbers["h"], numbers["ttc"], numbers["comfort"], numbers["selection_weight"]
     print(
         f"{numbers['samples']} samples from {numbers['scenes']} scenes; observed h mean "
         f"{h['observed'].get('mean', float('nan')):.3f} rad vs sampled {h['sampled'].get('mean', float('nan')):.3f}; "
         f"TTC violation step rate experts {t['expert']['violation_step_rate']:.4f} vs others "
         f"{t['others']['violation_step_rate']:.4f}; comfort ({c['mode']}) experts "
-        f"{c['expert']['violation_step_rate']:.4f} vs others {c['others']['violation_step_rate']:.4f}"
+        f"{c['expert']['violation_step_rate']:.4f} vs others {c['others']['violation_step_rate']:.4f}; "
+        f"weight {w['name']} pool mean {w['pool'].get('mean', float('nan')):.4g} vs sampled "
+        f"{w['sampled'].get('mean', float('nan')):.4g}, top draw probability "
+        f"{w['top_probability'].get('mean', float('nan')):.3f}"
     )
     return 0

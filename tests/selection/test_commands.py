@@ -72,3 +72,23 @@ def test_stats_writes_figures_and_numbers(scene_dir, tmp_path, capsys):
     with (out / "t_violations.csv").open() as fh:
         viol = [r for r in csv.DictReader(fh) if r["metric"] == "ttc" and r["violating_steps"] == "21"]
     assert viol[0]["others"] == "2" and viol[0]["experts"] == "0"
+
+
+def test_stats_reports_the_configured_weight(scene_dir, tmp_path):
+    def numbers(*extra: str) -> dict:
+        out = tmp_path / "_".join(extra)
+        assert main(["stats", str(scene_dir), *WINDOW_ARGS, "--out", str(out), *extra]) == 0
+        return json.loads((out / "selection_stats.json").read_text())
+
+    heading = numbers("--tau", "inf")
+    weight = heading["selection_weight"]
+    # The default weight is h itself; uniform over the 3-vehicle pools -> the top probability is 1/3.
+    assert weight["name"] == "heading_deviation" and weight["pool"] == heading["h"]["pool"]
+    assert weight["top_probability"]["mean"] == pytest.approx(1 / 3)
+    jerk = numbers("--tau", "inf", "--weight", "jerk")["selection_weight"]
+    assert jerk["name"] == "jerk" and jerk["pool"]["n"] == weight["pool"]["n"]
+    assert jerk["pool"]["mean"] != pytest.approx(weight["pool"]["mean"])
+    # Only vehicle 1 passes disp + ttc: it takes all the probability whatever the weight.
+    assert numbers("--filters", "disp,ttc", "--weight", "interaction")["selection_weight"]["top_probability"][
+        "mean"
+    ] == pytest.approx(1.0)
