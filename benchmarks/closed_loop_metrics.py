@@ -38,8 +38,11 @@ def main() -> None:
         scores.append(score_episode(e)["score"])
         times.append(time.perf_counter() - t)
     out = {
-        "windows_tagged": rep.windows, "tag_seconds": tag_s, "episodes": len(episodes),
-        "score_episode_median_s": float(np.median(times)), "log_replay_cls_nr": float(np.mean(scores)),
+        "windows_tagged": rep.windows,
+        "tag_seconds": tag_s,
+        "episodes": len(episodes),
+        "score_episode_median_s": float(np.median(times)),
+        "log_replay_cls_nr": float(np.mean(scores)),
         "log_replay_scores": scores,
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -59,12 +59,19 @@ def handmade_scenes(n: int, agents: int = 20, seed: int = 0, num_steps: int = 10
         cut[0] = False
         valid[cut, : num_steps // 3] = False
         tracks = AgentTracks(
-            position=pos, heading=np.arctan2(vel[..., 1], vel[..., 0]), velocity=vel,
-            size=np.broadcast_to([4.8, 2.0], (agents, num_steps, 2)).copy(), valid=valid,
-            agent_type=np.ones(agents, np.int8), track_id=np.asarray([f"{k}-{i}" for i in range(agents)]),
+            position=pos,
+            heading=np.arctan2(vel[..., 1], vel[..., 0]),
+            velocity=vel,
+            size=np.broadcast_to([4.8, 2.0], (agents, num_steps, 2)).copy(),
+            valid=valid,
+            agent_type=np.ones(agents, np.int8),
+            track_id=np.asarray([f"{k}-{i}" for i in range(agents)]),
         )
-        scenes.append(scene_from_tracks(tracks, road, dt=0.1, expert_index=0, scene_id=f"hand-{k:05d}",
-                                        route_lanes=np.asarray([0], np.int64)))
+        scenes.append(
+            scene_from_tracks(
+                tracks, road, dt=0.1, expert_index=0, scene_id=f"hand-{k:05d}", route_lanes=np.asarray([0], np.int64)
+            )
+        )
     return scenes
 
 

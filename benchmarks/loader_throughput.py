@@ -58,8 +58,14 @@ def items_per_s(ds: Dataset, workers: int, batch: int, collate, seed: int) -> fl
     """Steady-state items/s of one shuffled epoch: timed from the first batch (worker start-up excluded)."""
     import torch
 
-    loader = DataLoader(ds, batch_size=batch, shuffle=True, num_workers=workers, collate_fn=collate,
-                        generator=torch.Generator().manual_seed(seed))
+    loader = DataLoader(
+        ds,
+        batch_size=batch,
+        shuffle=True,
+        num_workers=workers,
+        collate_fn=collate,
+        generator=torch.Generator().manual_seed(seed),
+    )
     it = iter(loader)
     next(it)
     t0 = time.perf_counter()
@@ -74,9 +80,11 @@ def per_item_ms(plain: Featurized, aug: SurroundAugDataset, rounds: int = 2, see
     nearly every item reads its scene from disk on both sides.
     """
     rng = np.random.default_rng(seed)
-    kinds = {"plain": (plain, np.arange(len(plain))),
-             "aug_original": (aug, np.arange(aug.num_originals)),
-             "aug_augmented": (aug, np.arange(aug.num_originals, len(aug)))}
+    kinds = {
+        "plain": (plain, np.arange(len(plain))),
+        "aug_original": (aug, np.arange(aug.num_originals)),
+        "aug_augmented": (aug, np.arange(aug.num_originals, len(aug))),
+    }
     n = max(len(items) for _, items in kinds.values())
     orders = {k: rng.permutation(np.resize(items, n * rounds)) for k, (_, items) in kinds.items() if len(items)}
     times: dict[str, list[float]] = {k: [] for k in orders}
@@ -103,8 +111,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         paths = write_scenes(scenes, tmp)
         plain = Featurized(CachedSceneDataset(paths, WINDOW, cache_size=8), transform)
-        aug = SurroundAugDataset(CachedSceneDataset(paths, WINDOW, cache_size=8), PerScene(1), transform=transform,
-                                 progress=False)
+        aug = SurroundAugDataset(
+            CachedSceneDataset(paths, WINDOW, cache_size=8), PerScene(1), transform=transform, progress=False
+        )
         items_per_s(plain, args.workers, args.batch, collate, 0)  # warm-up (page cache, imports)
         plain_rates, aug_rates = [], []
         for r in range(args.repeats):  # alternate the two sides

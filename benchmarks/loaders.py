@@ -46,14 +46,29 @@ def main(argv: list[str] | None = None) -> int:
             cached = write_scene(scene, Path(tmp))
             xml_s = _median_time(lambda f=f: load_commonroad(f), args.repeats)
             npz_s = _median_time(lambda c=cached: read_scene(c), args.repeats)
-            rows.append({"file": f.name, "agents": scene.num_agents, "steps": scene.num_steps,
-                         "lanes": scene.map.num_lanes, "xml_s": xml_s, "cache_s": npz_s, "ratio": xml_s / npz_s,
-                         "cache_bytes": cached.stat().st_size})
+            rows.append(
+                {
+                    "file": f.name,
+                    "agents": scene.num_agents,
+                    "steps": scene.num_steps,
+                    "lanes": scene.map.num_lanes,
+                    "xml_s": xml_s,
+                    "cache_s": npz_s,
+                    "ratio": xml_s / npz_s,
+                    "cache_bytes": cached.stat().st_size,
+                }
+            )
     xml_med = statistics.median(r["xml_s"] for r in rows)
     npz_med = statistics.median(r["cache_s"] for r in rows)
     ratio_med = statistics.median(r["ratio"] for r in rows)
-    summary = {"files": len(rows), "repeats": args.repeats, "xml_median_s": xml_med, "cache_median_s": npz_med,
-               "median_ratio": ratio_med, "rows": rows}
+    summary = {
+        "files": len(rows),
+        "repeats": args.repeats,
+        "xml_median_s": xml_med,
+        "cache_median_s": npz_med,
+        "median_ratio": ratio_med,
+        "rows": rows,
+    }
     print(f"{len(rows)} CommonRoad files (largest first), median of {args.repeats}:")
     print(f"  XML parse  median {xml_med * 1e3:8.1f} ms/scene")
     print(f"  npz cache  median {npz_med * 1e3:8.1f} ms/scene")

@@ -103,9 +103,7 @@ def main() -> int:
         "reframe_us": _median_us(lambda: reframe(sample, tf), args.runs),
         "recenter_on_row0_us": _median_us(lambda: recenter_on(sample, 0), args.runs),
         "recenter_on_row7_us": _median_us(lambda: recenter_on(sample, row), match_runs),
-        "match_route_us": _median_us(
-            lambda: match_route(sample.map, tr.position[row], tr.heading[row]), match_runs
-        ),
+        "match_route_us": _median_us(lambda: match_route(sample.map, tr.position[row], tr.heading[row]), match_runs),
         "naive_se2_loop_us": _median_us(lambda: naive_reframe(sample, tf), max(20, args.runs // 10)),
         "runs": args.runs,
         "sizes": {"agents": 49, "steps": 101, "lanes": 150, "points_per_polyline": 21},

@@ -32,10 +32,20 @@ from planners.pluto.module import PlutoModule, decay_groups
 
 def _data(args: argparse.Namespace, augment: bool) -> DrivingDataModule:
     dm = DrivingDataModule(
-        num_scenes=args.num_scenes, seed=0, batch_size=args.batch_size, num_workers=args.num_workers,
-        stride=args.stride, augment=augment, val_fraction=0.1, test_fraction=0.1, max_agents=args.max_agents,
-        max_polygons=args.max_polygons, points_per_polyline=args.points_per_polyline,
-        ref_line_spacing=args.ref_line_spacing, max_ref_points=args.max_ref_points, max_ref_lines=4,
+        num_scenes=args.num_scenes,
+        seed=0,
+        batch_size=args.batch_size,
+        num_workers=args.num_workers,
+        stride=args.stride,
+        augment=augment,
+        val_fraction=0.1,
+        test_fraction=0.1,
+        max_agents=args.max_agents,
+        max_polygons=args.max_polygons,
+        points_per_polyline=args.points_per_polyline,
+        ref_line_spacing=args.ref_line_spacing,
+        max_ref_points=args.max_ref_points,
+        max_ref_lines=4,
     )
     dm.setup("fit")
     return dm
@@ -127,12 +137,15 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
 
-    loaders = {name: _data(args, augment).train_dataloader() for name, augment in (("baseline", False),
-                                                                                    ("augmented", True))}
+    loaders = {
+        name: _data(args, augment).train_dataloader() for name, augment in (("baseline", False), ("augmented", True))
+    }
     for name, loader in loaders.items():
         if len(loader) <= args.steps:
-            parser.error(f"the {name} loader has {len(loader)} batches per epoch, {args.steps + 1} are needed: "
-                         "raise --num-scenes or lower --stride")
+            parser.error(
+                f"the {name} loader has {len(loader)} batches per epoch, {args.steps + 1} are needed: "
+                "raise --num-scenes or lower --stride"
+            )
     rates: dict[str, list[float]] = {name: [] for name in loaders}  # per step, pooled over repeats
     loader_rates: dict[str, list[float]] = {name: [] for name in loaders}
     single_rates: dict[str, list[float]] = {name: [] for name in loaders}
@@ -141,21 +154,28 @@ def main() -> None:
         for name, values in _interleaved_steps(steppers, loaders, args.steps).items():
             rates[name] += values
         for name, loader in loaders.items():  # each alone, as in a training run (one loader, one worker)
-            single = _interleaved_steps({name: _Stepper(args.preset, args.device, args.bf16)}, {name: loader},
-                                        args.steps)
+            single = _interleaved_steps(
+                {name: _Stepper(args.preset, args.device, args.bf16)}, {name: loader}, args.steps
+            )
             single_rates[name] += single[name]
             loader_rates[name].append(_loader_rate(loader, args.steps))
     medians = {name: statistics.median(v) for name, v in rates.items()}
     loader_medians = {name: statistics.median(v) for name, v in loader_rates.items()}
     ratio = medians["augmented"] / medians["baseline"]
-    print(f"with augmentation vs without ({args.preset} preset, batch {args.batch_size}, {args.num_workers} workers, "
-          f"{args.device}): {medians['augmented']:.1f} vs {medians['baseline']:.1f} samples/s, ratio {ratio:.3f} "
-          f"(goal >= 0.95)")
+    print(
+        f"with augmentation vs without ({args.preset} preset, batch {args.batch_size}, {args.num_workers} workers, "
+        f"{args.device}): {medians['augmented']:.1f} vs {medians['baseline']:.1f} samples/s, ratio {ratio:.3f} "
+        f"(goal >= 0.95)"
+    )
     single = {name: statistics.median(v) for name, v in single_rates.items()}
-    print(f"each loader alone in its own run (full step): augmented {single['augmented']:.1f}, baseline "
-          f"{single['baseline']:.1f} samples/s (goal >= 100)")
-    print(f"loaders alone: augmented {loader_medians['augmented']:.1f}, baseline {loader_medians['baseline']:.1f} "
-          "samples/s")
+    print(
+        f"each loader alone in its own run (full step): augmented {single['augmented']:.1f}, baseline "
+        f"{single['baseline']:.1f} samples/s (goal >= 100)"
+    )
+    print(
+        f"loaders alone: augmented {loader_medians['augmented']:.1f}, baseline {loader_medians['baseline']:.1f} "
+        "samples/s"
+    )
 
     fetched = [b for b, _ in zip(loaders["baseline"], range(args.steps + 1), strict=False)]
     presets = {}
@@ -164,17 +184,28 @@ def main() -> None:
         for _ in range(args.repeats):
             stepper = _Stepper(preset, args.device, args.bf16)
             values += _train_steps(stepper, fetched, args.steps)
-        presets[preset] = {"samples_per_s": statistics.median(values), "step_rates": values,
-                           "parameters": stepper.module.net.num_parameters()}
-        print(f"preset {preset} ({presets[preset]['parameters'] / 1e6:.2f} M params, model step only): "
-              f"{presets[preset]['samples_per_s']:.1f} samples/s")
+        presets[preset] = {
+            "samples_per_s": statistics.median(values),
+            "step_rates": values,
+            "parameters": stepper.module.net.num_parameters(),
+        }
+        print(
+            f"preset {preset} ({presets[preset]['parameters'] / 1e6:.2f} M params, model step only): "
+            f"{presets[preset]['samples_per_s']:.1f} samples/s"
+        )
     result = {
         "args": {k: str(v) for k, v in vars(args).items()},
-        "augmentation": {"baseline_samples_per_s": medians["baseline"], "augmented_samples_per_s":
-                         medians["augmented"], "ratio": ratio, "step_rates": rates,
-                         "single_loader_full_step_samples_per_s": single, "single_loader_step_rates": single_rates,
-                         "loader_only_samples_per_s": loader_medians, "loader_only_runs": loader_rates,
-                         "batches_per_epoch": {name: len(loader) for name, loader in loaders.items()}},
+        "augmentation": {
+            "baseline_samples_per_s": medians["baseline"],
+            "augmented_samples_per_s": medians["augmented"],
+            "ratio": ratio,
+            "step_rates": rates,
+            "single_loader_full_step_samples_per_s": single,
+            "single_loader_step_rates": single_rates,
+            "loader_only_samples_per_s": loader_medians,
+            "loader_only_runs": loader_rates,
+            "batches_per_epoch": {name: len(loader) for name, loader in loaders.items()},
+        },
         "presets": presets,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)

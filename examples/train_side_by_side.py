@@ -21,14 +21,31 @@ KEYS = ("val/loss", "val/reg_loss", "val/cls_loss", "val/min_ade", "val/min_fde"
 def run(augment: bool, args: argparse.Namespace) -> dict[str, float]:
     L.seed_everything(args.seed, verbose=False)
     data = DrivingDataModule(
-        num_scenes=args.num_scenes, seed=args.seed, batch_size=args.batch_size, augment=augment,
-        filters=args.filters, val_fraction=0.2, test_fraction=0.2, max_agents=16, max_polygons=32,
-        points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60, max_ref_lines=4,
+        num_scenes=args.num_scenes,
+        seed=args.seed,
+        batch_size=args.batch_size,
+        augment=augment,
+        filters=args.filters,
+        val_fraction=0.2,
+        test_fraction=0.2,
+        max_agents=16,
+        max_polygons=32,
+        points_per_polyline=11,
+        ref_line_spacing=2.0,
+        max_ref_points=60,
+        max_ref_lines=4,
     )
     model = PlutoModule(preset="cpu", warmup_epochs=1, max_epochs=args.epochs)
-    trainer = L.Trainer(max_epochs=args.epochs, accelerator="cpu", devices=1, gradient_clip_val=5.0, logger=False,
-                        enable_checkpointing=False, enable_model_summary=False,
-                        limit_train_batches=args.limit_train_batches)
+    trainer = L.Trainer(
+        max_epochs=args.epochs,
+        accelerator="cpu",
+        devices=1,
+        gradient_clip_val=5.0,
+        logger=False,
+        enable_checkpointing=False,
+        enable_model_summary=False,
+        limit_train_batches=args.limit_train_batches,
+    )
     trainer.fit(model, data)
     summary = data.summary()
     print(f"{'augmented' if augment else 'baseline'}: {summary['train_items']} training items per epoch")

@@ -107,8 +107,11 @@ class SurroundAugDataset(Dataset):
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore seed and epoch (and so the draw); refuses a state of a different policy, selection or base."""
-        for key, mine in (("policy", repr(self.policy)), ("selection", self.selection.fingerprint()),
-                          ("num_samples", len(self.index))):
+        for key, mine in (
+            ("policy", repr(self.policy)),
+            ("selection", self.selection.fingerprint()),
+            ("num_samples", len(self.index)),
+        ):
             if state.get(key) != mine:
                 raise ValueError(f"state_dict {key} {state.get(key)!r} does not match this dataset's {mine!r}")
         self.seed = int(state["seed"])

@@ -33,8 +33,18 @@ def scene_digest(scene: Scene) -> str:
     h = hashlib.blake2b(digest_size=16)
     h.update(f"{scene.scene_id}|{scene.source}|{scene.dt!r}|{scene.expert_index}".encode())
     tr = scene.tracks
-    for arr in (tr.position, tr.heading, tr.velocity, tr.size, tr.valid, tr.agent_type, scene.route_lanes,
-                scene.map.centerlines.points, scene.map.centerlines.offsets, scene.traffic_lights):
+    for arr in (
+        tr.position,
+        tr.heading,
+        tr.velocity,
+        tr.size,
+        tr.valid,
+        tr.agent_type,
+        scene.route_lanes,
+        scene.map.centerlines.points,
+        scene.map.centerlines.offsets,
+        scene.traffic_lights,
+    ):
         h.update(str(arr.shape).encode())
         h.update(np.ascontiguousarray(arr).tobytes())
     h.update("|".join(tr.track_id.tolist()).encode())
@@ -92,8 +102,9 @@ class CachedSceneDataset(Dataset):
     scenes in memory (per process: each DataLoader worker has its own cache).
     """
 
-    def __init__(self, paths: Sequence[str | os.PathLike], window: SampleWindow = DEFAULT_WINDOW,
-                 cache_size: int = 8) -> None:
+    def __init__(
+        self, paths: Sequence[str | os.PathLike], window: SampleWindow = DEFAULT_WINDOW, cache_size: int = 8
+    ) -> None:
         if cache_size < 1:
             raise ValueError(f"cache_size must be >= 1, got {cache_size}")
         self.paths = [Path(p) for p in paths]

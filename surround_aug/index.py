@@ -30,16 +30,31 @@ from surround_aug.selection.candidates import CandidateStats, SelectionConfig, c
 INDEX_VERSION = 2
 
 _POOL_FIELDS = (
-    "rows", "heading_deviation", "displacement", "comfort_violations", "ttc_violations", "passes_filters",
+    "rows",
+    "heading_deviation",
+    "displacement",
+    "comfort_violations",
+    "ttc_violations",
+    "passes_filters",
     "selection_weight",
 )
 _POOL_DTYPES = (np.int64, np.float64, np.float64, np.int64, np.int64, bool, np.float64)
 _EXPERT_FIELDS = (
-    "expert_heading_deviation", "expert_displacement", "expert_comfort_violations", "expert_ttc_violations"
+    "expert_heading_deviation",
+    "expert_displacement",
+    "expert_comfort_violations",
+    "expert_ttc_violations",
 )
 _EXPERT_DTYPES = (np.float64, np.float64, np.int64, np.int64)
-_ARRAYS = ("offsets", *_POOL_FIELDS, "scene_ids", "current_steps", *_EXPERT_FIELDS,
-           "observed_offsets", "observed_heading_deviation")
+_ARRAYS = (
+    "offsets",
+    *_POOL_FIELDS,
+    "scene_ids",
+    "current_steps",
+    *_EXPERT_FIELDS,
+    "observed_offsets",
+    "observed_heading_deviation",
+)
 
 
 def _describe(base, i: int) -> str:
@@ -227,8 +242,9 @@ class SelectionIndex:
                 methods = multiprocessing.get_all_start_methods()
                 ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
                 parts = []
-                with ProcessPoolExecutor(num_workers, mp_context=ctx, initializer=_init_worker,
-                                         initargs=(base, config)) as pool:
+                with ProcessPoolExecutor(
+                    num_workers, mp_context=ctx, initializer=_init_worker, initargs=(base, config)
+                ) as pool:
                     for part in pool.map(_worker_range, bounds):
                         parts.append(part)
                         bar.update(len(part["counts"]))
@@ -255,7 +271,9 @@ class SelectionIndex:
             arrays = {name: npz[name] for name in _ARRAYS}
         n, k = len(arrays["offsets"]) - 1, len(arrays["rows"])
         ok = (
-            n >= 0 and arrays["offsets"][0] == 0 and arrays["offsets"][-1] == k
+            n >= 0
+            and arrays["offsets"][0] == 0
+            and arrays["offsets"][-1] == k
             and all(len(arrays[f]) == k for f in _POOL_FIELDS)
             and all(len(arrays[f]) == n for f in ("scene_ids", "current_steps", *_EXPERT_FIELDS))
             and len(arrays["observed_offsets"]) == n + 1

@@ -63,16 +63,20 @@ def total_row(rows: list[dict], failed: int, unknown: int, window: SampleWindow)
     return total
 
 
-_HEADER = f"{'scene':<40} {'source':<12} {'veh':>5} {'ped':>5} {'bic':>5} {'steps':>6} {'dt':>5} " \
-          f"{'lanes':>6} {'xwalk':>6} {'lights':>6} {'samples':>8}"
+_HEADER = (
+    f"{'scene':<40} {'source':<12} {'veh':>5} {'ped':>5} {'bic':>5} {'steps':>6} {'dt':>5} "
+    f"{'lanes':>6} {'xwalk':>6} {'lights':>6} {'samples':>8}"
+)
 
 
 def _format(row: dict) -> str:
     name = row.get("scene_id", f"TOTAL ({row.get('scenes')} scenes)")
     dt = f"{row['dt']:.3g}" if "dt" in row else ""
-    return (f"{name[:40]:<40} {row.get('source', ''):<12} {row['vehicles']:>5} {row['pedestrians']:>5} "
-            f"{row['bicycles']:>5} {row['steps']:>6} {dt:>5} {row['lanes']:>6} {row['crosswalks']:>6} "
-            f"{row['lights']:>6} {row['samples']:>8}")
+    return (
+        f"{name[:40]:<40} {row.get('source', ''):<12} {row['vehicles']:>5} {row['pedestrians']:>5} "
+        f"{row['bicycles']:>5} {row['steps']:>6} {dt:>5} {row['lanes']:>6} {row['crosswalks']:>6} "
+        f"{row['lights']:>6} {row['samples']:>8}"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -57,8 +57,17 @@ OBJECT_TYPES: dict[str, tuple[AgentType, float, float]] = {
     "background": (AgentType.PEDESTRIAN, 1.0, 1.0),
     "unknown": (AgentType.PEDESTRIAN, 1.0, 1.0),
 }
-_COLUMNS = ("track_id", "object_type", "timestep", "position_x", "position_y", "heading", "velocity_x", "velocity_y",
-            "scenario_id")
+_COLUMNS = (
+    "track_id",
+    "object_type",
+    "timestep",
+    "position_x",
+    "position_y",
+    "heading",
+    "velocity_x",
+    "velocity_y",
+    "scenario_id",
+)
 _SCENARIO = re.compile(r"^scenario_(.+)\.parquet$")
 
 
@@ -66,9 +75,7 @@ def _pyarrow_parquet():
     try:
         import pyarrow.parquet as pq
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "reading Argoverse 2 scenarios needs pyarrow: pip install 'surround-aug[av2]'"
-        ) from exc
+        raise ImportError("reading Argoverse 2 scenarios needs pyarrow: pip install 'surround-aug[av2]'") from exc
     return pq
 
 

@@ -251,8 +251,11 @@ def _parse_map(root: ET.Element, reader: _Reader) -> tuple[MapData, dict, list[t
         left = reader.points(lb, f"{where}/leftBound")
         right = reader.points(rb, f"{where}/rightBound")
         if len(left) != len(right):
-            reader.fail(where, f"leftBound has {len(left)} points and rightBound {len(right)}: the centerline "
-                        "(mean of the bounds) needs equal counts")
+            reader.fail(
+                where,
+                f"leftBound has {len(left)} points and rightBound {len(right)}: the centerline "
+                "(mean of the bounds) needs equal counts",
+            )
         if len(left) < 2:
             reader.fail(where, f"bounds have {len(left)} point(s); at least 2 are needed")
         lefts.append(left)
@@ -366,8 +369,10 @@ def _shape_size(obstacle: ET.Element, where: str, reader: _Reader) -> tuple[floa
     shape = obstacle.find("shape")
     rect = shape.find("rectangle") if shape is not None else None
     if rect is not None:
-        return (reader.number(rect.findtext("length"), f"{where}/shape/rectangle/length"),
-                reader.number(rect.findtext("width"), f"{where}/shape/rectangle/width"))
+        return (
+            reader.number(rect.findtext("length"), f"{where}/shape/rectangle/length"),
+            reader.number(rect.findtext("width"), f"{where}/shape/rectangle/width"),
+        )
     circle = shape.find("circle") if shape is not None else None
     if circle is not None:
         d = 2.0 * reader.number(circle.findtext("radius"), f"{where}/shape/circle/radius")
@@ -502,8 +507,10 @@ def _lane_lights(root, num_lanes, num_steps, light_refs, turns, reader) -> np.nd
     for lane, refs in light_refs:
         for r in refs:
             if r not in lights:
-                reader.fail(f"lanelet {root.findall('lanelet')[lane].get('id')}/trafficLightRef",
-                            f"refers to traffic light {r}, which is not in the file")
+                reader.fail(
+                    f"lanelet {root.findall('lanelet')[lane].get('id')}/trafficLightRef",
+                    f"refers to traffic light {r}, which is not in the file",
+                )
         lane_lights[lane] = refs
         out[lane] = _most_permissive(np.stack([lights[r][0] for r in refs]))
     for conn, (incoming, turn) in turns.items():

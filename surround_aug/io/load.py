@@ -63,7 +63,9 @@ LOADERS: dict[str, Loader] = {
         "nuplan", nuplan.is_nuplan_db, lambda p: nuplan.load_nuplan(p, scenario_filter=nuplan.DEFAULT_FILTER)
     ),
     "pluto_cache": Loader(
-        "pluto_cache", pluto_cache.is_pluto_feature, lambda p: [pluto_cache.load_pluto_scene(p)],
+        "pluto_cache",
+        pluto_cache.is_pluto_feature,
+        lambda p: [pluto_cache.load_pluto_scene(p)],
         pluto_cache.is_pluto_trajectory,
     ),
 }

@@ -271,16 +271,17 @@ def read_log(path: str | Path) -> NuPlanLog:
         ego_token = tokens_to_int([r[2] for r in frames], file, "lidar_pc.ego_pose_token")
         scene_tok = tokens_to_int([r[3] for r in frames], file, "lidar_pc.scene_token")
         ts = np.asarray([r[1] for r in frames], np.int64)
-        poses = con.execute(
-            "SELECT token, x, y, qw, qx, qy, qz, vx, vy FROM ego_pose"
-        ).fetchall()
+        poses = con.execute("SELECT token, x, y, qw, qx, qy, qz, vx, vy FROM ego_pose").fetchall()
         pose_tok = tokens_to_int([r[0] for r in poses], file, "ego_pose.token")
         vals = np.asarray([r[1:] for r in poses], float).reshape(-1, 8)
         row = _lookup(pose_tok, ego_token)
         if (row < 0).any():
             k = int(np.flatnonzero(row < 0)[0])
-            raise DataFormatError(file, "lidar_pc.ego_pose_token",
-                                  f"frame {token_hex(frame_token[k])} names an ego_pose that does not exist")
+            raise DataFormatError(
+                file,
+                "lidar_pc.ego_pose_token",
+                f"frame {token_hex(frame_token[k])} names an ego_pose that does not exist",
+            )
         v = vals[row]
         yaw = quaternion_yaw(v[:, 2], v[:, 3], v[:, 4], v[:, 5])
         c, s = np.cos(yaw), np.sin(yaw)
@@ -294,10 +295,19 @@ def read_log(path: str | Path) -> NuPlanLog:
         tag_type = np.asarray([str(r[1]) for r in tags], dtype=object)
         on_clock = tag_row >= 0
     return NuPlanLog(
-        file=file, log_name=path.stem, map_name=str(logs[0][0]), frame_token=frame_token, timestamp_us=ts,
-        scene_of_frame=scene_of_frame, ego_xy=v[:, :2].copy(), ego_yaw=yaw, ego_velocity=velocity,
-        scene_token=scene_token, scene_roadblocks=tuple(str(r[1] or "") for r in scenes),
-        tag_row=tag_row[on_clock], tag_type=tag_type[on_clock],
+        file=file,
+        log_name=path.stem,
+        map_name=str(logs[0][0]),
+        frame_token=frame_token,
+        timestamp_us=ts,
+        scene_of_frame=scene_of_frame,
+        ego_xy=v[:, :2].copy(),
+        ego_yaw=yaw,
+        ego_velocity=velocity,
+        scene_token=scene_token,
+        scene_roadblocks=tuple(str(r[1] or "") for r in scenes),
+        tag_row=tag_row[on_clock],
+        tag_type=tag_type[on_clock],
     )
 
 
@@ -312,13 +322,18 @@ def _translate_map(m: MapData, origin: np.ndarray) -> MapData:
         return pl.with_points(pl.points - origin)
 
     return m.replace(
-        centerlines=tr(m.centerlines), left_boundaries=tr(m.left_boundaries), right_boundaries=tr(m.right_boundaries),
-        crosswalks=tr(m.crosswalks), drivable_areas=tr(m.drivable_areas), stop_lines=m.stop_lines - origin,
+        centerlines=tr(m.centerlines),
+        left_boundaries=tr(m.left_boundaries),
+        right_boundaries=tr(m.right_boundaries),
+        crosswalks=tr(m.crosswalks),
+        drivable_areas=tr(m.drivable_areas),
+        stop_lines=m.stop_lines - origin,
     )
 
 
-def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanMap,
-                map_radius: float = MAP_RADIUS) -> Scene:
+def build_scene(
+    nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanMap, map_radius: float = MAP_RADIUS
+) -> Scene:
     """The :class:`Scene` of the scenario tagged at frame ``tag_row`` (see the module docstring)."""
     file = nlog.file
     rows = scenario_rows(len(nlog.frame_token), tag_row)
@@ -336,8 +351,10 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
             nlog.frame_token[rows],
         )
         lights = _in_frames(
-            con, "SELECT lidar_pc_token, lane_connector_id, status FROM traffic_light_status "
-                 "WHERE lidar_pc_token IN ({marks})", nlog.frame_token[rows],
+            con,
+            "SELECT lidar_pc_token, lane_connector_id, status FROM traffic_light_status "
+            "WHERE lidar_pc_token IN ({marks})",
+            nlog.frame_token[rows],
         )
     frame = _lookup(nlog.frame_token[rows], tokens_to_int([b[0] for b in boxes], file, "lidar_box.lidar_pc_token"))
     track = tokens_to_int([b[1] for b in boxes], file, "lidar_box.track_token")
@@ -371,7 +388,12 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
     valid[0] = True
     heading = np.arctan2(np.sin(heading), np.cos(heading))
     tracks = AgentTracks(
-        position=position, heading=heading, velocity=velocity, size=size, valid=valid, agent_type=agent_type,
+        position=position,
+        heading=heading,
+        velocity=velocity,
+        size=size,
+        valid=valid,
+        agent_type=agent_type,
         track_id=np.asarray(["ego"] + [token_hex(i) for i in ids]),
     )
 
@@ -379,7 +401,9 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
     mapdata, kept = city.crop(centre, map_radius)
     s_mask = ~is_agent & (frame == cur)
     statics = StaticObjects(
-        position=vals[s_mask, 0:2] - origin, heading=vals[s_mask, 2], size=vals[s_mask, 5:7],
+        position=vals[s_mask, 0:2] - origin,
+        heading=vals[s_mask, 2],
+        size=vals[s_mask, 5:7],
         object_type=np.asarray([STATIC_CATEGORIES[c] for c in cat[s_mask]], np.int8).reshape(-1),
     )
     mapdata = _translate_map(mapdata, origin).replace(static_objects=statics)
@@ -387,14 +411,18 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
     # traffic lights on connectors
     tl = np.full((mapdata.num_lanes, t), TrafficLight.UNKNOWN, np.int8)
     if lights:
-        l_frame = _lookup(nlog.frame_token[rows], tokens_to_int([x[0] for x in lights], file,
-                                                                "traffic_light_status.lidar_pc_token"))
+        l_frame = _lookup(
+            nlog.frame_token[rows], tokens_to_int([x[0] for x in lights], file, "traffic_light_status.lidar_pc_token")
+        )
         l_fid = np.asarray([x[1] for x in lights], np.int64)
         names = np.asarray([str(x[2]).lower() for x in lights])
         foreign = ~np.isin(names, [*LIGHT_STATUS, "unknown"])
         if foreign.any():
-            raise DataFormatError(file, "traffic_light_status.status",
-                                  f"unknown status '{names[foreign][0]}' (expected green, yellow, red or unknown)")
+            raise DataFormatError(
+                file,
+                "traffic_light_status.status",
+                f"unknown status '{names[foreign][0]}' (expected green, yellow, red or unknown)",
+            )
         status = np.asarray([LIGHT_STATUS.get(n, TrafficLight.UNKNOWN) for n in names.tolist()], np.int8)
         conn_fid = np.where(city.map.is_connector[kept], city.lane_fid[kept], -1)
         lane = _lookup(conn_fid.astype(np.uint64), l_fid.astype(np.uint64))
@@ -414,9 +442,18 @@ def build_scene(nlog: NuPlanLog, tag_row: int, scenario_type: str, city: NuPlanM
 
     token = token_hex(nlog.frame_token[tag_row])
     return Scene(
-        scene_id=token, source=SOURCE, dt=DT, timestamps=(np.arange(t) - cur) * DT, tracks=tracks, map=mapdata,
-        traffic_lights=tl, expert_index=0, route_lanes=route, world_from_scene=np.asarray([*origin, 0.0]),
-        source_file=file, tags=(str(scenario_type),),
+        scene_id=token,
+        source=SOURCE,
+        dt=DT,
+        timestamps=(np.arange(t) - cur) * DT,
+        tracks=tracks,
+        map=mapdata,
+        traffic_lights=tl,
+        expert_index=0,
+        route_lanes=route,
+        world_from_scene=np.asarray([*origin, 0.0]),
+        source_file=file,
+        tags=(str(scenario_type),),
     )
 
 

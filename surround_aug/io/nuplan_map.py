@@ -189,7 +189,8 @@ class _GeoPackage:
             return geoms
         if srs != 4326:
             raise DataFormatError(
-                self.file, f"gpkg_geometry_columns.{table}.srs_id",
+                self.file,
+                f"gpkg_geometry_columns.{table}.srs_id",
                 f"layer CRS EPSG:{srs} is neither EPSG:4326 nor the map's UTM EPSG:{self.epsg}",
             )
         zone, north = self.zone, self.north
@@ -311,8 +312,11 @@ class NuPlanMap:
         Returns the cropped :class:`MapData` (same frame) and ``(L',)`` the kept lanes' indices in :attr:`map`.
         """
         probe = shapely.multipoints(np.asarray(points, float).reshape(-1, 2))
-        lanes = np.flatnonzero(shapely.dwithin(self.centerline_geoms, probe, radius)) if self.map.num_lanes else \
-            np.zeros(0, np.int64)
+        lanes = (
+            np.flatnonzero(shapely.dwithin(self.centerline_geoms, probe, radius))
+            if self.map.num_lanes
+            else np.zeros(0, np.int64)
+        )
         m = self.map
         remap = np.full(m.num_lanes, -1, np.int64)
         remap[lanes] = np.arange(len(lanes))
@@ -326,8 +330,11 @@ class NuPlanMap:
 
         cw = np.flatnonzero(shapely.dwithin(self.crosswalk_geoms, probe, radius)) if len(self.crosswalk_geoms) else []
         dr = np.flatnonzero(shapely.dwithin(self.drivable_geoms, probe, radius)) if len(self.drivable_geoms) else []
-        sl = np.flatnonzero(shapely.dwithin(self.stop_geoms, probe, radius)) if len(self.stop_geoms) else \
-            np.zeros(0, np.int64)
+        sl = (
+            np.flatnonzero(shapely.dwithin(self.stop_geoms, probe, radius))
+            if len(self.stop_geoms)
+            else np.zeros(0, np.int64)
+        )
         sl_lane = remap[m.stop_line_lane[sl]] if len(sl) else np.zeros(0, np.int64)
         sl_lane = np.where(m.stop_line_lane[sl] >= 0, sl_lane, -1) if len(sl) else sl_lane
         cropped = MapData(
@@ -370,12 +377,27 @@ def _read_cached(path: str, name: str) -> NuPlanMap:
     roadblock = np.concatenate([lanes.columns["lane_group_fid"], conns.columns["lane_group_connector_fid"]])
     speed = np.concatenate([lanes.columns["speed_limit_mps"], conns.columns["speed_limit_mps"]])
     # boundaries: lanes from their own row, connectors from the scaled-width polygon layer
-    cp_row = _index_of(cpoly.columns["lane_connector_fid"].astype(np.int64), conns.fid) if len(cpoly.fid) else \
-        np.full(len(conns.fid), -1)
-    left_fid = np.concatenate([lanes.columns["left_boundary_fid"], np.where(
-        cp_row >= 0, cpoly.columns["left_boundary_fid"][cp_row], np.nan) if len(conns.fid) else np.zeros(0)])
-    right_fid = np.concatenate([lanes.columns["right_boundary_fid"], np.where(
-        cp_row >= 0, cpoly.columns["right_boundary_fid"][cp_row], np.nan) if len(conns.fid) else np.zeros(0)])
+    cp_row = (
+        _index_of(cpoly.columns["lane_connector_fid"].astype(np.int64), conns.fid)
+        if len(cpoly.fid)
+        else np.full(len(conns.fid), -1)
+    )
+    left_fid = np.concatenate(
+        [
+            lanes.columns["left_boundary_fid"],
+            np.where(cp_row >= 0, cpoly.columns["left_boundary_fid"][cp_row], np.nan)
+            if len(conns.fid)
+            else np.zeros(0),
+        ]
+    )
+    right_fid = np.concatenate(
+        [
+            lanes.columns["right_boundary_fid"],
+            np.where(cp_row >= 0, cpoly.columns["right_boundary_fid"][cp_row], np.nan)
+            if len(conns.fid)
+            else np.zeros(0),
+        ]
+    )
     left_row, right_row = _index_of(bounds.fid, left_fid), _index_of(bounds.fid, right_fid)
     # baseline path of each lane / connector
     base_lane, base_conn = base.columns["lane_fid"], base.columns["lane_connector_fid"]
@@ -389,8 +411,9 @@ def _read_cached(path: str, name: str) -> NuPlanMap:
     skipped = int((~ok).sum())
     if skipped:
         bad = fid[~ok][:5].tolist()
-        log.warning("%s: skipped %d lane(s)/connector(s) without a baseline path or boundary (fids %s...)",
-                    file, skipped, bad)
+        log.warning(
+            "%s: skipped %d lane(s)/connector(s) without a baseline path or boundary (fids %s...)", file, skipped, bad
+        )
     keep = np.flatnonzero(ok)
     centers = _ragged(base.geometry[path_row[keep]])
     left = _orient(_ragged(bounds.geometry[left_row[keep]]), centers)
@@ -451,9 +474,17 @@ def _read_cached(path: str, name: str) -> NuPlanMap:
     )
     mapdata.validate(f"map:{name or Path(path).parent.parent.name}", file)
     return NuPlanMap(
-        name=name or Path(path).parent.parent.name, epsg=gp.epsg, map=mapdata, lane_fid=fid, roadblock_fid=roadblock,
-        centerline_geoms=center_geoms, crosswalk_geoms=cw_geoms, drivable_geoms=drv_geoms, stop_geoms=stop_geoms,
-        skipped_lanes=skipped, file=file,
+        name=name or Path(path).parent.parent.name,
+        epsg=gp.epsg,
+        map=mapdata,
+        lane_fid=fid,
+        roadblock_fid=roadblock,
+        centerline_geoms=center_geoms,
+        crosswalk_geoms=cw_geoms,
+        drivable_geoms=drv_geoms,
+        stop_geoms=stop_geoms,
+        skipped_lanes=skipped,
+        file=file,
     )
 
 

@@ -124,7 +124,7 @@ class _NumpyUnpickler(pickle.Unpickler):
             return super().find_class(module, name)
         if module == "numpy" or module.startswith("numpy."):
             if module.startswith("numpy.core") and int(np.__version__.split(".")[0]) >= 2:
-                module = "numpy._core" + module[len("numpy.core"):]
+                module = "numpy._core" + module[len("numpy.core") :]
             return super().find_class(module, name)
         raise DataFormatError(self.file, "pickle", f"refusing global {module}.{name}: a PLUTO cache holds numpy only")
 
@@ -187,8 +187,11 @@ def _lane_graph(center: np.ndarray, left: np.ndarray, right: np.ndarray, block: 
 def feature_to_sample(data: dict, token: str = "", scenario_type: str = "", file: str = "") -> Sample:
     """A PLUTO ``data`` dict (§4.2 keys) -> :class:`Sample` in the cache's ego frame (see the module docstring)."""
     g = lambda k: _get(data, k, file)  # noqa: E731
-    pos, head, vel = np.asarray(g("agent.position"), float), np.asarray(g("agent.heading"), float), \
-        np.asarray(g("agent.velocity"), float)
+    pos, head, vel = (
+        np.asarray(g("agent.position"), float),
+        np.asarray(g("agent.heading"), float),
+        np.asarray(g("agent.velocity"), float),
+    )
     shape, valid = np.asarray(g("agent.shape"), float), np.asarray(g("agent.valid_mask"), bool)
     cat = np.asarray(g("agent.category")).astype(np.int8)
     a, t = valid.shape
@@ -200,7 +203,12 @@ def feature_to_sample(data: dict, token: str = "", scenario_type: str = "", file
     size = shape[..., ::-1].copy()
     cat[cat == AgentType.EGO] = AgentType.VEHICLE
     tracks = AgentTracks(
-        position=pos, heading=head, velocity=vel, size=size, valid=valid, agent_type=cat,
+        position=pos,
+        heading=head,
+        velocity=vel,
+        size=size,
+        valid=valid,
+        agent_type=cat,
         track_id=np.asarray(["ego"] + [f"agent{i}" for i in range(1, a)]),
     )
     # map
@@ -227,11 +235,15 @@ def feature_to_sample(data: dict, token: str = "", scenario_type: str = "", file
         centerlines=Polylines(center.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
         left_boundaries=Polylines(left.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
         right_boundaries=Polylines(right.reshape(-1, 2), np.arange(len(lanes) + 1, dtype=np.int64) * k),
-        successors=succ, left_neighbors=left_nb, right_neighbors=right_nb,
+        successors=succ,
+        left_neighbors=left_nb,
+        right_neighbors=right_nb,
         is_connector=ptype[lanes] == PolygonType.LANE_CONNECTOR,
         speed_limit=limit,
-        crosswalks=Polylines(np.concatenate([pts[walks, 1], pts[walks, 2, ::-1]], 1).reshape(-1, 2),
-                             np.arange(len(walks) + 1, dtype=np.int64) * 2 * k),
+        crosswalks=Polylines(
+            np.concatenate([pts[walks, 1], pts[walks, 2, ::-1]], 1).reshape(-1, 2),
+            np.arange(len(walks) + 1, dtype=np.int64) * 2 * k,
+        ),
         static_objects=statics,
     )
     lights = np.full((len(lanes), t), TrafficLight.UNKNOWN, np.int8)
@@ -242,9 +254,16 @@ def feature_to_sample(data: dict, token: str = "", scenario_type: str = "", file
     tracks.validate(sid, file or None)
     mapdata.validate(sid, file or None)
     return Sample(
-        tracks=tracks, map=mapdata, traffic_lights=lights, route_lanes=route, dt=DT, window=WINDOW,
+        tracks=tracks,
+        map=mapdata,
+        traffic_lights=lights,
+        route_lanes=route,
+        dt=DT,
+        window=WINDOW,
         provenance=Provenance(scene_id=sid, current_step=WINDOW.current, expert_track_id="ego", ego_track_id="ego"),
-        scene_from_sample=np.asarray([origin[0], origin[1], angle]), expert_row=0, source=SOURCE,
+        scene_from_sample=np.asarray([origin[0], origin[1], angle]),
+        expert_row=0,
+        source=SOURCE,
         tags=(scenario_type,) if scenario_type else (),
     )
 
@@ -274,10 +293,18 @@ def sample_to_scene(sample: Sample, file: str = "") -> Scene:
     sample's, ``world_from_scene`` its global pose."""
     t = sample.tracks.num_steps
     return Scene(
-        scene_id=sample.provenance.scene_id, source=SOURCE, dt=sample.dt,
-        timestamps=(np.arange(t) - sample.current) * sample.dt, tracks=sample.tracks, map=sample.map,
-        traffic_lights=sample.traffic_lights, expert_index=0, route_lanes=sample.route_lanes,
-        world_from_scene=sample.scene_from_sample.copy(), source_file=file, tags=sample.tags,
+        scene_id=sample.provenance.scene_id,
+        source=SOURCE,
+        dt=sample.dt,
+        timestamps=(np.arange(t) - sample.current) * sample.dt,
+        tracks=sample.tracks,
+        map=sample.map,
+        traffic_lights=sample.traffic_lights,
+        expert_index=0,
+        route_lanes=sample.route_lanes,
+        world_from_scene=sample.scene_from_sample.copy(),
+        source_file=file,
+        tags=sample.tags,
     )
 
 
@@ -370,8 +397,9 @@ def _crosswalk_edges(outlines: Polylines, num_points: int) -> np.ndarray:
         return np.zeros((0, 3, num_points, 2))
     rect = shapely.minimum_rotated_rectangle(shapely.polygons([np.asarray(o) for o in outlines]))
     corners = shapely.get_coordinates(shapely.get_exterior_ring(rect)).reshape(c, 5, 2)[:, :4]
-    long01 = (np.linalg.norm(corners[:, 1] - corners[:, 0], axis=-1)
-              >= np.linalg.norm(corners[:, 2] - corners[:, 1], axis=-1))[:, None, None]
+    long01 = (
+        np.linalg.norm(corners[:, 1] - corners[:, 0], axis=-1) >= np.linalg.norm(corners[:, 2] - corners[:, 1], axis=-1)
+    )[:, None, None]
     a = np.where(long01, corners[:, [0, 1]], corners[:, [1, 2]])
     b = np.where(long01, corners[:, [3, 2]], corners[:, [0, 3]])
     s = np.linspace(0.0, 1.0, num_points)[None, :, None]
@@ -387,8 +415,9 @@ def _polygon_features(sample: Sample) -> dict[str, np.ndarray]:
     walk_pts = _crosswalk_edges(m.crosswalks, k)
     pts = np.concatenate([lane_pts.reshape(-1, 3, k, 2), walk_pts])
     n_l, n_c = m.num_lanes, len(walk_pts)
-    ptype = np.concatenate([np.where(m.is_connector, PolygonType.LANE_CONNECTOR, PolygonType.LANE),
-                            np.full(n_c, PolygonType.CROSSWALK)]).astype(np.int8)
+    ptype = np.concatenate(
+        [np.where(m.is_connector, PolygonType.LANE_CONNECTOR, PolygonType.LANE), np.full(n_c, PolygonType.CROSSWALK)]
+    ).astype(np.int8)
     on_route = np.concatenate([np.isin(np.arange(n_l), sample.route_lanes), np.zeros(n_c, bool)])
     tl = np.concatenate([sample.traffic_lights[:, cur], np.full(n_c, TrafficLight.UNKNOWN)]).astype(np.int8)
     limit = np.concatenate([m.speed_limit, np.full(n_c, np.nan)])
@@ -399,13 +428,20 @@ def _polygon_features(sample: Sample) -> dict[str, np.ndarray]:
     keep = valid.any(-1)
     mid = POLYGON_POINTS // 2
     out = {
-        "point_position": pos, "point_vector": vec, "point_orientation": orient,
+        "point_position": pos,
+        "point_vector": vec,
+        "point_orientation": orient,
         "point_side": np.tile(_SIDES, (len(pts), 1)),
         "polygon_center": np.concatenate([pos[:, 0, mid], orient[:, 0, mid, None]], -1),
-        "polygon_position": pos[:, 0, 0], "polygon_orientation": orient[:, 0, 0],
-        "polygon_type": ptype, "polygon_on_route": on_route, "polygon_tl_status": tl,
-        "polygon_speed_limit": np.where(np.isfinite(limit), limit, 0.0), "polygon_has_speed_limit": np.isfinite(limit),
-        "polygon_road_block_id": block, "valid_mask": valid,
+        "polygon_position": pos[:, 0, 0],
+        "polygon_orientation": orient[:, 0, 0],
+        "polygon_type": ptype,
+        "polygon_on_route": on_route,
+        "polygon_tl_status": tl,
+        "polygon_speed_limit": np.where(np.isfinite(limit), limit, 0.0),
+        "polygon_has_speed_limit": np.isfinite(limit),
+        "polygon_road_block_id": block,
+        "valid_mask": valid,
     }
     return {key: np.ascontiguousarray(v[keep]) for key, v in out.items()}
 
@@ -419,8 +455,11 @@ def _cost_map(m: MapData) -> np.ndarray:
     x = (ij - half) * COST_MAP_RESOLUTION
     y = (half - ij) * COST_MAP_RESOLUTION
     xx, yy = np.meshgrid(x, y)
-    inside = m.drivable_mask(np.stack([xx, yy], -1)) if m.num_lanes or len(m.drivable_areas) else \
-        np.zeros((COST_MAP_SIZE, COST_MAP_SIZE), bool)
+    inside = (
+        m.drivable_mask(np.stack([xx, yy], -1))
+        if m.num_lanes or len(m.drivable_areas)
+        else np.zeros((COST_MAP_SIZE, COST_MAP_SIZE), bool)
+    )
     sdf = (distance_transform_edt(inside) - distance_transform_edt(~inside)) * COST_MAP_RESOLUTION
     return sdf.astype(np.float16)[..., None]
 
@@ -457,8 +496,9 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
     cat[cat == AgentType.EGO] = AgentType.VEHICLE
     cat[0] = AgentType.EGO
     ok_t = valid[:, cur + 1 :]
-    target = np.concatenate([pos[:, cur + 1 :] - pos[:, cur : cur + 1], (head[:, cur + 1 :] - head[:, cur : cur + 1])[
-        ..., None]], -1)
+    target = np.concatenate(
+        [pos[:, cur + 1 :] - pos[:, cur : cur + 1], (head[:, cur + 1 :] - head[:, cur : cur + 1])[..., None]], -1
+    )
     target = np.where(ok_t[..., None], target, 0.0)
     state = ego_current_state(tr, 0, cur, s.dt)
     state[0:3] = 0.0
@@ -496,8 +536,15 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
         "current_state": state.astype(np.float64),
         "origin": np.asarray(world[:2], np.float64),
         "angle": np.float64(world[2]),
-        "agent": {"position": pos, "heading": head, "velocity": vel, "shape": shape, "category": cat,
-                  "valid_mask": valid.copy(), "target": target},
+        "agent": {
+            "position": pos,
+            "heading": head,
+            "velocity": vel,
+            "shape": shape,
+            "category": cat,
+            "valid_mask": valid.copy(),
+            "target": target,
+        },
         "static_objects": {
             "position": objs.position[near].astype(np.float64).reshape(-1, 2),
             "heading": objs.heading[near].astype(np.float64).reshape(-1),
@@ -506,13 +553,21 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
             "valid_mask": np.ones(int(near.sum()), bool),
         },
         "map": polys,
-        "reference_line": {"position": lines.position.astype(np.float64), "vector": lvec, "orientation": lorient,
-                           "valid_mask": lines.valid.copy(), "future_projection": projection},
+        "reference_line": {
+            "position": lines.position.astype(np.float64),
+            "vector": lvec,
+            "orientation": lorient,
+            "valid_mask": lines.valid.copy(),
+            "future_projection": projection,
+        },
         "causal": {
-            "leading_agent_mask": leading, "leading_distance": lead_dist,
-            "interaction_label": np.zeros(len(order)), "ego_care_red_light_mask": red_route,
+            "leading_agent_mask": leading,
+            "leading_distance": lead_dist,
+            "interaction_label": np.zeros(len(order)),
+            "ego_care_red_light_mask": red_route,
             "fixed_ego_future_valid_mask": valid[0, cur + 1 : cur + 1 + fut].copy(),
-            "free_path_points": np.zeros(0), "is_waiting_for_red_light_without_lead": False,
+            "free_path_points": np.zeros(0),
+            "is_waiting_for_red_light_without_lead": False,
         },
         "cost_maps": _cost_map(s.map),
     }

@@ -142,8 +142,14 @@ def candidate_stats(sample: Sample, config: SelectionConfig) -> CandidateStats:
         selection_weight=h_all[rows]
         if config.weight == "heading_deviation"
         else selection_weight(
-            config.weight, tr.position[:, hist], tr.heading[:, hist], tr.velocity[:, hist], tr.size[:, hist],
-            valid, sample.dt, rows,
+            config.weight,
+            tr.position[:, hist],
+            tr.heading[:, hist],
+            tr.velocity[:, hist],
+            tr.size[:, hist],
+            valid,
+            sample.dt,
+            rows,
         ),
     )
 
