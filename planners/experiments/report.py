@@ -197,13 +197,18 @@ def plot_against_setting(
     return _save_score_figure(fig, ax, path, title, fontsize=6)
 
 
+def _natural_key(values: tuple) -> tuple:
+    """Numbers before strings, numbers by value: groups ``size=300`` before ``size=1000``."""
+    return tuple((0, float(v), "") if isinstance(v, (int, float)) else (1, 0.0, str(v)) for v in values)
+
+
 def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     """Score (mean ± std over seeds) of every variant as bars, one group per setting of the other axes
     (the paper's ablation panels: N_s, tau, per-scene vs per-ego, filter sets)."""
     plt = _pyplot()
 
     axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
-    groups = sorted({tuple(r.get(k) for k in axis_keys) for r in rows}, key=str)
+    groups = sorted({tuple(r.get(k) for k in axis_keys) for r in rows}, key=_natural_key)
     variants = list(dict.fromkeys(r["variant"] for r in rows))
     width = 0.8 / max(1, len(variants))
     fig, ax = plt.subplots(figsize=(max(5.0, 1.2 * len(groups) * len(variants) ** 0.5), 3.5))

@@ -121,3 +121,9 @@ def test_report_against_another_variant_into_another_folder(tmp_path: Path):
     assert rows["jerk"]["delta"] == pytest.approx(20.0) and rows["baseline"]["delta"] == pytest.approx(-5.0)
     assert "delta" not in rows["hd"] and "against `hd`" in md
     assert not (tmp_path / "runs" / "report.md").exists()
+
+
+def test_groups_are_ordered_by_number():
+    from planners.experiments.report import _natural_key
+
+    assert sorted([(1000,), (300,), ("x",), (3000,)], key=_natural_key) == [(300,), (1000,), (3000,), ("x",)]
