@@ -154,6 +154,9 @@ def plot_against(rows: list[dict[str, Any]], axis: str, path: Path, title: str) 
         ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=name)
     if axis == "size":
         ax.set_xscale("log")
+        ticks = sorted({x for pts in series.values() for x, _, _ in pts})
+        ax.set_xticks(ticks, [f"{x:,.0f}" for x in ticks])
+        ax.minorticks_off()
     ax.set_xlabel(axis)
     return _save_score_figure(fig, ax, path, title, fontsize=7)
 
