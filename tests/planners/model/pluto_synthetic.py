@@ -8,6 +8,16 @@ import torch
 
 from planners.collate import PlutoBatch
 
+#: Trainer keyword arguments for tests: CPU, one device, no logger, checkpoints, bar or summary.
+QUIET = dict(
+    logger=False,
+    enable_checkpointing=False,
+    enable_progress_bar=False,
+    enable_model_summary=False,
+    accelerator="cpu",
+    devices=1,
+)
+
 
 def make_batch(
     b: int = 2,

@@ -10,7 +10,7 @@ import pytest
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from pluto_synthetic import make_batch
+from pluto_synthetic import QUIET, make_batch
 from torch.utils.data import DataLoader
 
 from planners.collate import collate
@@ -28,14 +28,6 @@ from surround_aug.datatypes.builders import (
 )
 
 RADIUS = 1.2364  # sqrt(2.297^2 + (5.176 / 3)^2) / 2 - 0.2 = sqrt(8.252984) / 2 - 0.2
-QUIET = dict(
-    logger=False,
-    enable_checkpointing=False,
-    enable_progress_bar=False,
-    enable_model_summary=False,
-    accelerator="cpu",
-    devices=1,
-)
 
 
 def _road(width: float, y: float = 0.0):

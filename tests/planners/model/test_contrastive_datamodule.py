@@ -6,6 +6,7 @@ from __future__ import annotations
 import lightning as L
 import numpy as np
 import torch
+from pluto_synthetic import QUIET
 
 from planners.collate import ContrastiveBatch
 from planners.datamodule import ContrastiveTransform, DrivingDataModule, _sample_key
@@ -13,14 +14,6 @@ from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_feature
 from planners.pluto.module import PlutoModule
 from surround_aug.rng import generator_for
 
-QUIET = dict(
-    logger=False,
-    enable_checkpointing=False,
-    enable_progress_bar=False,
-    enable_model_summary=False,
-    accelerator="cpu",
-    devices=1,
-)
 SIZES = dict(
     max_agents=8, max_polygons=16, points_per_polyline=6, ref_line_spacing=4.0, max_ref_points=30, max_ref_lines=2
 )

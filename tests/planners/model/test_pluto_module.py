@@ -7,21 +7,12 @@ import dataclasses
 import lightning as L
 import pytest
 import torch
-from pluto_synthetic import make_batch
+from pluto_synthetic import QUIET, make_batch
 from torch.utils.data import DataLoader
 
 from planners.collate import ContrastiveBatch
 from planners.pluto.model import PlutoConfig, PlutoNet
 from planners.pluto.module import PlutoModule
-
-QUIET = dict(
-    logger=False,
-    enable_checkpointing=False,
-    enable_progress_bar=False,
-    enable_model_summary=False,
-    accelerator="cpu",
-    devices=1,
-)
 
 
 def _loader(item, n: int) -> DataLoader:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from pluto_synthetic import QUIET
 
 from planners.collate import collate
 from planners.features import PlutoFeatureConfig, PlutoFeaturizer
@@ -79,14 +80,6 @@ def test_module_refuses_data_with_another_sampling_period() -> None:
     assert dm.dt == 0.1
     module = PlutoModule(preset="cpu", future_steps=30, dt=0.05)
     assert module.steps_per_second == 20
-    trainer = L.Trainer(
-        max_steps=1,
-        logger=False,
-        enable_checkpointing=False,
-        enable_progress_bar=False,
-        enable_model_summary=False,
-        accelerator="cpu",
-        limit_val_batches=0,
-    )
+    trainer = L.Trainer(max_steps=1, limit_val_batches=0, **QUIET)
     with pytest.raises(ValueError, match="model.dt = 0.05"):
         trainer.fit(module, datamodule=dm)
