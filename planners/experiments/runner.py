@@ -137,7 +137,13 @@ def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequen
         for cell_json in sorted(Path(source).glob("cells/*/cell.json")):
             if not is_done(cell_json.parent):
                 continue
-            if training_settings(json.loads(cell_json.read_text())["params"]) == want:
+            try:
+                settings = training_settings(json.loads(cell_json.read_text())["params"])
+            except (ValueError, KeyError, TypeError) as err:
+                raise ValueError(
+                    f"{cell_json}: not a cell file with 'params' ({err}); cannot compare it for --reuse"
+                ) from err
+            if settings == want:
                 return cell_json.parent
     return None
 

@@ -173,3 +173,16 @@ def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
     assert (out / "hard_split.yaml").read_text() == "scenarios: [a]\n"
     assert (out / "test_scenes" / "x.scene.npz").read_bytes() == b"scene"
     assert (out / "test_scenes.done").read_text() == f"copied from {source}\n"
+
+
+def test_a_corrupt_cell_file_in_a_reuse_folder_is_named(tmp_path: Path):
+    from planners.experiments.runner import find_reusable, folder_test_set_fingerprint
+
+    source = tmp_path / "source"
+    _fake_test_set(source, "scenarios: [a]\n")
+    bad = source / "cells" / "x__seed0"
+    bad.mkdir(parents=True)
+    (bad / "result.json").write_text("{}")
+    (bad / "cell.json").write_text("{truncated")
+    with pytest.raises(ValueError, match=r"x__seed0/cell.json: not a cell file"):
+        find_reusable({"seed": 0}, folder_test_set_fingerprint(source), [source])
