@@ -98,9 +98,14 @@ _NON_AXIS_KEYS = (
 )
 
 
+def _axis_keys(rows: list[dict[str, Any]]) -> list[str]:
+    """The grid axes the rows are split by (every row key that is not a result column), sorted."""
+    return sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
+
+
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI and each seed's Δ."""
-    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
+    axis_keys = _axis_keys(rows)
     head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values())
     head += ["Δ score (95 % CI)", "Δ per seed", "wall (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -173,7 +178,7 @@ def plot_against_setting(
     of variants differs in ``key`` alone (the paper's Fig. 4.2-4.3)."""
     plt = _pyplot()
 
-    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS - {"seed"})
+    axis_keys = _axis_keys(rows)
     lines: dict[tuple, list[tuple[Any, float, float]]] = defaultdict(list)
     for r in rows:
         settings = r.get("settings")
@@ -210,7 +215,7 @@ def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     (the paper's ablation panels: N_s, tau, per-scene vs per-ego, filter sets)."""
     plt = _pyplot()
 
-    axis_keys = sorted({k for r in rows for k in r} - _NON_AXIS_KEYS)
+    axis_keys = _axis_keys(rows)
     groups = sorted({tuple(r.get(k) for k in axis_keys) for r in rows}, key=_natural_key)
     variants = list(dict.fromkeys(r["variant"] for r in rows))
     width = 0.8 / max(1, len(variants))
@@ -244,10 +249,9 @@ def build_report(folder: Path, baseline: str = "baseline", out: Path | None = No
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
     parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`.", ""]
     parts += [markdown_table(rows), ""]
-    for axis in ("size",):
-        fig = plot_against(rows, axis, out / f"score_vs_{axis}.png", f"score vs {axis}")
-        if fig is not None:
-            parts.append(f"![score vs {axis}]({fig.name})")
+    fig = plot_against(rows, "size", out / "score_vs_size.png", "score vs size")
+    if fig is not None:
+        parts.append(f"![score vs size]({fig.name})")
     for key in ("n_s", "tau"):
         fig = plot_against_setting(rows, key, out / f"score_vs_{key}.png", f"score vs {key}", baseline)
         if fig is not None:

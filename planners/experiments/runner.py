@@ -128,9 +128,10 @@ def training_settings(params: dict[str, Any]) -> str:
     return json.dumps({k: v for k, v in params.items() if k not in LOCATION_KEYS}, sort_keys=True)
 
 
-def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequence[Path]) -> Path | None:
-    """The first finished cell folder under ``sources`` with the same training settings and test set."""
-    want = training_settings(params)
+def reusable_cells(sources: Sequence[Path], test_fingerprint: str) -> dict[str, Path]:
+    """Every finished cell under ``sources`` whose folder has this test set, keyed by its training
+    settings (:func:`training_settings`); the first source (and cell id) wins a tie. Read once per run."""
+    found: dict[str, Path] = {}
     for source in sources:
         if folder_test_set_fingerprint(source) != test_fingerprint:
             continue
@@ -143,9 +144,13 @@ def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequen
                 raise ValueError(
                     f"{cell_json}: not a cell file with 'params' ({err}); cannot compare it for --reuse"
                 ) from err
-            if settings == want:
-                return cell_json.parent
-    return None
+            found.setdefault(settings, cell_json.parent)
+    return found
+
+
+def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequence[Path]) -> Path | None:
+    """The first finished cell folder under ``sources`` with the same training settings and test set."""
+    return reusable_cells(sources, test_fingerprint).get(training_settings(params))
 
 
 def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
@@ -187,16 +192,21 @@ def run_grid(
     if grid.path and Path(grid.path).is_file():
         shutil.copyfile(grid.path, out / "grid.yaml")
     test_settings = prepare_test_set(grid, out, reuse)
-    cells: list[Cell] = [c for c in grid.cells if only is None or c.cell_id in only]
+    # Each cell with this folder's test-set settings, as its cell.json records it.
+    cells = [
+        Cell(c.cell_id, c.variant, c.axes, {**c.params, **test_settings})
+        for c in grid.cells
+        if only is None or c.cell_id in only
+    ]
+    catalogue = reusable_cells(reuse, test_set_fingerprint(grid.test_set, out)) if reuse else {}
     status: dict[str, str] = {}
     todo = []
-    fingerprint = test_set_fingerprint(grid.test_set, out)
     for cell in cells:
         cell_dir = out / "cells" / cell.cell_id
         if is_done(cell_dir):
             status[cell.cell_id] = "skipped"
-        elif reuse and (source := find_reusable({**cell.params, **test_settings}, fingerprint, reuse)) is not None:
-            copy_reused(source, Cell(cell.cell_id, cell.variant, cell.axes, {**cell.params, **test_settings}), cell_dir)
+        elif (source := catalogue.get(training_settings(cell.params))) is not None:
+            copy_reused(source, cell, cell_dir)
             status[cell.cell_id] = "reused"
         else:
             todo.append(cell)
@@ -213,9 +223,7 @@ def run_grid(
             cell_dir = out / "cells" / cell.cell_id
             cell_dir.mkdir(parents=True, exist_ok=True)
             cell_json = cell_dir / "cell.json"
-            cell_json.write_text(
-                Cell(cell.cell_id, cell.variant, cell.axes, {**cell.params, **test_settings}).to_json()
-            )
+            cell_json.write_text(cell.to_json())
             log = open(cell_dir / "log.txt", "w")  # noqa: SIM115 - closed when the process ends
             proc = subprocess.Popen(command(cell_json, cell_dir), stdout=log, stderr=subprocess.STDOUT, env=env)
             running.append((cell, proc, time.time(), log))

@@ -52,7 +52,8 @@ def paired_bootstrap(
     scores of the same seed. Scenarios are paired within each seed (the same test
     scenarios are scored by both); each resample draws scenarios with replacement
     within every seed and averages the per-seed mean differences over seeds. 20,000 resamples keep the
-    Monte Carlo error of the 2.5 % / 97.5 % quantiles near 0.1 score points at this project's test-set sizes.
+    Monte Carlo error of the 2.5 % / 97.5 % quantiles near 0.1 score points at this project's test-set sizes
+    (``benchmarks/bootstrap_precision.py``).
     """
     seeds = sorted(set(variant) & set(baseline))
     if not seeds:
