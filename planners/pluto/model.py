@@ -55,8 +55,9 @@ class PlutoConfig:
 #: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster) and to
 #: learn from ~1K samples in minutes: per-step displacements summed into positions in the Frenet frame of each
 #: reference line (PLUTO's direct regression of 80 positions of up to ~100 m left val minADE at 23 m after 7 epochs,
-#: worse than constant velocity's 8.1 m; this reaches ~2 m, docs/sections/planner.md), and no state dropout (the
-#: ego's speed is in no other input; masking it 75% of the time is PLUTO's anti-shortcut measure for 1M samples).
+#: worse than constant velocity's 8.1 m; this reaches ~2 m, README "Learning to drive on a CPU budget"), and no
+#: state dropout (the ego's speed is in no other input; masking it 75% of the time is PLUTO's anti-shortcut measure
+#: for 1M samples).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
