@@ -1,5 +1,7 @@
 # Ablations of the paper's Fig. 4.2-4.3: N_s in {1, 2} and tau in {0.1, 0.5, inf} (uniform), per-scene, no filter.
-#   surround-aug experiment examples/experiments/ablation_ns_tau.yaml --out runs/ablation_ns_tau --jobs 2 --reuse runs/table1
+#   surround-aug experiment examples/experiments/ablation_ns_tau.yaml --out runs/ablation_ns_tau --jobs 2 \
+#     --reuse runs/table1 runs/ablation_filters
+# At 300 and 1K scenes, to test the paper's "tau matters most at low data".
 name: ablation_ns_tau
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}
@@ -8,7 +10,7 @@ defaults: {source: procedural, preset: cpu, max_epochs: 12, warmup_epochs: 1, st
   batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
   max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}
 axes:
-  size: [1000]
+  size: [300, 1000]
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}

@@ -6,6 +6,7 @@ import csv
 import json
 import zlib
 from collections import defaultdict
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -47,9 +48,18 @@ def _group_key(cell: dict[str, Any]) -> tuple:
     return (cell["variant"], tuple(sorted(axes.items())))
 
 
-def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int = 0) -> list[dict[str, Any]]:
+def summarize(
+    cells: list[dict[str, Any]],
+    baseline: str = "baseline",
+    seed: int = 0,
+    baseline_at: Mapping[str, Any] | None = None,
+) -> list[dict[str, Any]]:
     """One row per (variant, axes without seed): mean ± std over seeds of every Table I column,
-    and the paired bootstrap 95 % CI of the score difference from the baseline at the same axes."""
+    and the paired bootstrap 95 % CI of the score difference from the baseline at the same axes.
+
+    ``baseline_at`` overrides axes of the baseline each row is paired with (same seed, same test
+    scenarios), e.g. ``{"size": 10000}`` compares every size with the 10K baseline (the paper's "10 % of
+    the data" claim)."""
     groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
     for cell in cells:
         groups[_group_key(cell)].append(cell)
@@ -66,8 +76,9 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
             vals = np.asarray([m["summary"][key] for m in members if key in m["summary"]], float) * 100.0
             row[key], row[f"{key}_std"] = mean_std(vals)
         row["wall_s"] = float(sum(m.get("timing", {}).get("total_s", 0.0) for m in members))
-        base = groups.get((baseline, axes))
-        if variant != baseline and base:
+        base_axes = tuple(sorted({**dict(axes), **baseline_at}.items())) if baseline_at else axes
+        base = groups.get((baseline, base_axes))
+        if (variant, axes) != (baseline, base_axes) and base:
             by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
             by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
             try:
@@ -75,7 +86,8 @@ def summarize(cells: list[dict[str, Any]], baseline: str = "baseline", seed: int
                 # depend on which other variants are in the folder, nor on the name a grid gives the variant
                 # (the same cells reused under two names get the same CI).
                 what = json.dumps(row["settings"], sort_keys=True) if "settings" in row else variant
-                key = zlib.crc32(f"{what}|{sorted(axes)}".encode())
+                against = f"|vs {sorted(baseline_at.items())}" if baseline_at else ""
+                key = zlib.crc32(f"{what}|{sorted(axes)}{against}".encode())
                 diff = paired_bootstrap(by_seed_v, by_seed_b, rng=np.random.default_rng([seed, key]))
             except ValueError:
                 diff = None
@@ -236,18 +248,25 @@ def plot_variants(rows: list[dict[str, Any]], path: Path, title: str) -> Path:
     return _save_score_figure(fig, ax, path, title, fontsize=6, ncol=2)
 
 
-def build_report(folder: Path, baseline: str = "baseline", out: Path | None = None) -> Path:
+def build_report(
+    folder: Path,
+    baseline: str = "baseline",
+    out: Path | None = None,
+    baseline_at: Mapping[str, Any] | None = None,
+) -> Path:
     """Write ``report.md``, ``summary.json`` and figures into ``out`` (default ``folder``); returns the
-    Markdown path. ``baseline`` names the variant every other is compared with."""
+    Markdown path. ``baseline`` names the variant every other is compared with; ``baseline_at`` fixes
+    axes of that baseline (see :func:`summarize`)."""
     folder = Path(folder)
     out = folder if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cells = load_cells(folder)
     if not cells:
         raise FileNotFoundError(f"no finished cell under {folder / 'cells'}")
-    rows = summarize(cells, baseline)
+    rows = summarize(cells, baseline, baseline_at=baseline_at)
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
-    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`.", ""]
+    at = "".join(f", {k} = {v}" for k, v in sorted((baseline_at or {}).items()))
+    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`{at}.", ""]
     parts += [markdown_table(rows), ""]
     fig = plot_against(rows, "size", out / "score_vs_size.png", "score vs size")
     if fig is not None:

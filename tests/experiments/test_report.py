@@ -127,3 +127,29 @@ def test_groups_are_ordered_by_number():
     from planners.experiments.report import _natural_key
 
     assert sorted([(1000,), (300,), ("x",), (3000,)], key=_natural_key) == [(300,), (1000,), (3000,), ("x",)]
+
+
+def test_baseline_at_another_size_pairs_each_seed_with_it(tmp_path: Path):
+    # baseline at 1000 scores 0.5 on both scenarios; aug at 100 scores 0.6 / 0.4 (seed 0) and 0.7 / 0.5 (seed 1):
+    # against the 1000 baseline, seed means differ by 0.0 and +0.1 -> Δ +5.0; against the 100 baseline (0.2)
+    # it would be +35.0.
+    for seed, shift in ((0, 0.0), (1, 0.1)):
+        _write_cell(tmp_path, "baseline", 1000, seed, {"a": 0.5, "b": 0.5})
+        _write_cell(tmp_path, "baseline", 100, seed, {"a": 0.2, "b": 0.2})
+        _write_cell(tmp_path, "aug", 100, seed, {"a": 0.6 + shift, "b": 0.4 + shift})
+    rows = {(r["variant"], r["size"]): r for r in summarize(load_cells(tmp_path), baseline_at={"size": 1000})}
+    assert rows[("aug", 100)]["delta"] == pytest.approx(5.0)
+    assert rows[("aug", 100)]["delta_by_seed"] == pytest.approx([0.0, 10.0])
+    assert rows[("baseline", 100)]["delta"] == pytest.approx(-30.0)
+    assert "delta" not in rows[("baseline", 1000)]
+    md = build_report(tmp_path, baseline_at={"size": 1000}, out=tmp_path / "vs_1000").read_text()
+    assert "against `baseline`, size = 1000" in md
+
+
+def test_baseline_at_is_parsed_as_axis_values():
+    from planners.commands.report import parse_axes
+
+    assert parse_axes(["size=10000", "dataset=ngsim"]) == {"size": 10000, "dataset": "ngsim"}
+    assert parse_axes(None) is None
+    with pytest.raises(SystemExit, match="AXIS=VALUE"):
+        parse_axes(["size"])
