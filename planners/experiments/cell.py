@@ -19,6 +19,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from planners.experiments.validation import best_validation
+
 #: Cell keys that are not constructor arguments.
 META_KEYS = {"variant"}
 #: Cell keys renamed on the way to the DataModule (the paper's "scenarios" are scenes here).
@@ -140,6 +142,7 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         "closed_loop": table,
         "checkpoint": best,
         "data": datamodule.summary(),
+        "open_loop": best_validation(cell_dir),
         "timing": {"fit_s": fit_s, "test_s": test_s, "total_s": fit_s + test_s},
         "hardware": hardware(),
         "code": code_version(),

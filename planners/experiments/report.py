@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from planners.experiments.statistics import mean_std, paired_bootstrap
+from planners.experiments.validation import best_validation
 
 #: Table I columns: result.json summary key -> column title.
 TABLE_COLUMNS = {
@@ -25,10 +26,14 @@ TABLE_COLUMNS = {
 }
 #: Augmentation settings of a variant (cell ``params``) that ablation figures put on the x axis.
 SETTING_KEYS = ("policy", "n_s", "tau", "filters", "selection_weight")
+#: Open-loop validation columns (best checkpoint, non-augmented validation scenes): key -> column title.
+OPEN_LOOP_KEYS = {"val_min_ade": "val minADE (m)", "val_min_fde": "val minFDE (m)", "val_miss_rate": "val miss rate"}
 
 
 def load_cells(folder: Path) -> list[dict[str, Any]]:
-    """Every finished cell's ``result.json`` plus its per-scenario scores (``scenario_id -> score``)."""
+    """Every finished cell's ``result.json`` plus its per-scenario scores (``scenario_id -> score``) and its
+    ``open_loop`` validation record (from its training log, or the log of the cell it was reused from, when
+    ``result.json`` predates that field; None when neither is there)."""
     cells = []
     for result in sorted(Path(folder).glob("cells/*/result.json")):
         data = json.loads(result.read_text())
@@ -39,6 +44,9 @@ def load_cells(folder: Path) -> list[dict[str, Any]]:
                 for row in csv.DictReader(fh):
                     scores[row["scenario_id"]] = float(row["score"])
         data["scenario_scores"] = scores
+        if data.get("open_loop") is None:  # cells run before result.json kept it: read their own log
+            source = Path(data["reused_from"]) if "reused_from" in data else result.parent
+            data["open_loop"] = best_validation(source)
         cells.append(data)
     return cells
 
@@ -76,8 +84,20 @@ def summarize(
             vals = np.asarray([m["summary"][key] for m in members if key in m["summary"]], float) * 100.0
             row[key], row[f"{key}_std"] = mean_std(vals)
         row["wall_s"] = float(sum(m.get("timing", {}).get("total_s", 0.0) for m in members))
+        logged = [m["open_loop"] for m in members if m.get("open_loop")]
+        if logged:
+            row["open_loop"] = {"seeds": len(logged)} | {
+                key: list(mean_std(np.asarray([o[key] for o in logged], float))) for key in OPEN_LOOP_KEYS
+            }
         base_axes = tuple(sorted({**dict(axes), **baseline_at}.items())) if baseline_at else axes
         base = groups.get((baseline, base_axes))
+        if "open_loop" in row and base and base_axes == axes and variant != baseline:
+            # Same axes, same seed: the same validation scenes, so the ADE difference is paired.
+            base_ade = {m["axes"].get("seed", 0): m["open_loop"]["val_min_ade"] for m in base if m.get("open_loop")}
+            own_ade = {m["axes"].get("seed", 0): m["open_loop"]["val_min_ade"] for m in members if m.get("open_loop")}
+            row["open_loop"]["delta_min_ade_by_seed"] = [
+                own_ade[s] - base_ade[s] for s in sorted(own_ade) if s in base_ade
+            ]
         if (variant, axes) != (baseline, base_axes) and base:
             by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
             by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
@@ -107,6 +127,7 @@ _NON_AXIS_KEYS = (
     set(TABLE_COLUMNS)
     | {f"{k}_std" for k in TABLE_COLUMNS}
     | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings", "delta_by_seed"}
+    | {"open_loop"}
 )
 
 
@@ -130,6 +151,25 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
         else:
             cells += ["", ""]
         cells.append(f"{r['wall_s']:.0f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def open_loop_table(rows: list[dict[str, Any]]) -> str | None:
+    """The rows' open-loop validation at the best checkpoint (mean ± std over the seeds that logged it, and
+    each seed's minADE minus the baseline's on the same validation scenes) as a Markdown table; None when no
+    row has it."""
+    rows = [r for r in rows if "open_loop" in r]
+    if not rows:
+        return None
+    axis_keys = _axis_keys(rows)
+    head = axis_keys + ["variant", "seeds"] + list(OPEN_LOOP_KEYS.values()) + ["Δ minADE per seed (m)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        ol = r["open_loop"]
+        cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], str(ol["seeds"])]
+        cells += [f"{ol[k][0]:.3f} ± {ol[k][1]:.3f}" for k in OPEN_LOOP_KEYS]
+        cells.append(" / ".join(f"{d:+.2f}" for d in ol.get("delta_min_ade_by_seed", [])))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -268,6 +308,10 @@ def build_report(
     at = "".join(f", {k} = {v}" for k, v in sorted((baseline_at or {}).items()))
     parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`{at}.", ""]
     parts += [markdown_table(rows), ""]
+    validation = open_loop_table(rows)
+    if validation is not None:
+        parts += ["Open-loop validation at the best checkpoint (validation scenes are never augmented):", ""]
+        parts += [validation, ""]
     fig = plot_against(rows, "size", out / "score_vs_size.png", "score vs size")
     if fig is not None:
         parts.append(f"![score vs size]({fig.name})")

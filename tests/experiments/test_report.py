@@ -153,3 +153,25 @@ def test_baseline_at_is_parsed_as_axis_values():
     assert parse_axes(None) is None
     with pytest.raises(SystemExit, match="AXIS=VALUE"):
         parse_axes(["size"])
+
+
+def test_open_loop_validation_table_from_the_cells_logs(tmp_path: Path):
+    for seed, ade in ((0, 1.0), (1, 2.0)):
+        _write_cell(tmp_path, "baseline", 100, seed, {"a": 0.5})
+        log = tmp_path / "cells" / f"baseline__size100__seed{seed}" / "logs" / "version_0" / "metrics.csv"
+        log.parent.mkdir(parents=True)
+        log.write_text(f"epoch,val/loss,val/min_ade,val/min_fde,val/miss_rate\n0,1.0,{ade},{2 * ade},0.5\n")
+    _write_cell(tmp_path, "aug", 100, 0, {"a": 0.6})  # no log: no open-loop row
+    _write_cell(tmp_path, "aug2", 100, 1, {"a": 0.6})
+    log = tmp_path / "cells" / "aug2__size100__seed1" / "logs" / "version_0" / "metrics.csv"
+    log.parent.mkdir(parents=True)
+    log.write_text("epoch,val/loss,val/min_ade,val/min_fde,val/miss_rate\n0,1.0,1.25,2.0,0.5\n")
+    rows = {r["variant"]: r for r in summarize(load_cells(tmp_path))}
+    assert rows["aug2"]["open_loop"]["delta_min_ade_by_seed"] == pytest.approx([-0.75])  # 1.25 - seed 1's 2.0
+    # ADE 1.0, 2.0 -> 1.5 ± 0.7071; FDE twice that
+    assert rows["baseline"]["open_loop"]["val_min_ade"] == pytest.approx([1.5, 0.70710678])
+    assert rows["baseline"]["open_loop"]["val_min_fde"] == pytest.approx([3.0, 1.41421356])
+    assert "open_loop" not in rows["aug"]
+    md = build_report(tmp_path).read_text()
+    assert "| 100 | baseline | 2 | 1.500 ± 0.707 | 3.000 ± 1.414 | 0.500 ± 0.000 |  |" in md
+    assert "| 100 | aug2 | 1 | 1.250 ± 0.000 | 2.000 ± 0.000 | 0.500 ± 0.000 | -0.75 |" in md

@@ -1,0 +1,36 @@
+"""Open-loop validation metrics of a cell at its best checkpoint (the epoch of least ``val/loss``)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+#: metrics.csv column -> key in a cell's ``open_loop`` record (minADE / minFDE in m, miss rate in [0, 1]).
+VALIDATION_COLUMNS = {
+    "val/loss": "val_loss",
+    "val/min_ade": "val_min_ade",
+    "val/min_fde": "val_min_fde",
+    "val/miss_rate": "val_miss_rate",
+}
+
+
+def best_validation(cell_dir: Path) -> dict[str, float] | None:
+    """``{"epoch", "val_loss", "val_min_ade", "val_min_fde", "val_miss_rate"}`` of the validation row with the
+    least ``val/loss`` in ``cell_dir/logs/version_*/metrics.csv`` (the row the checkpoint callback kept;
+    the newest version wins); None when the cell has no such log or no finite validation row."""
+    logs = sorted(Path(cell_dir).glob("logs/version_*/metrics.csv"), key=lambda p: int(p.parent.name[8:]))
+    if not logs:
+        return None
+    best: dict[str, float] | None = None
+    with logs[-1].open() as fh:
+        for row in csv.DictReader(fh):
+            try:
+                values = {key: float(row[col]) for col, key in VALIDATION_COLUMNS.items()}
+            except (KeyError, ValueError):  # a train or test row: the val columns are empty
+                continue
+            if not all(math.isfinite(v) for v in values.values()):
+                continue
+            if best is None or values["val_loss"] < best["val_loss"]:
+                best = {"epoch": float(row["epoch"]), **values}
+    return best
