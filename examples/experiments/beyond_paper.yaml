@@ -1,5 +1,7 @@
 # Beyond the paper: selection weights side by side with heading deviation (jerk, interaction exposure),
 # and the adaptive policy (N_s from 1 to 2 where the expert's behaviour is rare). Per-scene, tau in the weight's units.
+# A step-matched control: the baseline for 24 epochs takes as many optimiser steps as an N_s = 1 run takes in 12
+# (originals + one augmented item per scene), so augmentation is compared with more training, not only with less.
 #   surround-aug experiment examples/experiments/beyond_paper.yaml --out runs/beyond_paper --jobs 2 --reuse runs/table1
 name: beyond_paper
 test_set:
@@ -13,6 +15,7 @@ axes:
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}
+- {name: baseline_step_matched, augment: false, max_epochs: 24}
 - {name: heading_deviation, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
 - {name: jerk, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc', selection_weight: jerk}
 - {name: interaction, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc', selection_weight: interaction}
