@@ -33,7 +33,8 @@ OPEN_LOOP_KEYS = {"val_min_ade": "val minADE (m)", "val_min_fde": "val minFDE (m
 def load_cells(folder: Path) -> list[dict[str, Any]]:
     """Every finished cell's ``result.json`` plus its per-scenario scores (``scenario_id -> score``) and its
     ``open_loop`` validation record (from its training log, or the log of the cell it was reused from, when
-    ``result.json`` predates that field; None when neither is there)."""
+    ``result.json`` predates that field; ``reused_from`` is read from the working directory, as the runner
+    wrote it; None when neither log is there)."""
     cells = []
     for result in sorted(Path(folder).glob("cells/*/result.json")):
         data = json.loads(result.read_text())
