@@ -107,7 +107,9 @@ def summarize(
                 # depend on which other variants are in the folder, nor on the name a grid gives the variant
                 # (the same cells reused under two names get the same CI).
                 what = json.dumps(row["settings"], sort_keys=True) if "settings" in row else variant
-                against = f"|vs {sorted(baseline_at.items())}" if baseline_at else ""
+                # Against the baseline at other axes: another comparison, another generator; at the same axes
+                # the same comparison (and CI) as without ``baseline_at``.
+                against = f"|vs {sorted(base_axes)}" if base_axes != axes else ""
                 key = zlib.crc32(f"{what}|{sorted(axes)}{against}".encode())
                 diff = paired_bootstrap(by_seed_v, by_seed_b, rng=np.random.default_rng([seed, key]))
             except ValueError:
