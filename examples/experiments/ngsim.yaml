@@ -29,5 +29,7 @@ axes:
   seed: [0, 1, 2, 3, 4]
 variants:
 - {name: baseline, augment: false}
+# The step-matched control: 30 epochs of the 268 originals = the optimiser steps of 15 augmented epochs (536 items).
+- {name: baseline_step_matched, augment: false, max_epochs: 30}
 - {name: per_scene, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
 - {name: per_scene_disp_ttc, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
