@@ -1,5 +1,6 @@
 # Real data: the 56 NGSIM scenes (CommonRoad), split by scene, windows sized to these short recordings (2 s + 3 s;
-# closed loop 5 s). Baseline against augmented (no filter; +Disp+TTC), 5 seeds. The paper's central claim on real human driving.
+# closed loop 5 s). Baseline against augmented (no filter; +Disp+TTC) and a step-matched baseline, 5 seeds. The
+# paper's central claim on real human driving.
 # Paths are relative to the repo root (CI and developers have the data at ../shared/data).
 #   surround-aug experiment examples/experiments/ngsim.yaml --out runs/ngsim && surround-aug report runs/ngsim
 name: ngsim
