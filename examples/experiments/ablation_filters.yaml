@@ -1,6 +1,8 @@
 # Filter combinations at two sizes (the paper's Fig. 7 bottom): D = displacement, T = TTC, C = comfort.
 # 300 and 1K scenes: the sizes whose 54 cells fit a CPU session (see docs/RESULTS.md); add 10000 on a GPU.
-#   surround-aug experiment examples/experiments/ablation_filters.yaml --out runs/ablation_filters --jobs 2 --reuse runs/table1
+# With a step-matched baseline (24 epochs: the optimiser steps of an N_s = 1 run; its 1K cells are beyond_paper's).
+#   surround-aug experiment examples/experiments/ablation_filters.yaml --out runs/ablation_filters --jobs 2 \
+#     --reuse runs/table1 runs/beyond_paper
 name: ablation_filters
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}
@@ -13,6 +15,7 @@ axes:
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}
+- {name: baseline_step_matched, augment: false, max_epochs: 24}
 - {name: none, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
 - {name: D, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: disp}
 - {name: T, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ttc}
