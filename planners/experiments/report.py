@@ -6,7 +6,7 @@ import csv
 import json
 import zlib
 from collections import defaultdict
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -57,6 +57,11 @@ def _group_key(cell: dict[str, Any]) -> tuple:
     return (cell["variant"], tuple(sorted(axes.items())))
 
 
+def _by_seed(members: list[dict[str, Any]], value: Callable[[dict[str, Any]], Any]) -> dict[int, Any]:
+    """``seed -> value(cell)`` over the cells whose value is not None."""
+    return {m["axes"].get("seed", 0): v for m in members if (v := value(m)) is not None}
+
+
 def summarize(
     cells: list[dict[str, Any]],
     baseline: str = "baseline",
@@ -94,14 +99,14 @@ def summarize(
         base = groups.get((baseline, base_axes))
         if "open_loop" in row and base and base_axes == axes and variant != baseline:
             # Same axes, same seed: the same validation scenes, so the ADE difference is paired.
-            base_ade = {m["axes"].get("seed", 0): m["open_loop"]["val_min_ade"] for m in base if m.get("open_loop")}
-            own_ade = {m["axes"].get("seed", 0): m["open_loop"]["val_min_ade"] for m in members if m.get("open_loop")}
+            base_ade = _by_seed(base, lambda m: (m.get("open_loop") or {}).get("val_min_ade"))
+            own_ade = _by_seed(members, lambda m: (m.get("open_loop") or {}).get("val_min_ade"))
             row["open_loop"]["delta_min_ade_by_seed"] = [
                 own_ade[s] - base_ade[s] for s in sorted(own_ade) if s in base_ade
             ]
         if (variant, axes) != (baseline, base_axes) and base:
-            by_seed_v = {m["axes"].get("seed", 0): m["scenario_scores"] for m in members if m["scenario_scores"]}
-            by_seed_b = {m["axes"].get("seed", 0): m["scenario_scores"] for m in base if m["scenario_scores"]}
+            by_seed_v = _by_seed(members, lambda m: m["scenario_scores"] or None)
+            by_seed_b = _by_seed(base, lambda m: m["scenario_scores"] or None)
             try:
                 # One generator per comparison, from (seed, what the variant is, axes): a row's CI does not
                 # depend on which other variants are in the folder, nor on the name a grid gives the variant

@@ -148,11 +148,6 @@ def reusable_cells(sources: Sequence[Path], test_fingerprint: str) -> dict[str, 
     return found
 
 
-def find_reusable(params: dict[str, Any], test_fingerprint: str, sources: Sequence[Path]) -> Path | None:
-    """The first finished cell folder under ``sources`` with the same training settings and test set."""
-    return reusable_cells(sources, test_fingerprint).get(training_settings(params))
-
-
 def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
     """Copy a finished cell's results into ``cell_dir`` under this grid's cell id, variant name and
     settings (the same training settings; this folder's test-set location)."""

@@ -85,7 +85,10 @@ def _fake_test_set(folder: Path, split: str) -> None:
 
 def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
     from planners.experiments.grid import Cell
-    from planners.experiments.runner import copy_reused, find_reusable, folder_test_set_fingerprint
+    from planners.experiments.runner import copy_reused, folder_test_set_fingerprint, reusable_cells, training_settings
+
+    def find_reusable(params, fingerprint, sources):  # the runner's lookup: the catalogue, by training settings
+        return reusable_cells(sources, fingerprint).get(training_settings(params))
 
     source, other_split = tmp_path / "source", tmp_path / "other"
     _fake_test_set(source, "scenarios: [a]\n")
@@ -176,7 +179,7 @@ def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
 
 
 def test_a_corrupt_cell_file_in_a_reuse_folder_is_named(tmp_path: Path):
-    from planners.experiments.runner import find_reusable, folder_test_set_fingerprint
+    from planners.experiments.runner import folder_test_set_fingerprint, reusable_cells
 
     source = tmp_path / "source"
     _fake_test_set(source, "scenarios: [a]\n")
@@ -185,4 +188,4 @@ def test_a_corrupt_cell_file_in_a_reuse_folder_is_named(tmp_path: Path):
     (bad / "result.json").write_text("{}")
     (bad / "cell.json").write_text("{truncated")
     with pytest.raises(ValueError, match=r"x__seed0/cell.json: not a cell file"):
-        find_reusable({"seed": 0}, folder_test_set_fingerprint(source), [source])
+        reusable_cells([source], folder_test_set_fingerprint(source))
