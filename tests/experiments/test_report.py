@@ -142,6 +142,8 @@ def test_baseline_at_another_size_pairs_each_seed_with_it(tmp_path: Path):
     assert rows[("aug", 100)]["delta_by_seed"] == pytest.approx([0.0, 10.0])
     assert rows[("baseline", 100)]["delta"] == pytest.approx(-30.0)
     assert "delta" not in rows[("baseline", 1000)]
+    md = build_report(tmp_path, baseline_at={"size": 1000}, out=tmp_path / "vs_1000").read_text()
+    assert "against `baseline`, size = 1000" in md
 
 
 def test_baseline_at_leaves_the_same_size_comparison_and_its_ci_as_they_were(tmp_path: Path):
@@ -155,8 +157,6 @@ def test_baseline_at_leaves_the_same_size_comparison_and_its_ci_as_they_were(tmp
     at = next(r for r in summarize(cells, baseline_at={"size": 1000}) if r["variant"] == "aug")
     assert plain["delta_low"] < plain["delta"] < plain["delta_high"]  # a real interval, not a point
     assert (at["delta_low"], at["delta_high"]) == (plain["delta_low"], plain["delta_high"])
-    md = build_report(tmp_path, baseline_at={"size": 1000}, out=tmp_path / "vs_1000").read_text()
-    assert "against `baseline`, size = 1000" in md
 
 
 def test_baseline_at_is_parsed_as_axis_values():
