@@ -3,7 +3,10 @@
 # Per cell on 1 CPU thread, two cells at a time (docs/RESULTS.md, medians): 300 1.5 / 1.8 min, 1K 2.4 / 4.3 min,
 # 3K 8 / 13 min, 10K 21 / 41 min (baseline / augmented).
 # The 1K row (15 cells, --jobs 2 on 2 cores) takes ~30 min; the 300 row is shared with ablation_filters.yaml (--reuse).
-#   surround-aug experiment examples/experiments/table1.yaml --out runs/table1 --jobs 2 --reuse runs/ablation_filters
+# A step-matched control (not in the paper): the baseline for 24 epochs takes as many optimiser steps as an N_s = 1
+# run takes in 12; its 300 and 1K cells are ablation_filters' and beyond_paper's (--reuse copies them).
+#   surround-aug experiment examples/experiments/table1.yaml --out runs/table1 --jobs 2 \
+#     --reuse runs/ablation_filters runs/beyond_paper
 #   surround-aug report runs/table1
 name: table1
 test_set:
@@ -17,6 +20,7 @@ axes:
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}
+- {name: baseline_step_matched, augment: false, max_epochs: 24}
 - {name: per_scene, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
 - {name: per_scene_disp, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: disp}
 - {name: per_scene_disp_ttc, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: 'disp,ttc'}
