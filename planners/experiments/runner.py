@@ -9,6 +9,9 @@ Layout of an experiment folder::
     DIR/cells/<cell_id>/scenarios.csv per-scenario closed-loop metrics
     DIR/cells/<cell_id>/log.txt   the cell process's output
 
+An unfinished cell (no ``result.json``) is rerun from an empty folder: whatever an interrupted run
+left there is removed first.
+
 A cell that another experiment folder already ran with the same training settings and the same
 test set (``reuse=``) is copied instead of rerun; its ``result.json`` names the source in
 ``reused_from`` and keeps the source's timing and code version.
@@ -216,7 +219,10 @@ def run_grid(
         while pending and len(running) < jobs:
             cell = pending.pop(0)
             cell_dir = out / "cells" / cell.cell_id
-            cell_dir.mkdir(parents=True, exist_ok=True)
+            # An unfinished cell starts from scratch: checkpoints and logs an interrupted run left behind would
+            # otherwise sit beside this run's (Lightning versions the names, a reader could take the wrong one).
+            shutil.rmtree(cell_dir, ignore_errors=True)
+            cell_dir.mkdir(parents=True)
             cell_json = cell_dir / "cell.json"
             cell_json.write_text(cell.to_json())
             log = open(cell_dir / "log.txt", "w")  # noqa: SIM115 - closed when the process ends

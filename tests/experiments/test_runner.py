@@ -62,6 +62,26 @@ def test_runner_runs_skips_finished_and_reports_failures(tmp_path: Path):
     assert is_done(tmp_path / "cells/aug__size10__seed0")
 
 
+def test_an_unfinished_cell_reruns_from_an_empty_folder(tmp_path: Path):
+    grid = expand_grid(SPEC)
+    stale = tmp_path / "cells/aug__size10__seed0/checkpoints/last.ckpt"  # an interrupted run's leftovers
+    stale.parent.mkdir(parents=True)
+    stale.write_text("stale")
+    finished = tmp_path / "cells/baseline__size10__seed0"
+    finished.mkdir(parents=True)
+    (finished / "result.json").write_text('{"score": 1}')
+    (finished / "keep.txt").write_text("mine")
+    status = run_grid(grid, tmp_path, jobs=1, command=_fake_command(set()))
+    assert status["aug__size10__seed0"] == "done" and status["baseline__size10__seed0"] == "skipped"
+    assert not stale.parent.exists()
+    assert sorted(p.name for p in (tmp_path / "cells/aug__size10__seed0").iterdir()) == [
+        "cell.json",
+        "log.txt",
+        "result.json",
+    ]
+    assert (finished / "keep.txt").read_text() == "mine"  # a finished cell is never touched
+
+
 def test_cli_args_follow_argparse_conventions():
     from planners.experiments.runner import _cli_args
 
