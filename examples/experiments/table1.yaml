@@ -1,7 +1,7 @@
 # Paper Table I on procedural data: dataset size x {baseline, per-scene no filter (N_s = 1, tau = 0.5),
 # +Disp, +Disp+TTC, +Disp+TTC+Comfort}, 3 seeds, closed-loop on a hard split of held-out scenes.
 # Per cell on 1 CPU thread, two cells at a time (docs/RESULTS.md, medians): 300 1.5 / 1.8 min, 1K 2.4 / 4.3 min,
-# 3K 8 / 13 min, 10K 21 / 41 min (baseline / augmented).
+# 3K 8 / 13 min, 10K 21 / 42 min (baseline / augmented).
 # The 1K row (15 cells, --jobs 2 on 2 cores) takes ~30 min; the 300 row is shared with ablation_filters.yaml (--reuse).
 # A step-matched control (not in the paper): the baseline for 24 epochs takes as many optimiser steps as an N_s = 1
 # run takes in 12; its 300 and 1K cells are ablation_filters' and beyond_paper's (--reuse copies them).
