@@ -2,6 +2,8 @@
 #   surround-aug experiment examples/experiments/ablation_ns_tau.yaml --out runs/ablation_ns_tau --jobs 2 \
 #     --reuse runs/table1 runs/ablation_filters
 # At 300 and 1K scenes, to test the paper's "tau matters most at low data".
+# A step-matched control for N_s = 2 (not in the paper): an N_s = 2 epoch holds three times the baseline's items,
+# so the baseline for 36 epochs takes the optimiser steps of an N_s = 2 run's 12.
 name: ablation_ns_tau
 test_set:
   generate: {n: 300, seed: 100000, duration: 17.5}
@@ -14,6 +16,7 @@ axes:
   seed: [0, 1, 2]
 variants:
 - {name: baseline, augment: false}
+- {name: baseline_step_matched_ns2, augment: false, max_epochs: 36}
 - {name: ns1_tau0.5, augment: true, policy: per_scene, n_s: 1, tau: 0.5, filters: ''}
 - {name: ns2_tau0.5, augment: true, policy: per_scene, n_s: 2, tau: 0.5, filters: ''}
 - {name: ns1_tau0.1, augment: true, policy: per_scene, n_s: 1, tau: 0.1, filters: ''}
