@@ -1,8 +1,9 @@
 """Cell-time budget of finished experiment folders: totals, and median fit / test / total per cell by data size.
 
 Reads every ``cells/*/result.json`` under the given folders (reused copies are not counted: their time belongs
-to the cell that ran), groups the cells by (size, what they train on, epochs), prints the medians and the
-augmented (N_s = 1) / baseline ratio of the median fit at each size and epoch count, and writes JSON. Run::
+to the cell that ran), groups the cells by (size, what they train on, epochs), prints each group's hours, its
+medians and the augmented (N_s = 1) / baseline ratio of the median fit at each size and epoch count, and writes
+JSON. Run::
 
     python benchmarks/cell_budget.py runs/ngsim runs/table1 runs/ablation_ns_tau runs/ablation_sampling \
         runs/beyond_paper runs/ablation_filters
@@ -42,14 +43,18 @@ def main(argv: list[str] | None = None) -> int:
             continue
         f_total, f_cells = 0.0, 0
         for path in sorted(folder.glob("cells/*/result.json")):
-            result = json.loads(path.read_text())
-            if "reused_from" in result:
-                continue
-            f_total += result["timing"]["total_s"]
+            try:
+                result = json.loads(path.read_text())
+                if "reused_from" in result:
+                    continue
+                timing, params, axes = result["timing"], result["params"], result["axes"]
+                epochs = int(params["max_epochs"])
+            except (ValueError, KeyError, TypeError) as err:
+                need = "timing, params.max_epochs, axes"
+                raise SystemExit(f"{path}: not a finished cell's result (need {need}): {err!r}") from err
+            f_total += timing["total_s"]
             f_cells += 1
-            params = result["params"]
-            size = str(result["axes"].get("size", folder.name))
-            groups[(size, _kind(params), int(params["max_epochs"]))].append(result["timing"])
+            groups[(str(axes.get("size", folder.name)), _kind(params), epochs)].append(timing)
         per_folder[folder.name] = {"cells": f_cells, "hours": f_total / 3600}
         print(f"{folder.name}: {f_cells} cells run, {f_total / 3600:.2f} h of cell time")
         total_s, cells = total_s + f_total, cells + f_cells
@@ -57,16 +62,17 @@ def main(argv: list[str] | None = None) -> int:
     medians: dict[str, dict] = {}
     for (size, kind, epochs), timings in sorted(groups.items()):
         m = {k: statistics.median(t[k] for t in timings) for k in ("fit_s", "test_s", "total_s")}
-        medians[f"{size}/{kind}/{epochs} epochs"] = {"cells": len(timings), **m}
+        hours = sum(t["total_s"] for t in timings) / 3600
+        medians[f"{size}/{kind}/{epochs} epochs"] = {"cells": len(timings), "hours": hours, **m}
         print(
-            f"{size:>6} {kind:<19} {epochs:>2} epochs {len(timings):>3} cells: median total {m['total_s']:.0f} s "
-            f"(fit {m['fit_s']:.0f} s; test {m['test_s']:.0f} s)"
+            f"{size:>6} {kind:<19} {epochs:>2} epochs {len(timings):>3} cells, {hours:5.2f} h: median total "
+            f"{m['total_s']:.0f} s (fit {m['fit_s']:.0f} s; test {m['test_s']:.0f} s)"
         )
     ratios = {
-        f"{size}/{epochs} epochs": medians[f"{size}/augmented/{epochs} epochs"]["fit_s"]
-        / medians[f"{size}/baseline/{epochs} epochs"]["fit_s"]
-        for size, _, epochs in groups
-        if f"{size}/augmented/{epochs} epochs" in medians and f"{size}/baseline/{epochs} epochs" in medians
+        f"{size}/{epochs} epochs": medians[augmented]["fit_s"] / medians[baseline]["fit_s"]
+        for size, epochs in sorted({(size, epochs) for size, _, epochs in groups})
+        if (augmented := f"{size}/augmented/{epochs} epochs") in medians
+        and (baseline := f"{size}/baseline/{epochs} epochs") in medians
     }
     for size, ratio in sorted(ratios.items()):
         print(f"{size:>16}: augmented / baseline median fit {ratio:.2f}")
