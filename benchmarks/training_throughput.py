@@ -1,5 +1,6 @@
-"""Training throughput: samples/s with the surrounding-vehicle augmentation against without it (same model, same
-scenes, measured in one run, steps interleaved), and samples/s of each model preset on pre-fetched batches.
+"""Training throughput: samples/s with the surrounding-vehicle augmentation against without it, anchor samples/s
+with PLUTO's contrastive imitation learning (CIL) on against off (same model, same scenes, measured in one run,
+steps interleaved), and samples/s of each model preset on pre-fetched batches.
 
     python benchmarks/training_throughput.py                       # CPU, short
     python benchmarks/training_throughput.py --device cuda --preset pluto --bf16 --presets pluto
@@ -12,7 +13,9 @@ their own copy of the same model (same init); their steps are interleaved one by
 shared machine hit both alike. Every timed step comes from one epoch of its loader (``steps + 1`` batches are
 needed, else the run stops with an error), so worker start-ups at epoch boundaries are not timed; the first round
 is excluded. Rates are medians of the per-step rates over all repeats. The loaders alone are timed too.
-Writes JSON to ``--out`` (default ``benchmarks/results/training_throughput.json``).
+The CIL comparison feeds the un-augmented scenes with ``contrastive`` off and on (a step with CIL = anchors,
+positives and negatives through the encoder, anchors and positives through the decoder, every loss term); its
+rate counts anchors. Writes JSON to ``--out`` (default ``benchmarks/results/training_throughput.json``).
 """
 
 from __future__ import annotations
@@ -26,12 +29,16 @@ from pathlib import Path
 
 import torch
 
+from planners.collate import ContrastiveBatch
 from planners.datamodule import DrivingDataModule
-from planners.pluto.module import PlutoModule, decay_groups
+from planners.pluto.losses import contrastive_loss
+from planners.pluto.module import PlutoModule, _slice_output, decay_groups
 
 
-def _data(args: argparse.Namespace, augment: bool) -> DrivingDataModule:
+def _data(args: argparse.Namespace, augment: bool, contrastive: bool = False) -> DrivingDataModule:
     dm = DrivingDataModule(
+        contrastive=contrastive,
+        cost_map_size=args.cost_map_size,
         num_scenes=args.num_scenes,
         seed=0,
         batch_size=args.batch_size,
@@ -54,18 +61,30 @@ def _data(args: argparse.Namespace, augment: bool) -> DrivingDataModule:
 class _Stepper:
     """One model + AdamW; ``step(batch)`` = forward + losses + backward + clip + optimizer step."""
 
-    def __init__(self, preset: str, device: str, bf16: bool) -> None:
+    def __init__(self, preset: str, device: str, bf16: bool, with_cost_map: bool = True) -> None:
         torch.manual_seed(0)
-        self.module = PlutoModule(preset=preset).to(device).train()
+        self.module = PlutoModule(preset=preset, collision_weight=1.0 if with_cost_map else 0.0).to(device).train()
         self.optimizer = torch.optim.AdamW(decay_groups(self.module.net, 1e-4), lr=1e-3)
         self.device = device
         self.autocast = (lambda: torch.autocast(device, dtype=torch.bfloat16)) if bf16 else contextlib.nullcontext
 
     def step(self, batch) -> int:
         batch = batch.to(self.device)
+        module = self.module
         with self.autocast():
-            out = self.module.net(batch)
-            loss = sum(self.module._supervised_losses(batch, out).values())
+            if isinstance(batch, ContrastiveBatch):
+                b = batch.batch_size
+                out = module.net(batch.concatenated(), num_decoded=2 * b)
+                joint = batch.concatenated()
+                losses = module._supervised_losses(joint.slice(0, 2 * b), _slice_output(out, 0, 2 * b))
+                hidden = out.hidden
+                losses["contrastive"] = contrastive_loss(
+                    hidden[:b], hidden[b : 2 * b], hidden[2 * b :], batch.negative_valid, negatives="in_batch"
+                )
+            else:
+                out = module.net(batch)
+                losses = module._supervised_losses(batch, out)
+            loss = sum(losses.values())
         self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(self.module.net.parameters(), 5.0)
@@ -133,6 +152,7 @@ def main() -> None:
     parser.add_argument("--points-per-polyline", type=int, default=11)
     parser.add_argument("--ref-line-spacing", type=float, default=2.0)
     parser.add_argument("--max-ref-points", type=int, default=60)
+    parser.add_argument("--cost-map-size", type=int, default=100, help="cost map pixels (0: no collision loss)")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "training_throughput.json")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
@@ -150,12 +170,14 @@ def main() -> None:
     loader_rates: dict[str, list[float]] = {name: [] for name in loaders}
     single_rates: dict[str, list[float]] = {name: [] for name in loaders}
     for _ in range(args.repeats):  # same model (same init), one per loader, steps interleaved
-        steppers = {name: _Stepper(args.preset, args.device, args.bf16) for name in loaders}
+        steppers = {name: _Stepper(args.preset, args.device, args.bf16, args.cost_map_size > 0) for name in loaders}
         for name, values in _interleaved_steps(steppers, loaders, args.steps).items():
             rates[name] += values
         for name, loader in loaders.items():  # each alone, as in a training run (one loader, one worker)
             single = _interleaved_steps(
-                {name: _Stepper(args.preset, args.device, args.bf16)}, {name: loader}, args.steps
+                {name: _Stepper(args.preset, args.device, args.bf16, args.cost_map_size > 0)},
+                {name: loader},
+                args.steps,
             )
             single_rates[name] += single[name]
             loader_rates[name].append(_loader_rate(loader, args.steps))
@@ -175,6 +197,26 @@ def main() -> None:
     print(
         f"loaders alone: augmented {loader_medians['augmented']:.1f}, baseline {loader_medians['baseline']:.1f} "
         "samples/s"
+    )
+
+    cil_loaders = {
+        name: _data(args, False, contrastive).train_dataloader() for name, contrastive in (("off", False), ("on", True))
+    }
+    cil_rates: dict[str, list[float]] = {name: [] for name in cil_loaders}
+    cil_single: dict[str, list[float]] = {name: [] for name in cil_loaders}
+    for _ in range(args.repeats):
+        steppers = {name: _Stepper(args.preset, args.device, args.bf16, args.cost_map_size > 0) for name in cil_loaders}
+        for name, values in _interleaved_steps(steppers, cil_loaders, args.steps).items():
+            cil_rates[name] += values
+        for name, loader in cil_loaders.items():
+            alone = _Stepper(args.preset, args.device, args.bf16, args.cost_map_size > 0)
+            cil_single[name] += _interleaved_steps({name: alone}, {name: loader}, args.steps)[name]
+    cil = {name: statistics.median(v) for name, v in cil_rates.items()}
+    cil_alone = {name: statistics.median(v) for name, v in cil_single.items()}
+    print(
+        f"CIL on vs off (anchor samples/s, {args.preset} preset, cost map {args.cost_map_size} px): "
+        f"{cil['on']:.1f} vs {cil['off']:.1f}, ratio {cil['on'] / cil['off']:.3f}; each alone in its own run: "
+        f"on {cil_alone['on']:.1f}, off {cil_alone['off']:.1f} (goal: on >= 90)"
     )
 
     fetched = [b for b, _ in zip(loaders["baseline"], range(args.steps + 1), strict=False)]
@@ -205,6 +247,14 @@ def main() -> None:
             "loader_only_samples_per_s": loader_medians,
             "loader_only_runs": loader_rates,
             "batches_per_epoch": {name: len(loader) for name, loader in loaders.items()},
+        },
+        "contrastive": {
+            "off_anchor_samples_per_s": cil["off"],
+            "on_anchor_samples_per_s": cil["on"],
+            "ratio": cil["on"] / cil["off"],
+            "alone_anchor_samples_per_s": cil_alone,
+            "step_rates": cil_rates,
+            "alone_step_rates": cil_single,
         },
         "presets": presets,
     }

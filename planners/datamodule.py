@@ -108,11 +108,16 @@ class DrivingDataModule(L.LightningDataModule):
             ``comfort_mode`` their thresholds; ``selection_radius`` (m) the eligibility radius;
             ``selection_weight`` the softmax score (the paper's ``heading_deviation``, or, beyond the paper,
             ``jerk`` / ``interaction``).
-        contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL).
+        contrastive: emit ``ContrastiveBatch`` for training (PLUTO's CIL; on by default, as PLUTO trains).
         max_agents, map_radius, max_polygons, points_per_polyline, ref_line_length, ref_line_spacing, max_ref_points,
             max_ref_lines: feature sizes (:class:`~planners.features.types.PlutoFeatureConfig`).
+        ref_line_mode: ``route`` (PLUTO's: the route roadblocks' lanes, neighbours included, so a lane change is a
+            reference line) or ``successors`` (the ego's lanes and every successor).
+        mask_red_light_future: cut the ego's GT future where it enters a lane that is red now (PLUTO's).
         cost_map_size, cost_map_resolution: drivable-area SDF per sample (pixels per side, m per pixel; 0 = none),
-            needed by ``model.collision_weight > 0``.
+            needed by ``model.collision_weight > 0`` (on by default, PLUTO's). Default 100 px at 1 m: the 100 m
+            PLUTO crops to, at 1/5 of its 0.2 m resolution (a 500 px map costs 43 ms per sample on this CPU, 100 px
+            2 ms).
         test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
             (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training) or files under
             ``test_paths``.
@@ -147,7 +152,7 @@ class DrivingDataModule(L.LightningDataModule):
         comfort_mode: Literal["any", "all"] = "any",
         selection_radius: float = 50.0,
         selection_weight: Literal["heading_deviation", "jerk", "interaction"] = "heading_deviation",
-        contrastive: bool = False,
+        contrastive: bool = True,
         max_agents: int = 48,
         map_radius: float = 120.0,
         max_polygons: int | None = None,
@@ -156,7 +161,9 @@ class DrivingDataModule(L.LightningDataModule):
         ref_line_spacing: float = 1.0,
         max_ref_points: int = 120,
         max_ref_lines: int | None = None,
-        cost_map_size: int = 0,
+        ref_line_mode: Literal["route", "successors"] = "route",
+        mask_red_light_future: bool = True,
+        cost_map_size: int = 100,
         cost_map_resolution: float = 1.0,
         test_source: Literal["procedural", "commonroad", "argoverse2", "cache"] | None = None,
         test_paths: list[str] | None = None,
@@ -184,6 +191,8 @@ class DrivingDataModule(L.LightningDataModule):
             ref_line_spacing=ref_line_spacing,
             max_ref_points=max_ref_points,
             max_ref_lines=max_ref_lines,
+            ref_line_mode=ref_line_mode,
+            mask_red_light_future=mask_red_light_future,
             cost_map_size=cost_map_size,
             cost_map_resolution=cost_map_resolution,
         )

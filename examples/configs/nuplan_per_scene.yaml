@@ -17,6 +17,7 @@ trainer:
     - class_path: lightning.pytorch.loggers.CSVLogger
       init_args: {save_dir: runs/csv, name: nuplan_per_scene}
 model:
+  post_processing: true        # PLUTO's rule-based post-processing at test time
   preset: pluto
   lr: 1.0e-3
   weight_decay: 1.0e-4
@@ -24,6 +25,8 @@ model:
   max_epochs: 25
   min_lr: 1.0e-6
 data:
+  cost_map_size: 100           # drivable-area SDF for the collision loss (100 m at 1 m)
+  contrastive: true            # PLUTO's CIL (state-perturbation positive, causal negatives)
   source: nuplan
   paths:
     - /path/to/nuplan/dataset/nuplan-v1.1/splits/mini

@@ -13,6 +13,7 @@ trainer:
     - class_path: lightning.pytorch.loggers.CSVLogger
       init_args: {save_dir: runs/csv, name: per_scene_disp}
 model:
+  post_processing: true        # PLUTO's rule-based post-processing at test time
   preset: cpu
   lr: 1.0e-3
   weight_decay: 1.0e-4
@@ -20,6 +21,8 @@ model:
   max_epochs: 15
   min_lr: 1.0e-6
 data:
+  cost_map_size: 100           # drivable-area SDF for the collision loss (100 m at 1 m)
+  contrastive: true            # PLUTO's CIL (state-perturbation positive, causal negatives)
   source: procedural
   num_scenes: 60
   seed: 0

@@ -13,6 +13,7 @@ trainer:
     - class_path: lightning.pytorch.loggers.CSVLogger
       init_args: {save_dir: runs/csv, name: per_scene_disp_ttc_collision}
 model:
+  post_processing: true        # PLUTO's rule-based post-processing at test time
   preset: cpu
   lr: 1.0e-3
   weight_decay: 1.0e-4
@@ -21,6 +22,7 @@ model:
   min_lr: 1.0e-6
   collision_weight: 1.0
 data:
+  contrastive: true            # PLUTO's CIL (state-perturbation positive, causal negatives)
   source: procedural
   num_scenes: 60
   seed: 0

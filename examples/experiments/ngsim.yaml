@@ -5,6 +5,9 @@
 #   surround-aug experiment examples/experiments/ngsim.yaml --out runs/ngsim && surround-aug report runs/ngsim
 name: ngsim
 defaults:
+  contrastive: true       # PLUTO's training (CIL, state dropout 0.75, collision loss) and inference
+  cost_map_size: 100
+  post_processing: true
   source: commonroad
   preset: cpu
   max_epochs: 15

@@ -7,6 +7,9 @@ test_set:
   generate: {n: 60, seed: 100000, duration: 17.5}
   curate: {per_type_max: 8, keep: 4, horizon: 15}
 defaults: &defaults
+  contrastive: true       # PLUTO's training (CIL, state dropout 0.75, collision loss) and inference
+  cost_map_size: 100
+  post_processing: true
   source: procedural
   preset: cpu
   max_epochs: 15

@@ -8,6 +8,7 @@ A grid file::
     variants:
       - {name: baseline}
       - {name: per_scene, augment: true, n_s: 1, tau: 0.5}
+      - {name: ablation, n_s: 2, only: {size: [1000]}}   # this variant at these axis values only
     baseline: baseline        # the variant others are compared with (default "baseline")
     test_set:                 # optional: a held-out hard split built once for every cell
       generate: {n: 300, seed: 100000, duration: 17.5}     # `surround-aug generate` arguments
@@ -71,12 +72,22 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
     if any(n is None for n in names) or len(set(names)) != len(names):
         raise ValueError(f"grid '{path}': every variant needs a unique 'name'")
     baseline = spec.get("baseline", "baseline")
+    for variant in variants:
+        only = variant.get("only") or {}
+        if not isinstance(only, dict) or set(only) - set(axes):
+            raise ValueError(
+                f"grid '{path}': variant '{variant['name']}': 'only' must map axes {sorted(axes)} to value lists, "
+                f"got {only!r}"
+            )
     cells = []
     keys = list(axes)
     for combo in itertools.product(*(axes[k] for k in keys)):
         axis_values = dict(zip(keys, combo, strict=True))
         for variant in variants:
-            params = {**defaults, **axis_values, **{k: v for k, v in variant.items() if k != "name"}}
+            only = variant.get("only") or {}
+            if any(axis_values[k] not in list(v) for k, v in only.items()):
+                continue
+            params = {**defaults, **axis_values, **{k: v for k, v in variant.items() if k not in ("name", "only")}}
             params["variant"] = variant["name"]
             params = {k: (float("inf") if v == "inf" else v) for k, v in params.items()}
             cell_id = "__".join([variant["name"]] + [f"{k}{_format(v)}" for k, v in axis_values.items()])

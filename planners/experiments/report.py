@@ -27,7 +27,14 @@ TABLE_COLUMNS = {
 #: Augmentation settings of a variant (cell ``params``) that ablation figures put on the x axis.
 SETTING_KEYS = ("policy", "n_s", "tau", "filters", "selection_weight")
 #: Open-loop validation columns (best checkpoint, non-augmented validation scenes): key -> column title.
-OPEN_LOOP_KEYS = {"val_min_ade": "val minADE (m)", "val_min_fde": "val minFDE (m)", "val_miss_rate": "val miss rate"}
+OPEN_LOOP_KEYS = {
+    "val_top1_ade": "val top-1 ADE (m)",
+    "val_top1_fde": "val top-1 FDE (m)",
+    "val_min_ade": "val minADE (m)",
+    "val_min_fde": "val minFDE (m)",
+    "val_miss_rate": "val miss rate",
+}
+#: Top-1 = the argmax candidate (what pure-learning inference drives); cells logged before it have no such key.
 
 
 def load_cells(folder: Path) -> list[dict[str, Any]]:
@@ -93,7 +100,9 @@ def summarize(
         logged = [m["open_loop"] for m in members if m.get("open_loop")]
         if logged:
             row["open_loop"] = {"seeds": len(logged)} | {
-                key: list(mean_std(np.asarray([o[key] for o in logged], float))) for key in OPEN_LOOP_KEYS
+                key: list(mean_std(np.asarray([o[key] for o in logged], float)))
+                for key in OPEN_LOOP_KEYS
+                if all(key in o for o in logged)
             }
         base_axes = tuple(sorted({**dict(axes), **baseline_at}.items())) if baseline_at else axes
         base = groups.get((baseline, base_axes))
@@ -176,7 +185,7 @@ def open_loop_table(rows: list[dict[str, Any]]) -> str | None:
     for r in rows:
         ol = r["open_loop"]
         cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], str(ol["seeds"])]
-        cells += [f"{ol[k][0]:.3f} ± {ol[k][1]:.3f}" for k in OPEN_LOOP_KEYS]
+        cells += [f"{ol[k][0]:.3f} ± {ol[k][1]:.3f}" if k in ol else "n/a" for k in OPEN_LOOP_KEYS]
         cells.append(" / ".join(f"{d:+.2f}" for d in ol.get("delta_min_ade_by_seed", [])))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

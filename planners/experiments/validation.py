@@ -13,10 +13,13 @@ VALIDATION_COLUMNS = {
     "val/min_fde": "val_min_fde",
     "val/miss_rate": "val_miss_rate",
 }
+#: Columns kept when the log has them (cells trained before top-1 ADE / FDE were logged have not).
+OPTIONAL_COLUMNS = {"val/top1_ade": "val_top1_ade", "val/top1_fde": "val_top1_fde"}
 
 
 def best_validation(cell_dir: Path) -> dict[str, float] | None:
-    """``{"epoch", "val_loss", "val_min_ade", "val_min_fde", "val_miss_rate"}`` of the validation row with the
+    """``{"epoch", "val_loss", "val_min_ade", "val_min_fde", "val_miss_rate"}`` (and ``val_top1_ade``,
+    ``val_top1_fde`` where logged: the argmax candidate's errors) of the validation row with the
     least ``val/loss`` in ``cell_dir/logs/version_*/metrics.csv`` (the row the checkpoint callback kept;
     the newest version wins); None when the cell has no such log or no finite validation row."""
     logs = sorted(Path(cell_dir).glob("logs/version_*/metrics.csv"), key=lambda p: int(p.parent.name[8:]))
@@ -32,5 +35,6 @@ def best_validation(cell_dir: Path) -> dict[str, float] | None:
             if not all(math.isfinite(v) for v in values.values()):
                 continue
             if best is None or values["val_loss"] < best["val_loss"]:
-                best = {"epoch": float(row["epoch"]), **values}
+                extra = {key: float(row[col]) for col, key in OPTIONAL_COLUMNS.items() if row.get(col)}
+                best = {"epoch": float(row["epoch"]), **values, **extra}
     return best

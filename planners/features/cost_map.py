@@ -109,3 +109,21 @@ def drivable_sdf(map_data: MapData, size: int, resolution: float) -> np.ndarray:
         return np.full((size, size), -far, _F32)
     sdf = np.where(inside, distance_transform_edt(inside) - 0.5, 0.5 - distance_transform_edt(~inside))
     return (sdf * resolution).astype(_F32)
+
+
+def resample_sdf(sdf: np.ndarray, resolution: float, pose: np.ndarray) -> np.ndarray:
+    """The cost map ``sdf (C, C)`` of one frame seen from a frame whose pose in it is ``pose (3,)`` (x m, y m,
+    yaw rad): pixel centre ``q`` of the new grid samples the old one at ``R(yaw) q + (x, y)``, bilinearly, edge
+    pixels repeated beyond the old grid. PLUTO shifts and rotates the anchor's cost map the same way for a CIL
+    positive instead of rasterising the map again (its fill value -200 only ever lands in the border it crops)."""
+    from scipy.ndimage import map_coordinates
+
+    size = sdf.shape[-1]
+    axis = pixel_centres(size, resolution)
+    xs, ys = np.meshgrid(axis, axis)
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    x = c * xs - s * ys + pose[0]
+    y = s * xs + c * ys + pose[1]
+    centre = (size - 1) / 2.0
+    rows, cols = y / resolution + centre, x / resolution + centre
+    return map_coordinates(sdf, [rows, cols], order=1, mode="nearest").astype(_F32)

@@ -19,6 +19,7 @@ from planners.features.map_polygons import (
     polygon_features,
 )
 from planners.features.ragged import project_on_lines
+from planners.features.red_light import red_light_entry
 from planners.features.reference_lines import ReferenceLines, build_reference_lines
 from planners.features.types import (
     PROJECTION_SECONDS,
@@ -131,26 +132,30 @@ class PlutoFeaturizer:
         self.config = config or PlutoFeatureConfig()
 
     def __call__(self, sample: Sample) -> PlutoFeatures:
+        return self.featurize(sample)[0]
+
+    def featurize(self, sample: Sample, cost_map: np.ndarray | None = None) -> tuple[PlutoFeatures, ReferenceLines]:
+        """The features of ``sample`` (re-centred on the ego when needed) and the reference lines they hold.
+        ``cost_map``: the sample's cost map when the caller already has it (a CIL positive's, resampled from the
+        anchor's), else it is rasterised here when ``cost_map_size > 0``."""
         cfg = self.config
         sample = ego_centred(sample)
-        tracks, cur, window = sample.tracks, sample.current, sample.window
+        tracks, cur = sample.tracks, sample.current
         lines = build_reference_lines(sample.map, sample.route_lanes, cfg)
         if len(lines) == 0:
             prov = sample.provenance
             raise NoReferenceLineError(prov.scene_id, prov.current_step, prov.ego_track_id)
         ego_state = ego_current_state(tracks, 0, cur, sample.dt)
         ego_state[0:3] = 0.0
-
-        rows = agent_rows(sample, cfg.max_agents, cfg.agent_radius)
-        hist = slice(cur - window.history_steps + 1, cur + 1)
-        position, heading = tracks.position[rows], tracks.heading[rows]
-        velocity, size, valid = tracks.velocity[rows], tracks.size[rows], tracks.valid[rows]
-        agent_type = tracks.agent_type[rows].astype(np.int64)
-        agent_type[agent_type == AgentType.EGO] = AgentType.VEHICLE  # a former ego is an ordinary vehicle
-        agent_target, agent_target_valid = future_targets(position, heading, velocity, valid, cur, relative=True)
         ego_target, ego_target_valid = future_targets(
             tracks.position[:1], tracks.heading[:1], tracks.velocity[:1], tracks.valid[:1], cur, relative=False
         )
+        ego_target_valid = ego_target_valid[0].copy()  # a view of the tracks' validity: never written through
+        if cfg.mask_red_light_future:
+            cut = red_light_entry(sample)
+            if cut is not None:
+                ego_target_valid[cut:] = False
+        ego_target = np.where(ego_target_valid[:, None], ego_target[0], 0.0).astype(_F32)
 
         lanes = lane_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
         crosswalks = crosswalk_polygons(sample.map, cfg.map_radius, cfg.points_per_polyline)
@@ -165,24 +170,15 @@ class PlutoFeaturizer:
         )
         static = self._static_objects(sample, lanes)
         ref_pos, ref_vec, ref_orient = reference_arrays(lines)
-        projection = future_projection(lines, tracks.position[0, cur + 1 :], tracks.valid[0, cur + 1 :], sample.dt)
+        projection = future_projection(lines, tracks.position[0, cur + 1 :], ego_target_valid, sample.dt)
         prov = sample.provenance
-        cost_map = drivable_sdf(sample.map, cfg.cost_map_size, cfg.cost_map_resolution) if cfg.cost_map_size else None
-        return PlutoFeatures(
+        if cost_map is None and cfg.cost_map_size:
+            cost_map = drivable_sdf(sample.map, cfg.cost_map_size, cfg.cost_map_resolution)
+        features = PlutoFeatures(
             ego_state=ego_state.astype(_F32),
-            agent_history=history_differences(
-                position[:, hist], heading[:, hist], velocity[:, hist], size[:, hist], valid[:, hist]
-            ),
-            agent_position=position[:, cur].astype(_F32),
-            agent_heading=heading[:, cur].astype(_F32),
-            agent_velocity=velocity[:, cur].astype(_F32),
-            agent_shape=size[:, cur, ::-1].astype(_F32),
-            agent_type=agent_type,
-            agent_valid=valid[:, cur].copy(),
-            agent_target=agent_target,
-            agent_target_valid=agent_target_valid,
-            ego_target=ego_target[0],
-            ego_target_valid=ego_target_valid[0],
+            **self.agent_fields(sample),
+            ego_target=ego_target,
+            ego_target_valid=ego_target_valid,
             map_point_position=polys.point_position,
             map_point_vector=polys.point_vector,
             map_point_orientation=polys.point_orientation,
@@ -210,6 +206,35 @@ class PlutoFeaturizer:
             cost_map=cost_map,
             cost_map_resolution=cfg.cost_map_resolution if cost_map is not None else 0.0,
         )
+        return features, lines
+
+    def agent_fields(self, sample: Sample) -> dict[str, np.ndarray]:
+        """The ``agent_*`` fields of an ego-centred ``sample``: the nearest ``max_agents`` non-ego agents present
+        now, history differences ``(N, H-1, 9)``, current pose / velocity / shape, type, and future targets
+        relative to each agent's current pose ``(N, F, 6)``. A CIL negative that only adds or removes agents is the
+        anchor's features with these replaced."""
+        cfg = self.config
+        tracks, cur, window = sample.tracks, sample.current, sample.window
+        rows = agent_rows(sample, cfg.max_agents, cfg.agent_radius)
+        hist = slice(cur - window.history_steps + 1, cur + 1)
+        position, heading = tracks.position[rows], tracks.heading[rows]
+        velocity, size, valid = tracks.velocity[rows], tracks.size[rows], tracks.valid[rows]
+        agent_type = tracks.agent_type[rows].astype(np.int64)
+        agent_type[agent_type == AgentType.EGO] = AgentType.VEHICLE  # a former ego is an ordinary vehicle
+        agent_target, agent_target_valid = future_targets(position, heading, velocity, valid, cur, relative=True)
+        return {
+            "agent_history": history_differences(
+                position[:, hist], heading[:, hist], velocity[:, hist], size[:, hist], valid[:, hist]
+            ),
+            "agent_position": position[:, cur].astype(_F32),
+            "agent_heading": heading[:, cur].astype(_F32),
+            "agent_velocity": velocity[:, cur].astype(_F32),
+            "agent_shape": size[:, cur, ::-1].astype(_F32),
+            "agent_type": agent_type,
+            "agent_valid": valid[:, cur].copy(),
+            "agent_target": agent_target,
+            "agent_target_valid": agent_target_valid,
+        }
 
     def _static_objects(self, sample: Sample, lanes: MapPolygons) -> tuple[np.ndarray, ...]:
         """Static objects within ``static_radius`` whose box (corners or centre) lies on the drivable area

@@ -1,11 +1,26 @@
 """Reference lines: candidate route paths from the ego along the lane graph (PLUTO's lateral queries).
 
-From candidate starting lanes near the ego (heading-compatible; the nearest one from
-:func:`surround_aug.route.nearest_lanes`, plus any other within ``ref_start_distance``), a depth-first search
-along successors collects lane sequences reaching ``ref_line_length`` past the ego's projection (or ending
-where the graph ends). Each path is trimmed to start at the projection and resampled every
-``ref_line_spacing`` m to at most ``max_ref_points`` points. Short lines are dropped when long ones exist,
-lines are ordered on-route first (then longer first), and near-duplicates are merged.
+The ego's lanes are the heading-compatible lanes near it: the nearest one from
+:func:`surround_aug.route.nearest_lanes`, plus any other within ``ref_start_distance``. Two rules build the lines
+from them, chosen by :attr:`PlutoFeatureConfig.ref_line_mode <planners.features.types.PlutoFeatureConfig>`:
+
+``"route"`` (default; PLUTO's route manager, ``route_manager.get_reference_lines``)
+    Starting lanes: the ego's lanes plus the other lanes of their roadblock (lanes joined by same-direction
+    left/right neighbour edges, transitively) whose heading-compatible centerline passes within
+    ``ref_neighbour_distance`` of the ego and that do not end behind it, so that a lane change to an adjacent lane
+    is a line of its own rather than an offset from the current one. The depth-first search follows only the
+    successors on the route: lanes of a route roadblock (the roadblocks of ``route_lanes``) or lanes joining two of
+    them (an intersection's connectors from one route roadblock to another). A line reaching a route lane with no
+    such successor ends there, except in the route's last roadblock, where the route ends: from there on, as from
+    a lane off the route and on samples with no route, every successor is followed, so that samples near the end
+    of their route still get full-length lines.
+``"successors"`` (the former rule)
+    Only the ego's lanes start lines, and the search follows every successor.
+
+Either way, a path reaches ``ref_line_length`` past the ego's projection on its first lane (or ends where the graph
+ends); it is trimmed to start at that projection and resampled every ``ref_line_spacing`` m to at most
+``max_ref_points`` points. Short lines are dropped when long ones exist, lines are ordered on-route first (then
+longer first), and near-duplicates are merged.
 """
 
 from __future__ import annotations
@@ -75,15 +90,67 @@ def lane_projections(
     return dist, best_arc
 
 
-def lane_paths(map_data: MapData, start: int, start_arc: float, lane_lengths: np.ndarray, length: float, cap: int):
+def roadblocks(map_data: MapData) -> np.ndarray:
+    """Roadblock label ``(L,)`` int64 of each lane: lanes joined by same-direction left/right neighbour edges
+    (transitively) share one, the smallest lane index among them. Vectorized label propagation over the edges
+    (as many passes as the widest roadblock has lanes)."""
+    label = np.arange(map_data.num_lanes)
+    edges = np.concatenate([map_data.left_neighbors, map_data.right_neighbors]).reshape(-1, 2)
+    if len(edges) == 0:
+        return label
+    a, b = edges[:, 0], edges[:, 1]
+    while True:
+        new = label.copy()
+        np.minimum.at(new, a, label[b])
+        np.minimum.at(new, b, label[a])
+        if (new == label).all():
+            return label
+        label = new
+
+
+def route_masks(map_data: MapData, route_lanes: np.ndarray, label: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(on_route, route_end)``, each ``(L,)`` bool: the lanes the ``"route"`` search may follow (lanes of a
+    roadblock of ``route_lanes``, plus lanes whose predecessor and successor are both in one: an intersection's
+    connectors between two route roadblocks) and the lanes of the route's last roadblock."""
+    route = np.asarray(route_lanes, np.int64)
+    on_route = np.isin(label, label[route])
+    succ = map_data.successors.reshape(-1, 2)
+    from_route = np.zeros(map_data.num_lanes, bool)
+    from_route[succ[on_route[succ[:, 0]], 1]] = True
+    to_route = np.zeros(map_data.num_lanes, bool)
+    to_route[succ[on_route[succ[:, 1]], 0]] = True
+    on_route |= from_route & to_route
+    return on_route, label == label[route[-1]]
+
+
+def lane_paths(
+    map_data: MapData,
+    start: int,
+    start_arc: float,
+    lane_lengths: np.ndarray,
+    length: float,
+    cap: int,
+    on_route: np.ndarray | None = None,
+    route_end: np.ndarray | None = None,
+):
     """Depth-first search along successors from lane ``start`` until ``length`` m past ``start_arc`` (or a dead
-    end); lanes are not revisited within a path. Returns up to ``cap`` lane sequences (tuples)."""
+    end); lanes are not revisited within a path. Returns up to ``cap`` lane sequences (tuples).
+
+    With the masks ``on_route`` / ``route_end`` ``(L,)`` bool of :func:`route_masks`, only successors on the route
+    are followed when there are any; from an on-route lane with none the path ends, unless that lane is in the
+    route's last roadblock (``route_end``) — there, and from lanes off the route, every successor is followed."""
     succ = map_data.successors
     out: list[tuple[int, ...]] = []
     stack = [((start,), lane_lengths[start] - start_arc)]
     while stack and len(out) < cap:
         path, reach = stack.pop()
         nxt = [int(n) for n in succ[succ[:, 0] == path[-1], 1] if int(n) not in path] if reach < length else []
+        if on_route is not None and nxt:
+            kept = [n for n in nxt if on_route[n]]
+            if kept:
+                nxt = kept
+            elif on_route[path[-1]] and not route_end[path[-1]]:
+                nxt = []  # the route leaves this lane sideways: the line ends here
         if not nxt:
             out.append(path)
             continue
@@ -98,7 +165,10 @@ def build_reference_lines(
     position: np.ndarray | None = None,
     heading: float = 0.0,
 ) -> ReferenceLines:
-    """Reference lines from the pose ``position`` ``(2,)`` m / ``heading`` rad (default: the ego-frame origin)."""
+    """Reference lines from the pose ``position`` ``(2,)`` m / ``heading`` rad (default: the ego-frame origin).
+
+    ``route_lanes`` ``(K,)`` int64 (ordered; may be empty) marks lines on-route and, with
+    ``config.ref_line_mode == "route"``, keeps the search on the route's roadblocks (module docstring)."""
     q = config.max_ref_points
     if map_data.num_lanes == 0:
         return _empty(q)
@@ -108,13 +178,31 @@ def build_reference_lines(
     if nearest[0] < 0 or dist[nearest[0]] > config.ref_max_start_distance:
         return _empty(q)
     starts = np.flatnonzero(dist <= config.ref_start_distance)
-    starts = np.union1d(starts, nearest[:1])
+    starts = np.union1d(starts, nearest[:1])  # the ego's lanes
     cl = map_data.centerlines
     lane_lengths = polyline_lengths(cl.points, cl.offsets)
+    route = np.asarray(route_lanes, np.int64)
+    on_route_mask = route_end = None
+    if config.ref_line_mode == "route":
+        label = roadblocks(map_data)
+        # the rest of the ego's roadblock: heading-compatible, near enough, not ending behind the ego
+        same = np.isin(label, label[starts]) & (dist <= config.ref_neighbour_distance) & (arc < lane_lengths - 1e-6)
+        starts = np.union1d(starts, np.flatnonzero(same))
+        if len(route):
+            on_route_mask, route_end = route_masks(map_data, route, label)
     paths: list[tuple[int, ...]] = []
     path_start: list[float] = []
     for s in starts:  # a handful of candidate lanes
-        found = lane_paths(map_data, int(s), arc[s], lane_lengths, config.ref_line_length, config.max_ref_paths)
+        found = lane_paths(
+            map_data,
+            int(s),
+            arc[s],
+            lane_lengths,
+            config.ref_line_length,
+            config.max_ref_paths,
+            on_route_mask,
+            route_end,
+        )
         paths += found
         path_start += [float(arc[s])] * len(found)
     # every path as one ragged polyline: its lanes' centerlines back to back
@@ -130,7 +218,6 @@ def build_reference_lines(
     valid = (arcs <= total[:, None] + 1e-6) & (arcs - arcs[:, :1] < config.ref_line_length + 1e-6)
     position_q = np.where(valid[..., None], interpolate_at(points, path_off, arcs), 0.0)
     length = np.maximum(np.minimum(total - np.asarray(path_start), config.ref_line_length), 0.0)
-    route = np.asarray(route_lanes, np.int64)
     on_route = np.asarray([np.isin(p, route).mean() for p in paths])
     keep = valid.sum(-1) >= 2
     long = keep & (length > config.ref_short_ratio * config.ref_line_length)

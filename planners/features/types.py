@@ -53,7 +53,17 @@ class PlutoFeatureConfig:
         max_ref_lines: keep at most this many reference lines, on-route first (None: all).
         num_modes: longitudinal modes of the model; the label bin width is ``ref_line_length / num_modes``.
         ref_start_distance: lanes whose centerline passes within this distance of the ego (and whose heading is
-            compatible) start a reference line; the nearest compatible lane always does.
+            compatible) start a reference line; the nearest compatible lane always does. These are "the ego's
+            lanes".
+        ref_line_mode: how reference lines are built (see :mod:`planners.features.reference_lines`).
+            ``"route"`` (default, PLUTO's route manager): the ego's lanes plus the other lanes of their roadblock
+            (same-direction left/right neighbours, transitively) within ``ref_neighbour_distance`` start lines, so
+            a lane change to an adjacent lane is its own line; the search follows only successors on the route's
+            roadblocks (all successors where the route is empty or ends). ``"successors"`` (the former rule):
+            only the ego's lanes start lines and every successor is followed.
+        ref_neighbour_distance: ``"route"`` mode: a lane of the ego's roadblock starts a line if its
+            heading-compatible centerline passes within this distance of the ego. The default (8 m) reaches
+            the second lane over on each side with 3.5 m lanes (centerlines 3.5 m and 7 m away).
         ref_max_start_distance: no reference line if the nearest compatible lane is farther than this.
         ref_merge_gap: two lines closer than this everywhere over their common length are merged.
         ref_short_ratio: lines shorter than ``ref_short_ratio * ref_line_length`` are dropped if some are longer.
@@ -61,6 +71,9 @@ class PlutoFeatureConfig:
         cost_map_size: pixels per side of the drivable-area SDF (0: no cost map); see
             :mod:`planners.features.cost_map`. PLUTO: 600 (cropped to 500).
         cost_map_resolution: m per pixel of the cost map. PLUTO: 0.2.
+        mask_red_light_future: invalidate the ego's GT future from the first step it enters a lane that is RED at
+            the current step (PLUTO's feature builder), so a planner is never taught to run a red light that later
+            turned green (:func:`planners.features.red_light.red_light_entry`).
     """
 
     max_agents: int = 48
@@ -75,12 +88,15 @@ class PlutoFeatureConfig:
     max_ref_lines: int | None = None
     num_modes: int = 12
     ref_start_distance: float = 2.0
+    ref_line_mode: str = "route"
+    ref_neighbour_distance: float = 8.0
     ref_max_start_distance: float = 10.0
     ref_merge_gap: float = 0.5
     ref_short_ratio: float = 0.8
     max_ref_paths: int = 64
     cost_map_size: int = 0
     cost_map_resolution: float = 1.0
+    mask_red_light_future: bool = True
 
     def __post_init__(self) -> None:
         if self.max_agents < 0 or self.points_per_polyline < 3 or self.max_ref_points < 2 or self.num_modes < 1:
@@ -90,6 +106,10 @@ class PlutoFeatureConfig:
             raise ValueError(f"{positive} must be positive, got {self}")
         if self.ref_max_start_distance < self.ref_start_distance:
             raise ValueError("ref_max_start_distance must be >= ref_start_distance")
+        if self.ref_line_mode not in ("route", "successors"):
+            raise ValueError(f"ref_line_mode must be 'route' or 'successors', got {self.ref_line_mode!r}")
+        if self.ref_neighbour_distance < 0:
+            raise ValueError(f"ref_neighbour_distance must be >= 0, got {self.ref_neighbour_distance}")
         if self.cost_map_size < 0 or self.cost_map_size == 1 or self.cost_map_resolution <= 0:
             raise ValueError(f"cost map needs size 0 (off) or >= 2 and resolution > 0, got {self}")
 

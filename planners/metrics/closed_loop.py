@@ -10,10 +10,17 @@ import torch
 from torchmetrics import Metric
 
 from planners.metrics.episode import ClosedLoopEpisode
-from planners.metrics.functional import METRIC_NAMES, aggregate_columns, aggregate_scores, score_episode
+from planners.metrics.functional import (
+    SCENARIO_COLUMNS,
+    aggregate_columns,
+    aggregate_scores,
+    scenario_columns,
+    score_episode,
+)
 
-#: Per-scenario columns kept as states: every sub-score and the scenario's CLS-NR.
-SCORE_COLUMNS = (*METRIC_NAMES, "score")
+#: Per-scenario columns kept as states: every sub-score, the scenario's CLS-NR and the 0/1 flags
+#: (``speed_limit_known``; counted, never weighted).
+SCORE_COLUMNS = SCENARIO_COLUMNS
 
 
 def scenario_hash(scenario_id: str) -> int:
@@ -44,7 +51,8 @@ class ClosedLoopMetrics(Metric):
 
     ``update(episodes)`` scores each episode with :func:`~planners.metrics.functional.score_episode`;
     ``compute()`` keeps one row per scenario id (a DDP padded sampler may repeat one) and returns a dict
-    of float64 tensors: one mean per sub-score (NaN speed limits skipped), ``cls_nr`` and ``num_scenarios``.
+    of float64 tensors: one mean per sub-score, ``cls_nr``, ``num_scenarios`` and
+    ``scenarios_without_speed_limit`` (how many had no known limit on the ego's path).
     """
 
     higher_is_better = True
@@ -69,8 +77,9 @@ class ClosedLoopMetrics(Metric):
             return
         ids = torch.tensor([scenario_hash(s) for s in scenario_ids], dtype=torch.int64, device=self.device)
         self.scenario_ids.append(ids)
+        cols = [scenario_columns(r) for r in rows]
         for name in SCORE_COLUMNS:
-            vals = torch.tensor([float(r[name]) for r in rows], dtype=torch.float64, device=self.device)
+            vals = torch.tensor([c[name] for c in cols], dtype=torch.float64, device=self.device)
             getattr(self, name).append(vals)
 
     def _cat(self, state) -> torch.Tensor:

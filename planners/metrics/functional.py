@@ -67,6 +67,11 @@ CLS_MULTIPLIERS = (
     "driving_direction_compliance",
 )
 METRIC_NAMES = CLS_MULTIPLIERS + tuple(CLS_WEIGHTS)
+#: Per-scenario 0/1 flags kept next to the metrics: not metrics, no weight; each aggregates to a count of its 0 rows.
+FLAG_COLUMNS = ("speed_limit_known",)
+FLAG_COUNTS = {"speed_limit_known": "scenarios_without_speed_limit"}
+#: Every per-scenario column of :func:`score_episode`: the metrics, the scenario's CLS-NR, the flags.
+SCENARIO_COLUMNS = (*METRIC_NAMES, "score", *FLAG_COLUMNS)
 
 
 class CollisionType(IntEnum):
@@ -100,6 +105,7 @@ class _LaneGeometry:
     lane_first_seg: np.ndarray  # (L,) int64 index of each lane's first segment
     lane_length: np.ndarray  # (L,) m
     roadblock: np.ndarray  # (L,) int64 group of lanes joined by neighbour edges
+    baselines: np.ndarray  # (L,) shapely centerline linestrings
 
 
 _GEOMETRY_CACHE: weakref.WeakKeyDictionary[MapData, _LaneGeometry] = weakref.WeakKeyDictionary()
@@ -130,7 +136,10 @@ def lane_geometry(map_data: MapData) -> _LaneGeometry:
     edges = np.concatenate([map_data.left_neighbors, map_data.right_neighbors]).reshape(-1, 2)
     graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
     _, roadblock = connected_components(graph, directed=False) if n else (0, np.zeros(0, np.int64))
-    geom = _LaneGeometry(polys, seg_start, seg_vec, seg_lane, seg_arc0, lane_first_seg, lane_length, roadblock)
+    baselines = shapely.linestrings(pts, indices=lane_of_point) if n else np.zeros(0, object)
+    geom = _LaneGeometry(
+        polys, seg_start, seg_vec, seg_lane, seg_arc0, lane_first_seg, lane_length, roadblock, baselines
+    )
     _GEOMETRY_CACHE[map_data] = geom
     return geom
 
@@ -397,43 +406,116 @@ def driving_direction_compliance(progress: np.ndarray, dt: float) -> float:
     return 0.5 if worst < DIRECTION_VIOLATION else 0.0
 
 
-def route_station(map_data: MapData, route_lanes: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """``(N,)`` m, distance along the route of each point ``(N, 2)``.
+@dataclass(frozen=True, eq=False)
+class ExpertRoute:
+    """The expert route as nuPlan's baseline/roadblock list, one entry per roadblock in route order.
 
-    Route lanes are grouped into roadblocks (neighbour-joined lanes) in route order; a point takes
-    its nearest route-lane baseline, station = length of the earlier roadblocks + arc along that lane.
+    Attributes:
+        roadblock: ``(R,)`` int64 roadblock id (``lane_geometry(map).roadblock``), first occurrence order.
+        baseline: ``(R,)`` int64 the reference lane of each roadblock: its first lane in the route (nuPlan
+            takes the first route object's baseline).
+        offset: ``(R,)`` m, summed baseline lengths of the earlier roadblocks.
     """
+
+    roadblock: np.ndarray
+    baseline: np.ndarray
+    offset: np.ndarray
+
+
+def expert_route(map_data: MapData, route_lanes: np.ndarray) -> ExpertRoute:
+    """Group the ordered ``route_lanes (R,)`` into roadblocks (neighbour-joined lanes), in route order."""
     geom = lane_geometry(map_data)
-    route_lanes = np.asarray(route_lanes, np.int64)
-    blocks = geom.roadblock[route_lanes]
+    lanes = np.asarray(route_lanes, np.int64)
+    blocks = geom.roadblock[lanes]
     _, first = np.unique(blocks, return_index=True)
     order = np.sort(first)  # first route lane of each roadblock, in route order
-    offset = np.concatenate([[0.0], np.cumsum(geom.lane_length[route_lanes[order]])[:-1]])
-    block_offset = np.full(int(geom.roadblock.max()) + 1, np.nan)
-    block_offset[blocks[order]] = offset
-    lane_offset = np.full(map_data.num_lanes, np.nan)
-    lane_offset[route_lanes] = block_offset[blocks]
-    seg_ids = np.flatnonzero(np.isin(geom.seg_lane, route_lanes))
-    starts, vecs = geom.seg_start[seg_ids], geom.seg_vec[seg_ids]
+    baseline = lanes[order]
+    offset = np.concatenate([[0.0], np.cumsum(geom.lane_length[baseline])[:-1]])
+    return ExpertRoute(blocks[order].astype(np.int64), baseline, offset)
+
+
+def route_roadblocks_containing(map_data: MapData, route: ExpertRoute, points: np.ndarray) -> np.ndarray:
+    """``(N, R)`` bool: which route roadblocks hold each point ``(N, 2)`` (the point is in one of their lanes)."""
+    inside = lanes_containing(map_data, np.asarray(points, float).reshape(-1, 2))  # (N, L)
+    member = lane_geometry(map_data).roadblock[:, None] == route.roadblock[None]  # (L, R)
+    return (inside.astype(np.int32) @ member.astype(np.int32)) > 0
+
+
+def route_station(
+    map_data: MapData, route_lanes: np.ndarray, points: np.ndarray, block: np.ndarray | None = None
+) -> np.ndarray:
+    """``(N,)`` m, distance along the route of each point ``(N, 2)``.
+
+    Station = baseline lengths of the earlier route roadblocks + the point's projection on the baseline of
+    its roadblock (``block (N,)``: index into :func:`expert_route`'s roadblocks; default the first route
+    roadblock holding the point). NaN where ``block`` is -1 or, by default, the point is in no route roadblock.
+    """
+    route = expert_route(map_data, route_lanes)
     pts = np.asarray(points, float).reshape(-1, 2)
-    rel = pts[:, None] - starts[None]
-    len2 = np.maximum((vecs**2).sum(-1), 1e-12)
-    u = np.clip((rel * vecs[None]).sum(-1) / len2, 0.0, 1.0)
-    d2 = ((rel - u[..., None] * vecs[None]) ** 2).sum(-1)
-    k = d2.argmin(-1)
-    seg = seg_ids[k]
-    arc = geom.seg_arc0[seg] + u[np.arange(len(pts)), k] * np.sqrt(len2[k])
-    return lane_offset[geom.seg_lane[seg]] + arc
+    if block is None:
+        member = route_roadblocks_containing(map_data, route, pts)
+        block = np.where(member.any(1), member.argmax(1), -1)
+    block = np.asarray(block, np.int64)
+    ok = block >= 0
+    k = np.maximum(block, 0)
+    lines = lane_geometry(map_data).baselines[route.baseline[k]]
+    arc = shapely.line_locate_point(lines, shapely.points(pts))  # shapely's LineString.project
+    return np.where(ok, route.offset[k] + arc, np.nan)
+
+
+def route_progress(map_data: MapData, route_lanes: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """``(N,)`` m, nuPlan's per-frame progress of box centres ``(N, 2)`` along the expert route.
+
+    nuPlan's ``PerFrameProgressAlongRouteComputer``: it keeps a *current* route roadblock, the first one at
+    frame 0. A frame whose centre is in a lane of the current roadblock, or of a later route roadblock
+    (the first such one becomes current; the roadblocks in between are skipped), is *credited*: its
+    progress is its route station minus the station of the previous credited frame (frame 0 is the
+    reference, projected on the first roadblock's baseline wherever it is). Every other frame - off the
+    map, on a lane outside the route's roadblocks, or back in an earlier route roadblock - earns 0 and
+    leaves the reference unchanged, so a credited re-entry is credited with the station gained since the
+    last credited frame (upstream does the same), while an ego that leaves the route for good keeps only
+    the progress made up to its last in-route frame. The station's baseline is the current roadblock's.
+    Vectorized over frames; the only loop is over the route roadblocks the ego advances through.
+    """
+    route = expert_route(map_data, route_lanes)
+    pts = np.asarray(points, float).reshape(-1, 2)
+    n, r = len(pts), len(route.roadblock)
+    if n == 0 or r == 0:
+        return np.zeros(n)
+    member = route_roadblocks_containing(map_data, route, pts)  # (N, R)
+    current = np.zeros(n, np.int64)
+    t0, a = 0, 0
+    while a < r - 1:  # advance to a later roadblock at the first frame outside `a` but in a later one
+        jump = ~member[:, a] & member[:, a + 1 :].any(1)
+        jump[: t0 + 1] = False
+        hits = np.flatnonzero(jump)
+        if len(hits) == 0:
+            break
+        t0 = int(hits[0])
+        a = a + 1 + int(member[t0, a + 1 :].argmax())
+        current[t0:] = a
+    credited = member[np.arange(n), current]
+    credited[0] = True
+    station = route_station(map_data, route_lanes, pts, current)
+    last = np.maximum.accumulate(np.where(credited, np.arange(n), 0))
+    prev = np.concatenate([[0], last[:-1]])  # previous credited frame
+    progress = np.where(credited, station - station[prev], 0.0)
+    progress[0] = 0.0
+    return progress
 
 
 def ego_progress_along_expert_route(episode: ClosedLoopEpisode) -> float:
-    """Ratio of ego to expert progress along the expert route (threshold 2 m); 1 without a route."""
+    """Ratio of ego to expert progress along the expert route (threshold 2 m); 1 without a route.
+
+    Both totals are sums of :func:`route_progress` (ego and expert box centres): progress is credited only
+    in frames whose centre lies in a lane of a route roadblock (the current one or a later one); frames
+    outside earn 0. ratio = 0 if ego_total < -2 m, else ``min(1, max(ego_total, 2) / max(expert_total, 2))``.
+    """
     route = np.unique(episode.route_lanes)
     if len(route) == 0 or episode.map.num_lanes == 0:
         return 1.0
-    ego = route_station(episode.map, episode.route_lanes, episode.ego_center)
-    expert = route_station(episode.map, episode.route_lanes, episode.expert_center)
-    ego_total, expert_total = float(np.sum(np.diff(ego))), float(np.sum(np.diff(expert)))
+    ego_total = float(route_progress(episode.map, episode.route_lanes, episode.ego_center).sum())
+    expert_total = float(route_progress(episode.map, episode.route_lanes, episode.expert_center).sum())
     if ego_total < -PROGRESS_THRESHOLD:
         return 0.0
     return min(1.0, max(ego_total, PROGRESS_THRESHOLD) / max(expert_total, PROGRESS_THRESHOLD))
@@ -457,13 +539,28 @@ def lane_speed_limits(map_data: MapData) -> np.ndarray:
     return np.where(map_data.is_connector & np.isfinite(neighbour), neighbour, own)
 
 
-def speed_limit_compliance(episode: ClosedLoopEpisode, lane: np.ndarray) -> float:
-    """nuPlan's speed-limit score from the per-step ego lane ``(T,)``; NaN (not applicable) when no step has a limit."""
+def ego_speed_limits(episode: ClosedLoopEpisode, lane: np.ndarray) -> np.ndarray:
+    """``(T,)`` m/s, the limit of the lane the ego is in per step (``lane (T,)`` from :func:`assign_lanes`);
+    NaN off-lane or where the lane has no limit data."""
     limits = lane_speed_limits(episode.map)
-    limit = np.where(lane >= 0, limits[np.maximum(lane, 0)] if len(limits) else np.nan, np.nan)
+    if len(limits) == 0:
+        return np.full(len(lane), np.nan)
+    return np.where(lane >= 0, limits[np.maximum(lane, 0)], np.nan)
+
+
+def speed_limit_known(episode: ClosedLoopEpisode, lane: np.ndarray) -> float:
+    """1 if some step of the ego lies on a lane with a known limit, else 0 (a flag, not a score)."""
+    return float(np.isfinite(ego_speed_limits(episode, lane)).any())
+
+
+def speed_limit_compliance(episode: ClosedLoopEpisode, lane: np.ndarray) -> float:
+    """nuPlan's speed-limit score from the per-step ego lane ``(T,)``.
+
+    Steps off-lane or without limit data are ignored (no violation can be counted there), so a scenario
+    without any known limit on the ego's path scores 1.0, as in nuPlan; :func:`speed_limit_known` flags it.
+    """
+    limit = ego_speed_limits(episode, lane)
     known = np.isfinite(limit)
-    if not known.any():
-        return float("nan")
     over = np.where(known, np.maximum(ego_speed(episode) - np.where(known, limit, 0.0), 0.0), 0.0)
     if not (over > 0).any():
         return 1.0
@@ -511,25 +608,22 @@ def ego_is_comfortable(episode: ClosedLoopEpisode) -> float:
 
 
 def cls_nr_score(scores: dict[str, float]) -> float:
-    """One scenario's CLS-NR: product of the 4 multipliers x weighted mean of the weighted metrics.
+    """One scenario's CLS-NR: product of the 4 multipliers x weighted mean of the weighted metrics (/ 16).
 
-    A NaN speed_limit_compliance (no limit on the ego's path) drops its weight: divide by 12, not 16.
+    Every weight always counts (a scenario without speed limits scores speed_limit_compliance 1.0);
+    keys other than :data:`METRIC_NAMES` (e.g. the ``speed_limit_known`` flag) are ignored.
     """
+    bad = [k for k in METRIC_NAMES if np.isnan(scores[k])]
+    if bad:
+        raise ValueError(f"metric(s) {', '.join(bad)} are NaN; every CLS-NR metric needs a value")
     mult = float(np.prod([scores[k] for k in CLS_MULTIPLIERS]))
-    total = weight = 0.0
-    for name, w in CLS_WEIGHTS.items():
-        v = scores[name]
-        if np.isnan(v):
-            if name != "speed_limit_compliance":
-                raise ValueError(f"metric {name} is NaN; only speed_limit_compliance may be not applicable")
-            continue
-        total += w * v
-        weight += w
-    return mult * total / weight
+    total = sum(w * scores[name] for name, w in CLS_WEIGHTS.items())
+    return mult * total / sum(CLS_WEIGHTS.values())
 
 
 def score_episode(episode: ClosedLoopEpisode) -> dict[str, float]:
-    """Every nuPlan CLS-NR sub-score of one episode plus its ``score`` (CLS-NR), computing shared parts once."""
+    """Every nuPlan CLS-NR sub-score of one episode, its ``score`` (CLS-NR) and the :data:`FLAG_COLUMNS`,
+    computing shared parts once."""
     corners = ego_corners(episode)
     in_common, in_intersection = ego_lane_context(episode, corners)
     col = ego_at_fault_collisions(episode, in_common)
@@ -549,13 +643,34 @@ def score_episode(episode: ClosedLoopEpisode) -> dict[str, float]:
         "ego_is_comfortable": ego_is_comfortable(episode),
     }
     out["score"] = cls_nr_score(out)
+    out["speed_limit_known"] = speed_limit_known(episode, lane)
     return out
 
 
-def aggregate_columns(columns: dict[str, np.ndarray]) -> dict[str, float]:
-    """Means over scenarios of per-scenario columns ``(S,)`` (every metric and ``score``).
+def _flag_column(columns: dict, name: str) -> np.ndarray:
+    """A flag column ``(S,)`` (or one row's flag). Rows written before the flag existed scored a scenario
+    without limits NaN, so a missing ``speed_limit_known`` is read from whether ``speed_limit_compliance``
+    is finite."""
+    if name in columns:
+        return np.asarray(columns[name], float)
+    if name == "speed_limit_known":
+        return np.isfinite(np.asarray(columns["speed_limit_compliance"], float)).astype(float)
+    raise KeyError(name)
 
-    NaN speed limits are skipped in their own mean; ``cls_nr`` = mean scenario score.
+
+def scenario_columns(row: dict) -> dict[str, float]:
+    """The :data:`SCENARIO_COLUMNS` of one per-scenario row as floats (a missing flag as in :func:`_flag_column`)."""
+    out = {k: float(row[k]) for k in (*METRIC_NAMES, "score")}
+    return out | {name: float(_flag_column(row, name)) for name in FLAG_COLUMNS}
+
+
+def aggregate_columns(columns: dict[str, np.ndarray]) -> dict[str, float]:
+    """Means over scenarios of per-scenario columns ``(S,)`` (every metric and ``score``), and the flag counts.
+
+    ``cls_nr`` = mean scenario score; ``scenarios_without_speed_limit`` = how many scenarios had no known
+    limit on the ego's path (``speed_limit_known`` 0; they score speed_limit_compliance 1.0 like nuPlan).
+    The flags carry no weight in any score. NaN values (rows written under the old not-applicable rule)
+    are skipped in their metric's mean.
     """
     n = len(columns["score"])
     if n == 0:
@@ -566,6 +681,8 @@ def aggregate_columns(columns: dict[str, np.ndarray]) -> dict[str, float]:
         out[name] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
     out["cls_nr"] = out.pop("score")
     out["num_scenarios"] = float(n)
+    for name, key in FLAG_COUNTS.items():
+        out[key] = float(np.sum(_flag_column(columns, name) == 0.0))
     return out
 
 
@@ -573,4 +690,5 @@ def aggregate_scores(rows: list[dict[str, float]]) -> dict[str, float]:
     """:func:`aggregate_columns` of per-scenario rows (dicts from :func:`score_episode`)."""
     if not rows:
         raise ValueError("no scenarios to aggregate")
-    return aggregate_columns({k: np.array([r[k] for r in rows], float) for k in (*METRIC_NAMES, "score")})
+    cols = [scenario_columns(r) for r in rows]
+    return aggregate_columns({k: np.array([c[k] for c in cols], float) for k in SCENARIO_COLUMNS})

@@ -7,11 +7,9 @@ import json
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
+from planners.metrics.functional import SCENARIO_COLUMNS, aggregate_scores, scenario_columns
 
-from planners.metrics.functional import METRIC_NAMES, aggregate_scores
-
-PER_SCENARIO_COLUMNS = ("scenario_id", "scenario_type", *METRIC_NAMES, "score")
+PER_SCENARIO_COLUMNS = ("scenario_id", "scenario_type", *SCENARIO_COLUMNS)
 #: Table I column -> aggregate key (all x100).
 TABLE_COLUMNS = {
     "Score": "cls_nr",
@@ -24,14 +22,16 @@ TABLE_COLUMNS = {
 
 
 def write_per_scenario_csv(rows: Sequence[dict], path: str | Path) -> Path:
-    """One row per scenario (id, type, every metric, CLS-NR). NaN (speed limit N/A) is written as ``nan``."""
+    """One row per scenario (id, type, every metric, CLS-NR, and ``speed_limit_known``: 0 where no lane on the
+    ego's path has a limit, which nuPlan scores 1.0 for speed-limit compliance)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=PER_SCENARIO_COLUMNS, extrasaction="ignore")
         w.writeheader()
         for r in rows:
-            w.writerow({k: r.get(k, "unknown" if k == "scenario_type" else "") for k in PER_SCENARIO_COLUMNS})
+            full = {**r, **scenario_columns(r)}  # a row of the old format gets its flag
+            w.writerow({k: full.get(k, "unknown" if k == "scenario_type" else "") for k in PER_SCENARIO_COLUMNS})
     return path
 
 
@@ -45,9 +45,9 @@ def read_per_scenario_csv(path: str | Path) -> list[dict]:
 
 
 def summary(rows: Sequence[dict]) -> dict:
-    """Table I numbers (x100), the raw aggregates, and the speed-limit applicability count."""
+    """Table I numbers (x100), the raw aggregates, and the count of scenarios with a known speed limit."""
     agg = aggregate_scores(list(rows))
-    speed_known = int(np.isfinite([r["speed_limit_compliance"] for r in rows]).sum())
+    speed_known = int(agg["num_scenarios"] - agg["scenarios_without_speed_limit"])
     return {
         "table": {col: 100.0 * agg[key] for col, key in TABLE_COLUMNS.items()},
         "aggregate": agg,

@@ -21,20 +21,22 @@ the ego box centre is the frame origin (no rear-axle offset).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from planners.features.cost_map import resample_sdf
 from planners.features.pluto import NoReferenceLineError, PlutoFeaturizer, ego_centred
 from planners.features.ragged import polyline_lengths, project_on_lines
-from planners.features.reference_lines import build_reference_lines, lane_projections
+from planners.features.reference_lines import ReferenceLines, build_reference_lines, lane_projections
 from planners.features.types import ContrastiveFeatures, PlutoFeatureConfig
 from surround_aug.datatypes.enums import AgentType, TrafficLight
 from surround_aug.datatypes.sample import Sample
 from surround_aug.datatypes.tracks import AgentTracks
 from surround_aug.geometry.boxes import box_corners, boxes_overlap
-from surround_aug.geometry.se2 import wrap_angle
+from surround_aug.geometry.se2 import compose, invert, wrap_angle
 
 __all__ = [
     "ContrastiveAugmenter",
@@ -115,10 +117,12 @@ class EgoPath:
         return float(np.linalg.norm(np.diff(self.points, axis=0), axis=-1).sum())
 
 
-def ego_path(sample: Sample, config: ContrastiveConfig) -> EgoPath:
+def ego_path(sample: Sample, config: ContrastiveConfig, lines: ReferenceLines | None = None) -> EgoPath:
     """The reference line the ego's GT future follows best (least mean |lateral| offset), ego frame; a straight
-    line ahead when there is none. ``sample`` must be ego-centred."""
-    lines = build_reference_lines(sample.map, sample.route_lanes, config.features)
+    line ahead when there is none. ``sample`` must be ego-centred; ``lines`` are its reference lines when the
+    caller has them (the anchor's featurization), else they are built with ``config.features``."""
+    if lines is None:
+        lines = build_reference_lines(sample.map, sample.route_lanes, config.features)
     if len(lines) == 0:
         xs = np.arange(0.0, config.path_length + 1e-9, config.features.ref_line_spacing)
         return EgoPath(np.stack([xs, np.zeros_like(xs)], -1), (), np.zeros(0))
@@ -213,10 +217,16 @@ class ContrastiveAugmenter:
     def __init__(self, config: ContrastiveConfig | None = None) -> None:
         self.config = config or ContrastiveConfig()
 
-    def __call__(self, sample: Sample, rng: np.random.Generator) -> tuple[Sample, Sample | None]:
-        sample = ego_centred(sample)
+    def __call__(
+        self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
+    ) -> tuple[Sample, Sample | None]:
+        """``lines``: the reference lines of the ego-centred ``sample`` if already built (see :func:`ego_path`)."""
+        centred = ego_centred(sample)
+        if centred is not sample:
+            lines = None  # built in another frame
+        sample = centred
         cfg = self.config
-        path = ego_path(sample, cfg)
+        path = ego_path(sample, cfg, lines)
         labels = interaction_labels(sample.tracks, sample.current, cfg.interaction_horizon, cfg.interaction_distance)
         leading, lead_arc = leading_agents(sample, path)
         positive = self.positive(sample, rng, labels > 0, leading)
@@ -366,14 +376,31 @@ def contrastive_features(
 ) -> ContrastiveFeatures:
     """Anchor, positive and negative features of one sample (run in the DataLoader workers).
 
-    Raises :class:`NoReferenceLineError` if the anchor or the positive has no reference line (wrap the call
-    to count it as a skip); a negative without one, or no applicable negative, gives ``negative_valid=False``.
+    The anchor's reference lines serve the augmenter's ego path too, and a negative that only removes or inserts
+    agents (same map, lights and frame as the anchor) is the anchor's features with the ``agent_*`` fields
+    re-built (:meth:`PlutoFeaturizer.agent_fields`): the same arrays a full featurization gives, at a fraction of
+    the cost. Raises :class:`NoReferenceLineError` if the anchor or the positive has no reference line (wrap the
+    call to count it as a skip); a negative without one, or no applicable negative, gives
+    ``negative_valid=False``.
     """
-    anchor = featurizer(sample)
-    positive, negative = augmenter(sample, rng)
-    pos = featurizer(positive)
+    sample = ego_centred(sample)
+    anchor, lines = featurizer.featurize(sample)
+    positive, negative = augmenter(sample, rng, lines)
+    cost_map = None
+    if anchor.cost_map is not None:  # the positive's frame in the anchor's: resample, do not rasterise again
+        pose = compose(invert(sample.scene_from_sample), positive.scene_from_sample)
+        cost_map = resample_sdf(anchor.cost_map, anchor.cost_map_resolution, pose)
+    pos = featurizer.featurize(positive, cost_map)[0]
     if negative is None:
         return ContrastiveFeatures(anchor, pos, anchor, False)
+    if negative.map is sample.map and negative.traffic_lights is sample.traffic_lights:
+        agents_only = negative.scene_from_sample is sample.scene_from_sample or np.array_equal(
+            negative.scene_from_sample, sample.scene_from_sample
+        )
+        if agents_only:
+            return ContrastiveFeatures(
+                anchor, pos, dataclasses.replace(anchor, **featurizer.agent_fields(negative)), True
+            )
     try:
         return ContrastiveFeatures(anchor, pos, featurizer(negative), True)
     except NoReferenceLineError:

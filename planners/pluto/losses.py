@@ -105,19 +105,37 @@ def prediction_loss(
     return _masked_smooth_l1(prediction, agent_target, agent_target_valid & agent_mask[..., None])
 
 
+#: Negatives of the contrastive loss: ``pluto`` = each anchor's own negative only (PLUTO's triplet InfoNCE);
+#: ``in_batch`` = every positive and valid negative of the batch, the anchor's own positive the target (SimCLR-like).
+CONTRASTIVE_NEGATIVES = ("pluto", "in_batch")
+
+
 def contrastive_loss(
     anchor: torch.Tensor,
     positive: torch.Tensor,
     negative: torch.Tensor,
     negative_valid: torch.Tensor,
     temperature: float = 0.1,
+    negatives: str = "pluto",
 ) -> torch.Tensor:
-    """InfoNCE with one negative per anchor: ``(B, D)`` embeddings (L2-normalized here), ``negative_valid (B,)``.
+    """InfoNCE on ``(B, D)`` embeddings (L2-normalized here), ``negative_valid (B,)`` bool.
 
-    logits = ``[a . p, a . n] / temperature``, cross-entropy with label 0, averaged over samples with a valid
-    negative; 0 if there is none.
+    ``negatives="pluto"``: logits = ``[a . p, a . n] / temperature``, cross-entropy with label 0, averaged over the
+    samples with a valid negative; 0 if there is none (PLUTO's ``_compute_contrastive_loss``).
+
+    ``negatives="in_batch"``: anchor ``i`` scores every positive of the batch and every valid negative; the target
+    is its own positive (its own negative is among the candidates). Averaged over all ``B`` anchors. With one
+    candidate per anchor a constant embedding reaches the loss floor ``ln 2`` and its gradient vanishes (the
+    collapse measured in docs/planner.md); with ``2B`` candidates a constant embedding costs ``ln(B + V)``, so the
+    embedding must separate scenes.
     """
+    if negatives not in CONTRASTIVE_NEGATIVES:
+        raise ValueError(f"contrastive negatives must be one of {CONTRASTIVE_NEGATIVES}, got {negatives!r}")
     a, p, n = (F.normalize(x, dim=-1) for x in (anchor, positive, negative))
+    if negatives == "in_batch":
+        candidates = torch.cat([p, n[negative_valid]], dim=0)  # (B + V, D)
+        logits = a @ candidates.T / temperature
+        return F.cross_entropy(logits, torch.arange(len(a), device=a.device))
     logits = torch.stack([(a * p).sum(-1), (a * n).sum(-1)], dim=-1) / temperature
     ce = F.cross_entropy(logits, torch.zeros(len(a), dtype=torch.long, device=a.device), reduction="none")
     count = negative_valid.sum()

@@ -43,6 +43,9 @@ class PlutoConfig:
             raise ValueError(f"dim {self.dim} must be divisible by num_heads {self.num_heads}")
         if self.num_modes < 1 or self.future_steps < 1 or self.history_steps < 2 or self.ref_length <= 0:
             raise ValueError(f"invalid PlutoConfig {self}")
+        for name in ("state_dropout", "dropout", "drop_path"):
+            if not 0.0 <= getattr(self, name) < 1.0:
+                raise ValueError(f"{name} must be in [0, 1), got {getattr(self, name)}")
 
     @property
     def mode_bin_width(self) -> float:
@@ -55,9 +58,9 @@ class PlutoConfig:
 #: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster) and to
 #: learn from ~1K samples in minutes: per-step displacements summed into positions in the Frenet frame of each
 #: reference line (PLUTO's direct regression of 80 positions of up to ~100 m left val minADE at 23 m after 7 epochs,
-#: worse than constant velocity's 8.1 m; this reaches ~2 m, README "Learning to drive on a CPU budget"), and no
-#: state dropout (the ego's speed is in no other input; masking it 75% of the time is PLUTO's anti-shortcut measure
-#: for 1M samples).
+#: worse than constant velocity's 8.1 m; this reaches ~2 m, README "Learning to drive on a CPU budget"). Both keep
+#: PLUTO's state dropout 0.75 on (v, a, steering): the paper's shortcut warning (Sec. I) is about exactly these
+#: inputs, and a planner that reads its own acceleration extrapolates it in closed loop (docs/planner.md).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(
@@ -69,7 +72,6 @@ PRESETS: dict[str, PlutoConfig] = {
         num_freq=16,
         drop_path=0.0,
         dropout=0.0,
-        state_dropout=0.0,
         cumulative_positions=True,
         plan_along_reference=True,
     ),
@@ -123,7 +125,8 @@ class PlutoOutput:
     """Network outputs, ego frame.
 
     Attributes:
-        trajectory: ``(B, R, K, F, 6)`` [x, y, cos, sin, vx, vy] per reference line and mode; m, m/s.
+        trajectory: ``(B, R, K, F, 6)`` [x, y, cos, sin, vx, vy] per reference line and mode; m, m/s (``B`` =
+            the decoded samples, see :meth:`PlutoNet.forward`).
         score: ``(B, R, K)`` logits; padded lines are -1e6.
         prediction: ``(B, N, F, 6)`` agent futures relative to each agent's current position.
         hidden: ``(B, dim)`` projection of the ego token for the contrastive loss (not normalized).
@@ -178,7 +181,11 @@ class PlutoNet(nn.Module):
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
 
-    def forward(self, batch: PlutoInputs) -> PlutoOutput:
+    def forward(self, batch: PlutoInputs, num_decoded: int | None = None) -> PlutoOutput:
+        """Encode every sample; run the prediction head and the planning decoder on the first ``num_decoded``
+        (all when None). CIL passes ``2B`` for ``[anchors | positives | negatives]``: the negatives only enter the
+        contrastive term, which reads the encoder's ego token, so their decoding would be wasted work. ``hidden`` and
+        ``ego_token`` cover every sample; ``trajectory``, ``score`` and ``prediction`` the decoded ones."""
         b = batch.ego_state.shape[0]
         n = batch.agent_position.shape[1]
         device = batch.ego_state.device
@@ -217,16 +224,17 @@ class PlutoNet(nn.Module):
             tokens = layer(tokens, padding)
         tokens = self.encoder_norm(tokens)
         ego_token = tokens[:, 0]
-        prediction = self.prediction_head(tokens[:, 1 : 1 + n])
+        k = b if num_decoded is None else num_decoded
+        prediction = self.prediction_head(tokens[:k, 1 : 1 + n])
         trajectory, score = self.decoder(
-            batch.reference_position,
-            batch.reference_vector,
-            batch.reference_orientation,
-            batch.reference_valid,
-            batch.reference_mask,
-            tokens,
-            padding,
-            ego_token,
+            batch.reference_position[:k],
+            batch.reference_vector[:k],
+            batch.reference_orientation[:k],
+            batch.reference_valid[:k],
+            batch.reference_mask[:k],
+            tokens[:k],
+            padding[:k],
+            ego_token[:k],
         )
         return PlutoOutput(trajectory, score, prediction, self.hidden_proj(ego_token), ego_token)
 

@@ -19,6 +19,7 @@ from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learne
 from planners.collate import ContrastiveBatch, PlutoBatch
 from planners.metrics.open_loop import MinADE, MinFDE, MissRate
 from planners.pluto.losses import (
+    CONTRASTIVE_NEGATIVES,
     assign_labels,
     collision_loss,
     contrastive_loss,
@@ -27,7 +28,7 @@ from planners.pluto.losses import (
     prediction_loss,
 )
 from planners.pluto.model import PlutoNet, PlutoOutput, preset_config
-from planners.sim.learned import LearnedPlannerPolicy
+from planners.sim.learned import LearnedPlannerPolicy, Plan
 from planners.sim.scenarios import ClosedLoopScenario
 
 #: Module types whose ``*weight`` parameters get weight decay (PLUTO: Linear/Conv/MHA); everything else gets 0.
@@ -74,16 +75,22 @@ class PlutoModule(L.LightningModule):
             (checked against ``DrivingDataModule.dt`` at setup).
         lr, weight_decay, warmup_epochs, max_epochs, min_lr: AdamW and the warm-up + cosine schedule (per epoch).
         reg_weight, cls_weight, prediction_weight, contrastive_weight: loss weights; 0 switches a term off.
-        collision_weight: weight of the drivable-area (ESDF) auxiliary loss on the WTA trajectory; 0 (default) =
-            off, > 0 needs batches with a cost map (``data.cost_map_size > 0``).
+        collision_weight: weight of the drivable-area (ESDF) auxiliary loss on the WTA trajectory (PLUTO: 1);
+            > 0 needs batches with a cost map (``data.cost_map_size > 0``), 0 switches it off.
         contrastive_temperature: InfoNCE temperature.
+        contrastive_negatives: ``in_batch`` (default: every positive and valid negative of the batch competes
+            with the anchor's positive) or ``pluto`` (the anchor's own negative only, PLUTO's triplet InfoNCE,
+            which collapses to ln 2 at this budget: docs/planner.md).
+        state_dropout: probability of masking each of the ego's (v, a, steering) tokens in training; None = the
+            preset's (0.75 in every preset, PLUTO's).
         top_k: candidates for minADE/minFDE/miss rate.
         miss_threshold: miss-rate FDE threshold (m).
         closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out: the closed-loop
             ``test`` settings (:class:`~planners.closed_loop.loop.ClosedLoopConfig`): simulated seconds (clipped to
             each log), planner call interval in 0.1 s steps, K worst scenarios to render, ``png``/``gif``, and the
             output folder (None = the trainer's log dir).
-        post_processing: closed loop with PLUTO's rule-based refinement of the top candidates (spec §6) instead of
+        post_processing: closed loop with PLUTO's rule-based post-processing of the top candidates against the
+            model's own agent predictions (spec §6; the default, as the paper ran PLUTO); False = "pure learning",
             the argmax-scored trajectory.
     """
 
@@ -104,8 +111,10 @@ class PlutoModule(L.LightningModule):
         cls_weight: float = 1.0,
         prediction_weight: float = 1.0,
         contrastive_weight: float = 1.0,
-        collision_weight: float = 0.0,
+        collision_weight: float = 1.0,
         contrastive_temperature: float = 0.1,
+        contrastive_negatives: Literal["in_batch", "pluto"] = "in_batch",
+        state_dropout: float | None = None,
         top_k: int = 6,
         miss_threshold: float = 2.0,
         closed_loop_horizon_s: float = 15.0,
@@ -113,12 +122,31 @@ class PlutoModule(L.LightningModule):
         render: int = 0,
         render_format: Literal["png", "gif"] = "png",
         closed_loop_out: str | None = None,
-        post_processing: bool = False,
+        post_processing: bool = True,
     ) -> None:
         super().__init__()
+        weights = {
+            "reg_weight": reg_weight,
+            "cls_weight": cls_weight,
+            "prediction_weight": prediction_weight,
+            "contrastive_weight": contrastive_weight,
+            "collision_weight": collision_weight,
+        }
+        bad = {name: value for name, value in weights.items() if not value >= 0}  # also catches NaN
+        if bad:
+            raise ValueError(f"loss weights must be >= 0, got {bad}")
+        if contrastive_temperature <= 0:
+            raise ValueError(f"contrastive_temperature must be > 0, got {contrastive_temperature}")
+        if contrastive_negatives not in CONTRASTIVE_NEGATIVES:
+            raise ValueError(
+                f"contrastive_negatives must be one of {CONTRASTIVE_NEGATIVES}, got {contrastive_negatives!r}"
+            )
         self.save_hyperparameters(ignore=["net"])
+        overrides = {} if state_dropout is None else {"state_dropout": state_dropout}
         self.net = net or PlutoNet(
-            preset_config(preset, history_steps=history_steps, future_steps=future_steps, ref_length=ref_length)
+            preset_config(
+                preset, history_steps=history_steps, future_steps=future_steps, ref_length=ref_length, **overrides
+            )
         )
         self.weights = {
             "reg": reg_weight,
@@ -130,6 +158,9 @@ class PlutoModule(L.LightningModule):
         for stage in ("train", "val"):
             setattr(self, f"{stage}_min_ade", MinADE(top_k))
             setattr(self, f"{stage}_min_fde", MinFDE(top_k))
+            # top-1: the argmax candidate, the trajectory pure-learning inference drives (minADE is over top_k)
+            setattr(self, f"{stage}_top1_ade", MinADE(1))
+            setattr(self, f"{stage}_top1_fde", MinFDE(1))
             setattr(self, f"{stage}_miss_rate", MissRate(top_k, miss_threshold))
         self.closed_loop = ClosedLoopTester(
             ClosedLoopConfig(
@@ -160,19 +191,32 @@ class PlutoModule(L.LightningModule):
         return self.net(batch)
 
     @torch.no_grad()
-    def plan(self, batch: PlutoBatch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """The ego plan of each sample, ego frame (the caller sets eval mode).
+    def plan(self, batch: PlutoBatch) -> Plan:
+        """The ego plan of each sample and the model's agent forecasts, ego frame (the caller sets eval mode).
 
-        Returns:
-            ``trajectory (B, F, 3)`` [x, y, yaw] of the best-scored (line, mode); ``candidates (B, R, K, F, 3)``;
-            ``scores (B, R, K)`` logits (padded lines -1e6).
+        Returns a :class:`~planners.sim.learned.Plan`: ``trajectory (B, F, 3)`` [x, y, yaw] of the best-scored
+        (line, mode) ("pure learning"); ``candidates (B, R, K, F, 3)``; ``scores (B, R, K)`` logits (padded lines
+        -1e6); ``agent_poses (B, N, F + 1, 3)`` the encoded agents' current poses and the prediction head's
+        forecast of them (absolute in the ego frame), ``agent_size (B, N, 2)`` (length, width) m and
+        ``agent_valid (B, N)``.
         """
         out = self.net(batch)
         candidates = heading_from_trajectory(out.trajectory)
         b, r, k = out.score.shape
         best = out.score.reshape(b, -1).argmax(-1)
         trajectory = candidates.reshape(b, r * k, *candidates.shape[3:])[torch.arange(b, device=best.device), best]
-        return trajectory, candidates, out.score
+        relative = heading_from_trajectory(out.prediction)  # (B, N, F, 3) relative to each agent's current pose
+        current = torch.cat([batch.agent_position, batch.agent_heading.unsqueeze(-1)], -1)[:, :, None]
+        future = torch.cat([relative[..., :2] + current[..., :2], relative[..., 2:] + current[..., 2:]], -1)
+        agent_poses = torch.cat([current, future], 2)
+        return Plan(
+            trajectory,
+            candidates,
+            out.score,
+            agent_poses,
+            batch.agent_shape.flip(-1),
+            batch.agent_mask & batch.agent_valid,
+        )
 
     def _supervised_losses(self, batch: PlutoBatch, out: PlutoOutput) -> dict[str, torch.Tensor]:
         config = self.net.config
@@ -201,7 +245,7 @@ class PlutoModule(L.LightningModule):
         candidates = out.trajectory[..., :2].reshape(b, -1, *out.trajectory.shape[3:4], 2).detach()
         scores = out.score.reshape(b, -1).detach()
         target = batch.ego_target[..., :2]
-        for name in ("min_ade", "min_fde", "miss_rate"):
+        for name in ("min_ade", "min_fde", "miss_rate", "top1_ade", "top1_fde"):
             metric = getattr(self, f"{stage}_{name}")
             metric.update(candidates, scores, target, batch.ego_target_valid)
             self.log(f"{stage}/{name}", metric, on_step=False, on_epoch=True, batch_size=b)
@@ -210,7 +254,7 @@ class PlutoModule(L.LightningModule):
         if isinstance(batch, ContrastiveBatch):
             b = batch.batch_size
             joint = batch.concatenated()
-            out = self.net(joint)
+            out = self.net(joint, num_decoded=2 * b)  # negatives: encoder only
             supervised = joint.slice(0, 2 * b)
             supervised_out = _slice_output(out, 0, 2 * b)
             losses = self._supervised_losses(supervised, supervised_out)
@@ -220,6 +264,7 @@ class PlutoModule(L.LightningModule):
                 out.hidden[2 * b :],
                 batch.negative_valid,
                 self.hparams.contrastive_temperature,
+                self.hparams.contrastive_negatives,
             )
             metric_batch, metric_out = batch.anchor, _slice_output(out, 0, b)
         else:
@@ -278,6 +323,7 @@ class PlutoModule(L.LightningModule):
             self,
             {
                 "planner": "pluto_refine" if self.hparams.post_processing else "pluto",
+                "inference": "post-processing" if self.hparams.post_processing else "pure learning",
                 "constant_velocity_fallback_steps": policy.num_fallbacks,
                 "emergency_brakes": policy.num_emergency_brakes,
             },

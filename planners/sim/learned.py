@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, NamedTuple
 
 import torch
 
@@ -32,6 +32,57 @@ from surround_aug.geometry.se2_torch import wrap_angle
 
 #: Logits at or below this are padded reference lines (PlutoModule pads with -1e6).
 PADDED_LOGIT = -1e5
+
+
+class Plan(NamedTuple):
+    """What a learned planner's ``plan(batch)`` returns, ego frame (origin = the ego's box centre now, x = its
+    heading), m and rad.
+
+    Attributes:
+        trajectory: ``(B, F, 3)`` [x, y, yaw] of the argmax-scored candidate ("pure learning").
+        candidates: ``(B, R, K, F, 3)`` every (reference line, mode) candidate.
+        scores: ``(B, R, K)`` logits; padded lines at most :data:`PADDED_LOGIT`.
+        agent_poses: ``(B, N, F + 1, 3)`` the encoded agents' poses now (step 0) and the model's forecast of them
+            (box centres), or None.
+        agent_size: ``(B, N, 2)`` (length, width) of those agents, or None.
+        agent_valid: ``(B, N)`` bool, real agents present now, or None.
+    """
+
+    trajectory: torch.Tensor
+    candidates: torch.Tensor
+    scores: torch.Tensor
+    agent_poses: torch.Tensor | None = None
+    agent_size: torch.Tensor | None = None
+    agent_valid: torch.Tensor | None = None
+
+
+def predicted_obstacles(plan: Plan, state: SimState, rear_to_center: float, num_steps: int) -> Obstacles:
+    """The model's agent forecasts as scene-frame obstacles over ``num_steps`` rollout steps (step 0 = now;
+    step ``j`` = the prediction's step ``j``, held at its last step beyond the forecast)."""
+    poses, size, valid = plan.agent_poses, plan.agent_size, plan.agent_valid
+    if poses is None or size is None or valid is None:
+        raise ValueError(
+            "post-processing with agent_forecast='model' needs plan() to return agent_poses, agent_size and "
+            "agent_valid (planners.sim.learned.Plan); use agent_forecast='constant_velocity' for a planner without "
+            "agent predictions"
+        )
+    b = poses.shape[0]
+    device = state.heading.device  # the simulator's (the model may run elsewhere)
+    poses, size, valid = poses.to(device, torch.float64), size.to(device), valid.to(device)
+    index = torch.arange(num_steps, device=poses.device).clamp(max=poses.shape[2] - 1)
+    ego_frame = poses[:, :, index]  # (B, N, num_steps, 3)
+    centre = state.center(rear_to_center).to(torch.float64).reshape(b, 1, 1, 2)
+    heading = state.heading.to(torch.float64).reshape(b, 1, 1)
+    c, s = torch.cos(heading), torch.sin(heading)
+    x = centre[..., 0] + c * ego_frame[..., 0] - s * ego_frame[..., 1]
+    y = centre[..., 1] + s * ego_frame[..., 0] + c * ego_frame[..., 1]
+    return Obstacles(
+        position=torch.stack([x, y], -1),
+        heading=wrap_angle(heading + ego_frame[..., 2]),
+        size=size.to(torch.float64),
+        valid=valid[..., None].expand(-1, -1, num_steps),
+        static=torch.zeros_like(valid),
+    )
 
 
 def ego_to_scene_rear_axle(trajectory: torch.Tensor, state: SimState, rear_to_center: float) -> torch.Tensor:
@@ -65,6 +116,9 @@ class PostProcessConfig:
         learned_weight: total = rule score + ``learned_weight`` x learned score.
         rollout_steps: LQR + bicycle rollout of each candidate (40 x 0.1 s = 4 s).
         scoring: the PDM-style score's settings (PLUTO's weights 5/5/2/2 over 14).
+        agent_forecast: the agents the candidates are scored against: ``model`` (PLUTO's: the planner's own
+            agent predictions, :func:`predicted_obstacles`) or ``constant_velocity`` (the logged agents' current
+            states extrapolated at constant speed and turn rate, for a planner that predicts no agents).
         brake_max_speed: emergency brake only at or below this speed.
         brake_decel / brake_hard_decel: the braking rollout's deceleration limit / constant deceleration when the
             collision is closer than ``v / 4.05 + 0.5`` s.
@@ -74,6 +128,7 @@ class PostProcessConfig:
     learned_weight: float = 0.3
     rollout_steps: int = 40
     scoring: ScoringConfig = PLUTO_SCORING
+    agent_forecast: Literal["model", "constant_velocity"] = "model"
     brake_max_speed: float = 8.0
     brake_decel: float = 4.0
     brake_hard_decel: float = 4.5
@@ -82,6 +137,8 @@ class PostProcessConfig:
     def __post_init__(self) -> None:
         if self.top_k < 1 or self.rollout_steps < 1 or self.learned_weight < 0 or self.dt <= 0:
             raise ValueError(f"invalid post-processing config {self}")
+        if self.agent_forecast not in ("model", "constant_velocity"):
+            raise ValueError(f"agent_forecast must be 'model' or 'constant_velocity', got {self.agent_forecast!r}")
 
 
 def retime_along(poses: torch.Tensor, arc: torch.Tensor) -> torch.Tensor:
@@ -104,18 +161,17 @@ def retime_along(poses: torch.Tensor, arc: torch.Tensor) -> torch.Tensor:
 class LearnedPlannerPolicy:
     """Calls ``module.plan(collate([featurizer(sample) ...]))`` once per step for the whole batch.
 
-    ``module.plan(batch) -> (trajectory (B, F, 3) ego frame [x, y, yaw] of the box centre, candidates
-    (B, R, K, F, 3), scores (B, R, K) logits)`` (PlutoModule's). A sample the featurizer rejects (returns None) gets a
-    constant-velocity plan for that step, counted in :attr:`num_fallbacks` (never silently).
+    ``module.plan(batch) -> Plan`` (:class:`Plan`; PlutoModule's). A sample the featurizer rejects (returns None)
+    gets a constant-velocity plan for that step, counted in :attr:`num_fallbacks` (never silently).
 
-    ``post_process=None``: the module's argmax trajectory ("PLUTO w/o refine."). With a :class:`PostProcessConfig`
-    (PLUTO's hybrid planner, spec §6): the top-k candidates by logit are rolled out 4 s with the simulator's LQR +
-    bicycle (``B x k`` at once), scored by :func:`planners.rule_based.scoring.score_rollouts` (PDM-Closed's scorer)
-    against the logged agents forecast at constant speed and turn rate from their observed state (PlutoModule.plan
-    does not return its agent predictions), the map's static objects and red-light lanes on the route, and
-    ``rule score + learned_weight x softmax(logits)`` picks one; emergency brake as PLUTO's (counted in
-    :attr:`num_emergency_brakes`). The reference-free trajectory is not among the candidates (plan() does not
-    return it).
+    ``post_process=None``: the module's argmax trajectory ("pure learning", "PLUTO w/o refine."). With a
+    :class:`PostProcessConfig` (PLUTO's hybrid planner, spec §6, the experiments' default): the top-k candidates by
+    logit are rolled out 4 s with the simulator's LQR + bicycle (``B x k`` at once), scored by
+    :func:`planners.rule_based.scoring.score_rollouts` (PDM-Closed's scorer) against the model's own agent
+    predictions (``agent_forecast="model"``; or the logged agents at constant speed and turn rate), the map's
+    static objects and red-light lanes on the route, and ``rule score + learned_weight x softmax(logits)`` picks
+    one; emergency brake as PLUTO's (counted in :attr:`num_emergency_brakes`). The reference-free trajectory is
+    not among the candidates (the planner has no reference-free head).
     """
 
     def __init__(
@@ -151,7 +207,8 @@ class LearnedPlannerPolicy:
         device = params[0].device if params else None
         if device is not None and hasattr(batch, "to"):
             batch = batch.to(device)
-        trajectory, candidates, scores = self.module.plan(batch)
+        plan_out = Plan(*self.module.plan(batch))
+        trajectory, candidates, scores = plan_out.trajectory, plan_out.candidates, plan_out.scores
         rows = torch.as_tensor(ok, device=plan.device)
         sub = PlannerInput(
             step=observation.step,
@@ -165,14 +222,19 @@ class LearnedPlannerPolicy:
         if self.post_process is None:
             learned = ego_frame_to_rear_axle(trajectory.to(plan.device), sub)
         else:
-            learned = self._refine(sub, rows, candidates.to(plan.device), scores.to(plan.device))
+            learned = self._refine(sub, rows, candidates.to(plan.device), scores.to(plan.device), plan_out)
         n = min(learned.shape[1], plan.shape[1])
         plan = plan[:, :n].clone()
         plan[rows] = learned[:, :n]
         return plan
 
     def _refine(
-        self, observation: PlannerInput, rows: torch.Tensor, candidates: torch.Tensor, logits: torch.Tensor
+        self,
+        observation: PlannerInput,
+        rows: torch.Tensor,
+        candidates: torch.Tensor,
+        logits: torch.Tensor,
+        plan: Plan,
     ) -> torch.Tensor:
         """PLUTO's post-processing (class docstring): ``(b, F + 1, 3)`` rear-axle scene-frame poses."""
         cfg, veh, batch = self.post_process, observation.vehicle, observation.batch
@@ -193,9 +255,13 @@ class LearnedPlannerPolicy:
         sim = simulate_proposals(state, poses[:, :, : n + 1], n, cfg.dt, self.tracker, veh)
         paths = self._paths.index(rows)
         red = red_light_lanes(batch, self._paths, observation.log_steps)[rows]
+        if cfg.agent_forecast == "model":
+            moving = predicted_obstacles(plan, state, veh.rear_to_center, n + 1)
+        else:
+            moving = forecast_agents(batch, observation.step, n + 1, cfg.dt).index(rows)
         obstacles = Obstacles.concatenate(
             [
-                forecast_agents(batch, observation.step, n + 1, cfg.dt).index(rows),
+                moving,
                 self._static.index(rows) if n == cfg.rollout_steps else static_obstacles(batch, n + 1).index(rows),
                 red_light_obstacles(paths, red, n + 1),
             ]

@@ -186,5 +186,23 @@ def test_open_loop_validation_table_from_the_cells_logs(tmp_path: Path):
     assert rows["baseline"]["open_loop"]["val_min_fde"] == pytest.approx([3.0, 1.41421356])
     assert "open_loop" not in rows["aug"]
     md = build_report(tmp_path).read_text()
-    assert "| 100 | baseline | 2 | 1.500 ± 0.707 | 3.000 ± 1.414 | 0.500 ± 0.000 |  |" in md
-    assert "| 100 | aug2 | 1 | 1.250 ± 0.000 | 2.000 ± 0.000 | 0.500 ± 0.000 | -0.75 |" in md
+    # logs without top-1 columns (cells trained before they were logged): n/a, the rest as before
+    assert "| 100 | baseline | 2 | n/a | n/a | 1.500 ± 0.707 | 3.000 ± 1.414 | 0.500 ± 0.000 |  |" in md
+    assert "| 100 | aug2 | 1 | n/a | n/a | 1.250 ± 0.000 | 2.000 ± 0.000 | 0.500 ± 0.000 | -0.75 |" in md
+
+
+def test_top1_errors_are_reported_beside_min_ade_where_logged(tmp_path):
+    for seed, (top1, ade) in enumerate([(2.0, 1.0), (3.0, 2.0)]):
+        _write_cell(tmp_path, "baseline", 100, seed, {"a": 0.5})
+        log = tmp_path / "cells" / f"baseline__size100__seed{seed}" / "logs" / "version_0" / "metrics.csv"
+        log.parent.mkdir(parents=True)
+        log.write_text(
+            "epoch,val/loss,val/min_ade,val/min_fde,val/miss_rate,val/top1_ade,val/top1_fde\n"
+            f"0,1.0,{ade},{2 * ade},0.5,{top1},{2 * top1}\n"
+        )
+    rows = {r["variant"]: r for r in summarize(load_cells(tmp_path))}
+    assert rows["baseline"]["open_loop"]["val_top1_ade"] == pytest.approx([2.5, 0.70710678])
+    md = build_report(tmp_path).read_text()
+    assert (
+        "| 100 | baseline | 2 | 2.500 ± 0.707 | 5.000 ± 1.414 | 1.500 ± 0.707 | 3.000 ± 1.414 | 0.500 ± 0.000 |" in md
+    )

@@ -73,13 +73,20 @@ def test_simulated_ddp_merge_dedupes():
 
 def test_report_tables(tmp_path):
     rows = [
-        {"scenario_id": "a", "scenario_type": "stopping_with_lead", **dict.fromkeys(METRIC_NAMES, 1.0), "score": 1.0},
+        {
+            "scenario_id": "a",
+            "scenario_type": "stopping_with_lead",
+            **dict.fromkeys(METRIC_NAMES, 1.0),
+            "score": 1.0,
+            "speed_limit_known": 1.0,
+        },
         {
             "scenario_id": "b",
             "scenario_type": "unknown",
             **dict.fromkeys(METRIC_NAMES, 0.0),
-            "speed_limit_compliance": float("nan"),
+            "speed_limit_compliance": 1.0,  # no limit on the ego's path: nuPlan scores 1
             "score": 0.0,
+            "speed_limit_known": 0.0,
         },
     ]
     s = summary(rows)
@@ -87,7 +94,8 @@ def test_report_tables(tmp_path):
     assert s["aggregate"]["speed_limit_compliance"] == 1.0 and s["speed_limit_applicable_scenarios"] == 1
     paths = write_report(rows, tmp_path, name="cell")
     back = read_per_scenario_csv(paths["csv"])
-    assert back[0]["scenario_type"] == "stopping_with_lead" and np.isnan(back[1]["speed_limit_compliance"])
+    assert back[0]["scenario_type"] == "stopping_with_lead" and back[1]["speed_limit_compliance"] == 1.0
+    assert [r["speed_limit_known"] for r in back] == [1.0, 0.0]
     md = paths["markdown"].read_text()
     assert "| Score | Collisions | TTC | Drivable | Comfort | Progress |" in md and "| cell | 50.00 |" in md
     assert json.loads(paths["json"].read_text())["table"]["Progress"] == 50.0

@@ -28,7 +28,7 @@ def test_log_replay_scores_one():
     road = straight_road(1).replace(speed_limit=np.array([15.0]))
     ep = episode_from_path(straight_path(0.0, 10.0, 80), DT, road, route_lanes=np.array([0]))
     s = F.score_episode(ep)
-    assert s == pytest.approx({**dict.fromkeys(F.METRIC_NAMES, 1.0), "score": 1.0})
+    assert s == pytest.approx({**dict.fromkeys(F.METRIC_NAMES, 1.0), "score": 1.0, "speed_limit_known": 1.0})
 
 
 def test_rear_ending_a_stopped_car_is_at_fault():
@@ -57,8 +57,9 @@ def test_rear_ended_while_stopped_is_not_at_fault():
     assert not col.at_fault.any() and col.score == 1.0
     s = F.score_episode(ep)
     assert s["no_ego_at_fault_collisions"] == 1.0
-    assert np.isnan(s["speed_limit_compliance"])  # the road has no limits
-    assert s["score"] == pytest.approx(1.0)  # (5 + 5 + 2) / 12
+    # the road has no limits: nothing to violate -> 1.0 (nuPlan), flagged as unknown
+    assert s["speed_limit_compliance"] == 1.0 and s["speed_limit_known"] == 0.0
+    assert s["score"] == pytest.approx(1.0)  # (5 + 5 + 4 + 2) / 16
 
 
 def test_rear_ended_while_moving_is_active_rear():
@@ -249,7 +250,9 @@ def test_speed_limit_compliance_hand_numbers():
     slow = episode_from_path(straight_path(0.0, 7.0, n), DT, road)
     assert F.speed_limit_compliance(slow, lane) == 1.0
     no_limits = episode_from_path(straight_path(0.0, 10.0, n), DT, straight_road(1))
-    assert np.isnan(F.speed_limit_compliance(no_limits, lane))
+    # 10 m/s everywhere, but no lane has a limit: no violation can be counted -> 1.0 (nuPlan), flag 0
+    assert F.speed_limit_compliance(no_limits, lane) == 1.0
+    assert F.speed_limit_known(no_limits, lane) == 0.0 and F.speed_limit_known(ep, lane) == 1.0
 
 
 def test_connector_limit_is_max_of_neighbours():
@@ -275,9 +278,12 @@ def test_cls_nr_hand_numbers():
         "ego_is_comfortable": 1.0,
     }
     assert F.cls_nr_score(s) == pytest.approx(0.5 * (5 * 0.8 + 0 + 4 * 0.5 + 2) / 16)
-    na = {**s, "speed_limit_compliance": float("nan")}
-    assert F.cls_nr_score(na) == pytest.approx(0.5 * (5 * 0.8 + 2) / 12)
-    with pytest.raises(ValueError, match="ego_is_comfortable"):
-        F.cls_nr_score({**s, "ego_is_comfortable": float("nan")})
-    agg = F.aggregate_scores([{**s, "score": 0.25}, {**na, "score": 0.75}])
-    assert agg["cls_nr"] == 0.5 and agg["speed_limit_compliance"] == 0.5 and agg["num_scenarios"] == 2
+    # no limit on the path: speed scores 1.0 and keeps its weight 4 (/16, not /12); the flag has no weight
+    na = {**s, "speed_limit_compliance": 1.0, "speed_limit_known": 0.0}
+    assert F.cls_nr_score(na) == pytest.approx(0.5 * (5 * 0.8 + 0 + 4 * 1.0 + 2) / 16)
+    for name in ("speed_limit_compliance", "ego_is_comfortable"):  # NaN is never "not applicable" now
+        with pytest.raises(ValueError, match=name):
+            F.cls_nr_score({**s, name: float("nan")})
+    agg = F.aggregate_scores([{**s, "score": 0.25, "speed_limit_known": 1.0}, {**na, "score": 0.75}])
+    assert agg["cls_nr"] == 0.5 and agg["speed_limit_compliance"] == 0.75 and agg["num_scenarios"] == 2
+    assert agg["scenarios_without_speed_limit"] == 1

@@ -8,11 +8,13 @@ import pytest
 import torch
 
 from planners.sim import rollout
-from planners.sim.learned import LearnedPlannerPolicy, PostProcessConfig, retime_along
+from planners.sim.learned import LearnedPlannerPolicy, Plan, PostProcessConfig, retime_along
 from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
 
 DT = 0.1
 F = 80
+#: The logged agents at constant velocity (the test module predicts no agents).
+CV = PostProcessConfig(agent_forecast="constant_velocity")
 D = 1.461  # rear axle to box centre
 
 
@@ -58,6 +60,22 @@ class _CandidateModule(torch.nn.Module):
         return cand[torch.arange(len(speeds)), 0, best], cand, scores
 
 
+class _PredictingModule(_CandidateModule):
+    """The same two candidates, and a forecast of one car standing ``ahead`` m in front of the ego's centre."""
+
+    def __init__(self, ahead: float) -> None:
+        super().__init__()
+        self.ahead = ahead
+
+    def plan(self, batch):
+        trajectory, cand, scores = super().plan(batch)
+        b = len(trajectory)
+        poses = torch.zeros(b, 1, F + 1, 3, dtype=torch.float64)
+        poses[..., 0] = self.ahead
+        size = torch.tensor([4.8, 2.0], dtype=torch.float64).expand(b, 1, 2)
+        return Plan(trajectory, cand, scores, poses, size, torch.ones(b, 1, dtype=torch.bool))
+
+
 def _featurize(sample):
     return float(np.linalg.norm(sample.tracks.velocity[0, sample.window.current]))
 
@@ -77,7 +95,7 @@ def test_post_processing_rejects_the_colliding_candidate():
     v0 = 10.0
     scene = _scene(v0, gap=30.0)  # bumper gap 30 - 2.4 - 2.588 = 25 m: straight on hits the car at ~2.5 s
     plain = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate)
-    refined = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=PostProcessConfig())
+    refined = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=CV)
     x_plain = _first_plan_x(plain, scene)
     x_refined = _first_plan_x(refined, scene)
     np.testing.assert_allclose(x_plain[1:], _straight(v0), atol=1e-9)  # argmax (logit 5) without refinement
@@ -88,19 +106,22 @@ def test_post_processing_rejects_the_colliding_candidate():
 def test_post_processing_keeps_the_argmax_when_it_is_safe():
     v0 = 10.0
     scene = _scene(v0, gap=200.0)  # the car is far: both safe, straight on makes more progress and has logit 5
-    refined = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=PostProcessConfig())
+    refined = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=CV)
     np.testing.assert_allclose(_first_plan_x(refined, scene)[1:], _straight(v0), atol=1e-9)
     # Progress beats a higher logit: the slower candidate is chosen only if the learned term outweighs it.
-    slow_first = LearnedPlannerPolicy(
-        _CandidateModule(logits=(0.0, 5.0)), _featurize, _collate, post_process=PostProcessConfig()
-    )
+    slow_first = LearnedPlannerPolicy(_CandidateModule(logits=(0.0, 5.0)), _featurize, _collate, post_process=CV)
     np.testing.assert_allclose(_first_plan_x(slow_first, scene)[1:], _straight(v0), atol=1e-9)
 
 
 def test_emergency_brake_when_only_colliding_candidates_remain():
     v0 = 6.0
     scene = _scene(v0, gap=16.0)  # bumper gap 11 m: straight on at 6 m/s hits at ~1.8 s (<= max(6/2.4+.5, 3) s)
-    policy = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=PostProcessConfig(top_k=1))
+    policy = LearnedPlannerPolicy(
+        _CandidateModule(),
+        _featurize,
+        _collate,
+        post_process=PostProcessConfig(top_k=1, agent_forecast="constant_velocity"),
+    )
     x = _first_plan_x(policy, scene)
     assert policy.num_emergency_brakes >= 1
     # 1.8 s <= 6 / 4.05 + 0.5 = 1.98 s: the hard brake, constant 4.5 m/s^2 from 6 m/s -> stops after 4 m.
@@ -116,3 +137,19 @@ def test_retime_along_a_polyline():
     out = retime_along(poses, arc)[0].numpy()
     np.testing.assert_allclose(out[:, :2], [[0, 0], [5, 0], [10, 0], [10, 5], [10, 10]], atol=1e-12)
     np.testing.assert_allclose(out[:, 2], [0, 0, 0, np.pi / 4, np.pi / 2], atol=1e-12)
+
+
+def test_post_processing_scores_against_the_models_own_agent_predictions():
+    v0 = 10.0
+    scene = _scene(v0, gap=200.0)  # the logged car is far away: against the log both candidates are safe
+    module = _PredictingModule(ahead=30.0)  # but the model forecasts a car standing 30 m ahead (25 m bumper gap)
+    own = LearnedPlannerPolicy(module, _featurize, _collate, post_process=PostProcessConfig())
+    np.testing.assert_allclose(_first_plan_x(own, scene)[1:], _braking(v0, 3.0), atol=1e-9)
+    logged = LearnedPlannerPolicy(module, _featurize, _collate, post_process=CV)
+    np.testing.assert_allclose(_first_plan_x(logged, scene)[1:], _straight(v0), atol=1e-9)
+
+
+def test_model_forecasts_need_a_plan_with_agents():
+    refined = LearnedPlannerPolicy(_CandidateModule(), _featurize, _collate, post_process=PostProcessConfig())
+    with pytest.raises(ValueError, match="agent_forecast='constant_velocity'"):
+        _first_plan_x(refined, _scene(10.0, gap=200.0))

@@ -194,3 +194,40 @@ def test_insertion_copies_the_ego_when_no_agent_drives_at_its_speed():
     assert np.ptp(ratio) < 1e-9 and 0.0 <= ratio[0] <= 0.8
     size = negative.tracks.size[-1, CURRENT] / s.tracks.size[0, CURRENT]
     assert abs(size[0] - size[1]) < 1e-12 and 0.9 <= size[0] <= 1.1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_agents_only_negative_equals_a_full_featurization_of_the_negative_sample(seed):
+    s = highway_sample()
+    aug = ContrastiveAugmenter()
+    item = contrastive_features(s, FEATURIZER, aug, np.random.default_rng(seed))
+    anchor, lines = FEATURIZER.featurize(s)
+    _, negative = aug(s, np.random.default_rng(seed), lines)
+    assert negative is not None and item.negative_valid
+    full = FEATURIZER(negative)
+    for f in dataclasses.fields(full):
+        got, want = getattr(item.negative, f.name), getattr(full, f.name)
+        if isinstance(want, np.ndarray):
+            np.testing.assert_array_equal(got, want, err_msg=f.name)
+        else:
+            assert got == want, f.name
+    assert item.negative.agent_position.shape != anchor.agent_position.shape or not np.array_equal(
+        item.negative.agent_position, anchor.agent_position
+    )
+
+
+def test_the_positive_cost_map_is_the_anchor_map_resampled_into_the_perturbed_frame():
+    from planners.features.cost_map import drivable_sdf
+    from planners.features.types import PlutoFeatureConfig
+
+    featurizer = PlutoFeaturizer(PlutoFeatureConfig(cost_map_size=60, cost_map_resolution=1.0))
+    s = highway_sample()
+    aug = fixed_noise(0.8, -0.5, 0.2, 0.0, drop_probability=0.0)
+    item = contrastive_features(s, featurizer, aug, np.random.default_rng(0))
+    positive, _ = aug(s, np.random.default_rng(0))
+    direct = drivable_sdf(positive.map, 60, 1.0)
+    inner = np.s_[5:-5, 5:-5]  # away from the border the shift brings in
+    # bilinear resampling of a 1 m SDF: within a pixel of the rasterised one (the lane edges are 1 m-quantised)
+    assert np.abs(item.positive.cost_map[inner] - direct[inner]).max() <= 1.0
+    assert np.abs(item.positive.cost_map[inner] - direct[inner]).mean() < 0.5  # half a pixel
+    assert not np.array_equal(item.positive.cost_map, item.anchor.cost_map)

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planners.collate import PlutoBatch, collate, collate_contrastive
-from planners.features import ContrastiveFeatures, PlutoFeaturizer, SkipInvalid
+from planners.features import ContrastiveFeatures, PlutoFeatureConfig, PlutoFeaturizer, SkipInvalid
 from planners.features.types import ARRAY_FIELDS, FIELD_GROUP
 from surround_aug.datatypes.builders import map_from_centerlines
 
@@ -22,16 +22,18 @@ FEATURIZER = PlutoFeaturizer()
 
 @pytest.fixture(scope="module")
 def items():
-    a = FEATURIZER(highway_sample())  # 3 agents, 2 polygons, 1 reference line
-    b = FEATURIZER(sample_from([constant_velocity(-5.0, 0.0, 5.0)], t_junction_map(), route=(0, 1, 3)))  # 0, 5, 2
+    a = FEATURIZER(highway_sample())  # 3 agents, 2 polygons, 2 reference lines (the ego's lane and its neighbour)
+    # 0 agents, 5 polygons, 1 reference line (the route goes straight: the left turn is off the route)
+    b = FEATURIZER(sample_from([constant_velocity(-5.0, 0.0, 5.0)], t_junction_map(), route=(0, 1, 3)))
     return a, b
 
 
 @pytest.fixture(scope="module")
 def rich():
-    """4 agents, 5 polygons, 2 reference lines."""
+    """4 agents, 5 polygons, 2 reference lines (both branches: the former "successors" rule)."""
     agents = [constant_velocity(-5.0, 0.0, 5.0)] + [constant_velocity(5.0 * k, 3.0, 5.0) for k in range(4)]
-    return FEATURIZER(sample_from(agents, t_junction_map(), route=(0, 1, 3)))
+    featurizer = PlutoFeaturizer(PlutoFeatureConfig(ref_line_mode="successors"))
+    return featurizer(sample_from(agents, t_junction_map(), route=(0, 1, 3)))
 
 
 def test_padding_keeps_values_and_masks_are_right(items):
@@ -40,7 +42,7 @@ def test_padding_keeps_values_and_masks_are_right(items):
     assert batch.batch_size == 2 and batch.scene_id == ["test", "test"] and batch.num_skipped == 0
     np.testing.assert_array_equal(batch.agent_mask.numpy(), [[True, True, True], [False, False, False]])
     np.testing.assert_array_equal(batch.map_mask.numpy(), [[True, True, False, False, False], [True] * 5])
-    np.testing.assert_array_equal(batch.reference_mask.numpy(), [[True, False], [True, True]])
+    np.testing.assert_array_equal(batch.reference_mask.numpy(), [[True, True], [True, False]])
     assert batch.static_mask.shape == (2, 0)
     for name in ARRAY_FIELDS:
         t = getattr(batch, name)

@@ -74,11 +74,12 @@ def test_shapes_and_dtypes():
         "static_shape": (0, 2),
         "static_type": (0,),
         "static_valid": (0,),
-        "reference_position": (1, 120, 2),
-        "reference_vector": (1, 120, 2),
-        "reference_orientation": (1, 120),
-        "reference_valid": (1, 120),
-        "reference_future_projection": (1, 8, 2),
+        # two lines on the two-lane road: the ego's lane and its neighbour (the route rule)
+        "reference_position": (2, 120, 2),
+        "reference_vector": (2, 120, 2),
+        "reference_orientation": (2, 120),
+        "reference_valid": (2, 120),
+        "reference_future_projection": (2, 8, 2),
     }
     assert set(shapes) == set(ARRAY_FIELDS)
     for name, shape in shapes.items():

@@ -1,4 +1,8 @@
-"""Reference lines on hand-built maps (straight road, T-junction) and crosswalk conversion."""
+"""Reference lines on hand-built maps (straight road, T-junction) and crosswalk conversion.
+
+The route rule (the default ``ref_line_mode="route"``) has its own tests in ``test_reference_lines_route.py``; the
+tests here that exercise the search itself (branching, dead ends, merging) use the former ``"successors"`` rule.
+"""
 
 from __future__ import annotations
 
@@ -16,16 +20,18 @@ from surround_aug.datatypes import Polylines
 from surround_aug.datatypes.builders import map_from_centerlines, straight_road
 
 CONFIG = PlutoFeatureConfig()
+SUCCESSORS = PlutoFeatureConfig(ref_line_mode="successors")
 
 
 def spacing(points: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.diff(points, axis=0), axis=-1)
 
 
-def test_straight_road_one_line_per_ego_lane():
+def test_straight_road_one_line_per_roadblock_lane():
     m = straight_road(2, length=400.0, x0=-100.0)
     lines = build_reference_lines(m, np.asarray([0]), CONFIG, np.asarray([20.0, 0.3]), 0.0)
-    assert len(lines) == 1 and lines.lanes == ((0,),)
+    assert lines.lanes == ((0,), (1,))  # the ego's (on-route) lane, then its left neighbour
+    np.testing.assert_allclose(lines.on_route, [1.0, 0.0])
     pts = lines.position[0][lines.valid[0]]
     assert len(pts) == 120
     np.testing.assert_allclose(pts[0], [20.0, 0.0], atol=1e-9)  # starts at the ego's projection
@@ -44,7 +50,9 @@ def test_line_stops_where_the_road_ends():
 
 def test_t_junction_two_lines_route_first_short_dead_end_dropped():
     m = t_junction_map(extra_dead_end=True)
-    lines = build_reference_lines(m, np.asarray([0, 2, 4]), CONFIG, np.asarray([-5.0, 0.0]), 0.0)
+    route_rule = build_reference_lines(m, np.asarray([0, 2, 4]), CONFIG, np.asarray([-5.0, 0.0]), 0.0)
+    assert route_rule.lanes == ((0, 2, 4),)  # the route rule follows the on-route left turn only
+    lines = build_reference_lines(m, np.asarray([0, 2, 4]), SUCCESSORS, np.asarray([-5.0, 0.0]), 0.0)
     assert lines.lanes == ((0, 2, 4), (0, 1, 3))  # the on-route left turn first; the 11 m dead end dropped
     for r in range(2):
         pts = lines.position[r][lines.valid[r]]
@@ -69,7 +77,7 @@ def test_short_lines_are_kept_when_none_is_long():
 def test_near_duplicates_merged_distinct_kept():
     base = [line(-50, 0), line(0, 200), line(0, 200, 0.3), line(0, 200, 3.0)]
     m = map_from_centerlines(base, successors=[(0, 1), (0, 2), (0, 3)])
-    lines = build_reference_lines(m, np.asarray([0, 2]), CONFIG, np.asarray([-5.0, 0.0]), 0.0)
+    lines = build_reference_lines(m, np.asarray([0, 2]), SUCCESSORS, np.asarray([-5.0, 0.0]), 0.0)
     # lane 2 (0.3 m off) duplicates lane 1 at every common point -> merged; on-route lane 2 has priority
     assert lines.lanes == ((0, 2), (0, 3))
 
@@ -83,8 +91,11 @@ def test_no_line_when_no_compatible_lane_near():
 
 def test_featurizer_reference_lines_on_the_t_junction():
     s = sample_from([constant_velocity(-5.0, 0.0, 5.0)], t_junction_map(), route=(0, 1, 3))
-    f = PlutoFeaturizer()(s)
+    route_rule = PlutoFeaturizer()(s)
+    assert route_rule.num_reference_lines == 1  # the route goes straight: the left turn gives no line
+    f = PlutoFeaturizer(SUCCESSORS)(s)
     assert f.num_reference_lines == 2
+    np.testing.assert_array_equal(route_rule.reference_position, f.reference_position[:1])
     np.testing.assert_allclose(f.reference_position[:, 0], [[0.0, 0.0], [0.0, 0.0]], atol=1e-5)
     # the straight, on-route line first; its orientation is 0 everywhere, its vectors 1 m long
     np.testing.assert_allclose(f.reference_orientation[0], 0.0, atol=1e-6)
@@ -93,7 +104,7 @@ def test_featurizer_reference_lines_on_the_t_junction():
     # polygons: lanes 0, 3, 4 typed 0 and connectors 1, 2 typed 1; route flags
     np.testing.assert_array_equal(f.map_polygon_type, [0, 1, 1, 0, 0])
     np.testing.assert_array_equal(f.map_polygon_on_route, [True, True, False, True, False])
-    one = PlutoFeaturizer(PlutoFeatureConfig(max_ref_lines=1))(s)
+    one = PlutoFeaturizer(PlutoFeatureConfig(max_ref_lines=1, ref_line_mode="successors"))(s)
     assert one.num_reference_lines == 1
     np.testing.assert_array_equal(one.reference_position, f.reference_position[:1])
 

@@ -146,7 +146,9 @@ def test_module_collision_term() -> None:
     losses["collision"].backward()
     grads = [p.grad for p in module.net.decoder.trajectory_head.parameters() if p.grad is not None]
     assert grads and any(g.abs().sum() > 0 for g in grads)
-    assert "collision" not in PlutoModule(preset="cpu", future_steps=30)._supervised_losses(batch, module.net(batch))
+    assert "collision" not in PlutoModule(preset="cpu", future_steps=30, collision_weight=0.0)._supervised_losses(
+        batch, module.net(batch)
+    )
 
 
 def test_datamodule_cost_maps_train_with_the_collision_loss() -> None:
@@ -167,6 +169,7 @@ def test_datamodule_cost_maps_train_with_the_collision_loss() -> None:
         max_ref_lines=2,
         cost_map_size=64,
         cost_map_resolution=1.0,
+        contrastive=False,
     )
     module = PlutoModule(preset="cpu", future_steps=30, collision_weight=1.0, max_epochs=1, warmup_epochs=1)
     trainer = L.Trainer(max_steps=1, limit_val_batches=0, **QUIET)

@@ -96,13 +96,14 @@ def test_assign_labels_two_lines_hand_case() -> None:
 
 def test_cpu_preset_parametrisation() -> None:
     cpu, pluto = PRESETS["cpu"], PRESETS["pluto"]
-    assert cpu.cumulative_positions and cpu.plan_along_reference and cpu.state_dropout == 0.0
+    assert cpu.cumulative_positions and cpu.plan_along_reference and cpu.state_dropout == 0.75
     assert not pluto.cumulative_positions and not pluto.plan_along_reference and pluto.state_dropout == 0.75
 
 
 @pytest.fixture(scope="module")
 def procedural_batches():
     data = DrivingDataModule(
+        contrastive=False,
         num_scenes=60,
         seed=3,
         stride=100,
@@ -135,7 +136,7 @@ def _min_ade(net: PlutoNet, batch) -> float:
 def _fit(config_overrides: dict, batch, steps: int) -> PlutoNet:
     torch.manual_seed(0)
     net = PlutoNet(preset_config("cpu", **config_overrides))
-    module = PlutoModule(net=net)
+    module = PlutoModule(net=net, collision_weight=0.0)
     optimizer = torch.optim.AdamW(net.parameters(), lr=1e-3)
     for _ in range(steps):
         losses = module._supervised_losses(batch, net(batch))

@@ -35,6 +35,34 @@ def test_contrastive_loss_hand_computed() -> None:
     assert none.item() == 0.0
 
 
+def test_in_batch_contrastive_loss_hand_computed() -> None:
+    f64 = torch.float64
+    anchor = torch.tensor([[1.0, 0.0], [0.0, 2.0]], dtype=f64)
+    positive = torch.tensor([[3.0, 0.0], [1.0, 1.0]], dtype=f64)
+    negative = torch.tensor([[0.0, 1.0], [5.0, 0.0]], dtype=f64)
+    valid = torch.tensor([True, False])
+    # candidates: p0 = (1, 0), p1 = (1, 1)/sqrt2, n0 = (0, 1) (n1 is invalid); temperature 0.1
+    r = 1 / math.sqrt(2)
+    l0 = -(10.0 - math.log(math.exp(10.0) + math.exp(10 * r) + math.exp(0.0)))  # a0 = (1, 0)
+    l1 = -(10 * r - math.log(math.exp(0.0) + math.exp(10 * r) + math.exp(10.0)))  # a1 = (0, 1)
+    got = contrastive_loss(anchor, positive, negative, valid, temperature=0.1, negatives="in_batch")
+    assert got.item() == pytest.approx((l0 + l1) / 2, rel=1e-9)
+    with pytest.raises(ValueError, match="in_batch"):
+        contrastive_loss(anchor, positive, negative, valid, negatives="other")
+
+
+def test_a_constant_embedding_sits_at_ln2_with_one_negative_and_ln_candidates_in_batch() -> None:
+    """The collapse: a constant embedding gives PLUTO's triplet InfoNCE exactly ln 2 and no gradient to escape by."""
+    const = torch.ones(4, 3, dtype=torch.float64, requires_grad=True)
+    valid = torch.ones(4, dtype=torch.bool)
+    pluto = contrastive_loss(const, const, const, valid)
+    assert pluto.item() == pytest.approx(math.log(2))
+    (grad,) = torch.autograd.grad(pluto, const)
+    assert grad.abs().max().item() < 1e-12
+    in_batch = contrastive_loss(const, const, const, valid, negatives="in_batch")
+    assert in_batch.item() == pytest.approx(math.log(8))
+
+
 def test_label_assignment_hand_case() -> None:
     # 1 sample, 3 lines (last padded), 8 endpoints; 6 modes over 120 m -> 20 m bins
     proj = torch.zeros(1, 3, 8, 2)

@@ -43,7 +43,9 @@ def test_single_batch_overfits() -> None:
         future_steps=20,
     )
     batch = make_batch(b=4, n=3, m=4, s=1, r=2, f=20, seed=4)
-    module = PlutoModule(net=PlutoNet(config), lr=3e-3, warmup_epochs=0, max_epochs=1, weight_decay=0.0)
+    module = PlutoModule(
+        net=PlutoNet(config), lr=3e-3, warmup_epochs=0, max_epochs=1, weight_decay=0.0, collision_weight=0.0
+    )
     before = _total_loss(module, batch)
     L.Trainer(max_steps=300, **QUIET).fit(module, _loader(batch, 300))
     after = _total_loss(module, batch)
@@ -54,12 +56,23 @@ def test_plan_picks_the_best_scored_candidate() -> None:
     torch.manual_seed(0)
     module = PlutoModule(preset="cpu", future_steps=30).eval()
     batch = make_batch(b=3, r=3, f=30, seed=5)
-    trajectory, candidates, scores = module.plan(batch)
+    plan = module.plan(batch)
+    trajectory, candidates, scores = plan.trajectory, plan.candidates, plan.scores
     assert trajectory.shape == (3, 30, 3) and candidates.shape == (3, 3, 6, 30, 3) and scores.shape == (3, 3, 6)
     for i in range(3):
         r, k = divmod(int(scores[i].argmax()), scores.shape[2])
         torch.testing.assert_close(trajectory[i], candidates[i, r, k])
     assert (candidates[..., 2].abs() <= torch.pi + 1e-6).all()
+    # the agent forecasts: now (step 0) = the encoded agents' current poses, then the prediction head's, ego frame
+    n = batch.agent_position.shape[1]
+    assert plan.agent_poses.shape == (3, n, 31, 3) and plan.agent_size.shape == (3, n, 2)
+    torch.testing.assert_close(plan.agent_poses[:, :, 0, :2], batch.agent_position)
+    torch.testing.assert_close(plan.agent_size, batch.agent_shape.flip(-1))  # (length, width)
+    out = module.net(batch)
+    torch.testing.assert_close(
+        plan.agent_poses[:, :, 1:, :2], out.prediction[..., :2] + batch.agent_position[:, :, None]
+    )
+    assert torch.equal(plan.agent_valid, batch.agent_mask & batch.agent_valid)
 
 
 def test_contrastive_batch_trains_and_logs_every_term() -> None:
@@ -68,7 +81,7 @@ def test_contrastive_batch_trains_and_logs_every_term() -> None:
     positive = dataclasses.replace(anchor, ego_state=anchor.ego_state + 0.1)
     negative = dataclasses.replace(anchor, agent_mask=torch.zeros_like(anchor.agent_mask))
     batch = ContrastiveBatch(anchor, positive, negative, torch.tensor([True, False, True]))
-    module = PlutoModule(preset="cpu", future_steps=30)
+    module = PlutoModule(preset="cpu", future_steps=30, collision_weight=0.0)
     trainer = L.Trainer(max_steps=2, **QUIET)
     trainer.fit(module, _loader(batch, 2))
     metrics = trainer.callback_metrics
@@ -80,7 +93,7 @@ def test_contrastive_batch_trains_and_logs_every_term() -> None:
 def test_zero_weight_switches_a_term_off() -> None:
     torch.manual_seed(0)
     batch = make_batch(b=2, f=30, seed=7)
-    module = PlutoModule(preset="cpu", future_steps=30, prediction_weight=0.0, cls_weight=0.0)
+    module = PlutoModule(preset="cpu", future_steps=30, prediction_weight=0.0, cls_weight=0.0, collision_weight=0.0)
     trainer = L.Trainer(max_steps=1, **QUIET)
     trainer.fit(module, _loader(batch, 1))
     metrics = trainer.callback_metrics
@@ -90,7 +103,7 @@ def test_zero_weight_switches_a_term_off() -> None:
 def test_checkpoint_round_trip_gives_identical_outputs(tmp_path) -> None:
     torch.manual_seed(0)
     batch = make_batch(b=2, f=30, seed=8)
-    module = PlutoModule(preset="cpu", future_steps=30, lr=5e-4)
+    module = PlutoModule(preset="cpu", future_steps=30, lr=5e-4, collision_weight=0.0)
     trainer = L.Trainer(max_steps=2, **QUIET)
     trainer.fit(module, _loader(batch, 2))
     path = tmp_path / "model.ckpt"
@@ -101,3 +114,26 @@ def test_checkpoint_round_trip_gives_identical_outputs(tmp_path) -> None:
     a, b = module.plan(batch), loaded.plan(batch)
     for x, y in zip(a, b, strict=True):
         assert torch.equal(x, y)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"collision_weight": -1.0}, "loss weights must be >= 0"),
+        ({"contrastive_weight": float("nan")}, "loss weights must be >= 0"),
+        ({"state_dropout": 1.0}, "state_dropout must be in"),
+        ({"state_dropout": -0.2}, "state_dropout must be in"),
+        ({"contrastive_temperature": 0.0}, "contrastive_temperature must be > 0"),
+        ({"contrastive_negatives": "all"}, "contrastive_negatives must be one of"),
+    ],
+)
+def test_bad_training_settings_get_a_one_line_error(kwargs, match) -> None:
+    with pytest.raises(ValueError, match=match) as info:
+        PlutoModule(preset="cpu", **kwargs)
+    assert "\n" not in str(info.value)
+
+
+def test_every_preset_trains_with_state_dropout() -> None:
+    module = PlutoModule(preset="cpu")
+    assert module.net.config.state_dropout == 0.75
+    assert PlutoModule(preset="cpu", state_dropout=0.0).net.config.state_dropout == 0.0

@@ -74,7 +74,8 @@ def test_agent_permutation_keeps_the_plan(net: PlutoNet) -> None:
 
 def test_state_dropout_only_in_training() -> None:
     torch.manual_seed(0)
-    net = PlutoNet(dataclasses.replace(TINY, dropout=0.0, drop_path=0.0, state_dropout=1.0))
+    net = PlutoNet(dataclasses.replace(TINY, dropout=0.0, drop_path=0.0, state_dropout=0.5))
+    net.state_encoder.state_dropout = 1.0  # the mechanism at its limit (the config refuses 1.0: nothing to learn)
     batch = make_batch(b=2, seed=3)
     fast = dataclasses.replace(batch, ego_state=batch.ego_state + torch.tensor([0, 0, 0, 5.0, 1.0, 0.2, 0]))
     net.train()
@@ -84,6 +85,13 @@ def test_state_dropout_only_in_training() -> None:
     torch.testing.assert_close(a, b)  # v, a, steering always masked: speed change is invisible
     net.eval()
     assert (net.state_encoder(batch.ego_state) - net.state_encoder(fast.ego_state)).abs().max() > 1e-4
+
+
+@pytest.mark.parametrize("name", ["state_dropout", "dropout", "drop_path"])
+@pytest.mark.parametrize("value", [-0.1, 1.0, float("nan")])
+def test_dropouts_outside_the_unit_interval_are_refused(name: str, value: float) -> None:
+    with pytest.raises(ValueError, match=f"{name} must be in \\[0, 1\\)"):
+        dataclasses.replace(TINY, **{name: value})
 
 
 def test_presets() -> None:

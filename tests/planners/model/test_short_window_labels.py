@@ -78,7 +78,7 @@ def test_module_refuses_data_with_another_sampling_period() -> None:
         max_ref_points=20,
     )
     assert dm.dt == 0.1
-    module = PlutoModule(preset="cpu", future_steps=30, dt=0.05)
+    module = PlutoModule(preset="cpu", future_steps=30, dt=0.05, collision_weight=0.0)
     assert module.steps_per_second == 20
     trainer = L.Trainer(max_steps=1, limit_val_batches=0, **QUIET)
     with pytest.raises(ValueError, match="model.dt = 0.05"):
