@@ -133,7 +133,9 @@ def test_fit_then_closed_loop_test_through_the_cli(tmp_path):
     rows = read_per_scenario_csv(out / "scenarios.csv")
     assert len(rows) == 3
     report = json.loads((out / "summary.json").read_text())
-    assert report["planner"] == "pluto" and report["aggregate"]["num_scenarios"] == 3
+    # the default test planner is PLUTO's post-processing (the paper's inference), and the summary says so
+    assert report["planner"] == "pluto_refine" and report["inference"] == "post-processing"
+    assert report["aggregate"]["num_scenarios"] == 3
     assert report["aggregate"]["cls_nr"] == pytest.approx(np.mean([r["score"] for r in rows]))
-    assert "| pluto |" in (out / "summary.md").read_text()
+    assert "| pluto_refine |" in (out / "summary.md").read_text()
     assert len(list((out / "render").glob("*.png"))) == 1
