@@ -3,8 +3,9 @@
 Samples: procedural scenes (2 s + 8 s windows, expert ego) and, when ``--data`` holds them, CommonRoad NGSIM
 scenes (2 s + 3 s windows: most NGSIM scenes are shorter than 10 s). Samples are re-centred on the ego before
 timing (the dataset does that in its workers), so the numbers are the featurizer alone.
-The drivable-area SDF (cost map of the collision loss) is timed alone, at 100 x 100 px / 1 m (the CPU default)
-and at PLUTO's 600 x 600 px / 0.2 m.
+The drivable-area SDF (cost map of the collision loss) is timed alone, at 100 x 100 px / 1 m (the default)
+and at PLUTO's 600 x 600 px / 0.2 m, and the featurizer and the contrastive item are timed again with the 100 px
+cost map on (the training default): the ratio of a contrastive item to one featurization is CIL's loader cost.
 Run: ``python benchmarks/featurizer.py [--scenes 12] [--repeats 5] [--out PATH]``.
 """
 
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from planners.collate import collate
-from planners.features import NoReferenceLineError, PlutoFeaturizer
+from planners.features import NoReferenceLineError, PlutoFeatureConfig, PlutoFeaturizer
 from planners.features.cost_map import drivable_sdf
 from planners.features.pluto import ego_centred
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
@@ -69,6 +70,10 @@ def measure(name: str, samples, repeats: int) -> dict:
     collate_ms = (time.perf_counter() - t0) / repeats * 1e3
     sdf_100_ms, _ = median_ms(lambda s: drivable_sdf(s.map, 100, 1.0), samples, repeats)
     sdf_600_ms, _ = median_ms(lambda s: drivable_sdf(s.map, 600, 0.2), samples[: max(1, len(samples) // 3)], 1)
+    with_map = PlutoFeaturizer(PlutoFeatureConfig(cost_map_size=100, cost_map_resolution=1.0))
+    feat_map_ms, _ = median_ms(with_map, samples, repeats)
+    rng = np.random.default_rng(0)
+    contrastive_map_ms, _ = median_ms(lambda s: contrastive_features(s, with_map, augmenter, rng), samples, 1)
     sizes = np.asarray([(f.num_agents, f.num_polygons, f.num_reference_lines) for f in items])
     row = {
         "samples": len(samples),
@@ -78,6 +83,8 @@ def measure(name: str, samples, repeats: int) -> dict:
         "collate_batch32_ms": round(collate_ms, 3),
         "cost_map_100px_1m_median_ms": round(sdf_100_ms, 3),
         "cost_map_600px_0.2m_median_ms": round(sdf_600_ms, 3),
+        "featurize_with_cost_map_median_ms": round(feat_map_ms, 3),
+        "contrastive_item_with_cost_map_median_ms": round(contrastive_map_ms, 3),
         "median_agents": float(np.median(sizes[:, 0])),
         "median_polygons": float(np.median(sizes[:, 1])),
         "median_reference_lines": float(np.median(sizes[:, 2])),

@@ -29,10 +29,8 @@ from pathlib import Path
 
 import torch
 
-from planners.collate import ContrastiveBatch
 from planners.datamodule import DrivingDataModule
-from planners.pluto.losses import contrastive_loss
-from planners.pluto.module import PlutoModule, _slice_output, decay_groups
+from planners.pluto.module import PlutoModule, decay_groups
 
 
 def _data(args: argparse.Namespace, augment: bool, contrastive: bool = False) -> DrivingDataModule:
@@ -59,7 +57,8 @@ def _data(args: argparse.Namespace, augment: bool, contrastive: bool = False) ->
 
 
 class _Stepper:
-    """One model + AdamW; ``step(batch)`` = forward + losses + backward + clip + optimizer step."""
+    """One model + AdamW; ``step(batch)`` = forward + the module's weighted losses (``compute_losses``, CIL
+    included for a contrastive batch) + backward + clip + optimizer step."""
 
     def __init__(self, preset: str, device: str, bf16: bool, with_cost_map: bool = True) -> None:
         torch.manual_seed(0)
@@ -70,21 +69,8 @@ class _Stepper:
 
     def step(self, batch) -> int:
         batch = batch.to(self.device)
-        module = self.module
         with self.autocast():
-            if isinstance(batch, ContrastiveBatch):
-                b = batch.batch_size
-                out = module.net(batch.concatenated(), num_decoded=2 * b)
-                joint = batch.concatenated()
-                losses = module._supervised_losses(joint.slice(0, 2 * b), _slice_output(out, 0, 2 * b))
-                hidden = out.hidden
-                losses["contrastive"] = contrastive_loss(
-                    hidden[:b], hidden[b : 2 * b], hidden[2 * b :], batch.negative_valid, negatives="in_batch"
-                )
-            else:
-                out = module.net(batch)
-                losses = module._supervised_losses(batch, out)
-            loss = sum(losses.values())
+            loss = self.module.compute_losses(batch)[1]
         self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(self.module.net.parameters(), 5.0)

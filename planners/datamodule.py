@@ -116,8 +116,8 @@ class DrivingDataModule(L.LightningDataModule):
         mask_red_light_future: cut the ego's GT future where it enters a lane that is red now (PLUTO's).
         cost_map_size, cost_map_resolution: drivable-area SDF per sample (pixels per side, m per pixel; 0 = none),
             needed by ``model.collision_weight > 0`` (on by default, PLUTO's). Default 100 px at 1 m: the 100 m
-            PLUTO crops to, at 1/5 of its 0.2 m resolution (a 500 px map costs 43 ms per sample on this CPU, 100 px
-            2 ms).
+            PLUTO crops to, at 1/5 of its 0.2 m resolution (``benchmarks/featurizer.py``: 1.8 ms per procedural
+            sample at 100 px, 43.5 ms at PLUTO's 600 px / 0.2 m).
         test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
             (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training) or files under
             ``test_paths``.

@@ -74,7 +74,11 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
     baseline = spec.get("baseline", "baseline")
     for variant in variants:
         only = variant.get("only") or {}
-        if not isinstance(only, dict) or set(only) - set(axes):
+        if (
+            not isinstance(only, dict)
+            or set(only) - set(axes)
+            or not all(isinstance(v, list) and v for v in only.values())
+        ):
             raise ValueError(
                 f"grid '{path}': variant '{variant['name']}': 'only' must map axes {sorted(axes)} to value lists, "
                 f"got {only!r}"

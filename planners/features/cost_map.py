@@ -29,7 +29,7 @@ def pixel_centres(size: int, resolution: float) -> np.ndarray:
     return (np.arange(size) - (size - 1) / 2.0) * resolution
 
 
-def _rings(points: np.ndarray, ring_offsets: np.ndarray) -> np.ndarray:
+def ring_polygons(points: np.ndarray, ring_offsets: np.ndarray) -> np.ndarray:
     """Polygons (shapely array) from ragged outlines ``points (P, 2)`` / ``ring_offsets (K + 1,)``; invalid ones
     (self-intersecting outlines on tight curves) are repaired with ``make_valid``."""
     counts = np.diff(ring_offsets)
@@ -76,14 +76,14 @@ def drivable_geometry(map_data: MapData, half: float):
         left, right = map_data.left_boundaries, map_data.right_boundaries
         lanes = np.union1d(_near(left.points, left.offsets, half), _near(right.points, right.offsets, half))
         if len(lanes):
-            parts.append(_rings(*lane_outlines(map_data, lanes)))
+            parts.append(ring_polygons(*lane_outlines(map_data, lanes)))
     areas = map_data.drivable_areas
     if len(areas):
         keep = _near(areas.points, areas.offsets, half)
         keep = keep[np.diff(areas.offsets)[keep] >= 3]
         if len(keep):
             index, offsets = ragged_rows(areas.offsets, keep)
-            parts.append(_rings(areas.points[index], offsets))
+            parts.append(ring_polygons(areas.points[index], offsets))
     if not parts:
         return None
     union = shapely.union_all(np.concatenate(parts))

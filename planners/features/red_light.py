@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+from planners.features.cost_map import lane_outlines, ring_polygons
 from surround_aug.datatypes.enums import TrafficLight
 from surround_aug.datatypes.sample import Sample
 
@@ -26,7 +27,7 @@ def red_light_entry(sample: Sample) -> int | None:
         red = np.intersect1d(red, sample.route_lanes)
     if len(red) == 0:
         return None
-    polygons = np.asarray([shapely.Polygon(sample.map.lane_polygon(int(lane))) for lane in red])  # few lanes
+    polygons = ring_polygons(*lane_outlines(sample.map, red))
     tracks = sample.tracks
     now = tracks.position[0, cur]
     polygons = polygons[~shapely.intersects_xy(polygons, now[0], now[1])]

@@ -90,24 +90,6 @@ def lane_projections(
     return dist, best_arc
 
 
-def roadblocks(map_data: MapData) -> np.ndarray:
-    """Roadblock label ``(L,)`` int64 of each lane: lanes joined by same-direction left/right neighbour edges
-    (transitively) share one, the smallest lane index among them. Vectorized label propagation over the edges
-    (as many passes as the widest roadblock has lanes)."""
-    label = np.arange(map_data.num_lanes)
-    edges = np.concatenate([map_data.left_neighbors, map_data.right_neighbors]).reshape(-1, 2)
-    if len(edges) == 0:
-        return label
-    a, b = edges[:, 0], edges[:, 1]
-    while True:
-        new = label.copy()
-        np.minimum.at(new, a, label[b])
-        np.minimum.at(new, b, label[a])
-        if (new == label).all():
-            return label
-        label = new
-
-
 def route_masks(map_data: MapData, route_lanes: np.ndarray, label: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(on_route, route_end)``, each ``(L,)`` bool: the lanes the ``"route"`` search may follow (lanes of a
     roadblock of ``route_lanes``, plus lanes whose predecessor and successor are both in one: an intersection's
@@ -184,7 +166,7 @@ def build_reference_lines(
     route = np.asarray(route_lanes, np.int64)
     on_route_mask = route_end = None
     if config.ref_line_mode == "route":
-        label = roadblocks(map_data)
+        label = map_data.roadblocks
         # the rest of the ego's roadblock: heading-compatible, near enough, not ending behind the ego
         same = np.isin(label, label[starts]) & (dist <= config.ref_neighbour_distance) & (arc < lane_lengths - 1e-6)
         starts = np.union1d(starts, np.flatnonzero(same))

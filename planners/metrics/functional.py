@@ -21,8 +21,6 @@ from enum import IntEnum
 import numpy as np
 import shapely
 from scipy.signal import savgol_filter
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from planners.metrics.episode import ClosedLoopEpisode
 from surround_aug.datatypes import AgentType, MapData
@@ -133,9 +131,7 @@ def lane_geometry(map_data: MapData) -> _LaneGeometry:
     lane_total_before = np.where(lane_first_seg > 0, cum[np.maximum(lane_first_seg - 1, 0)], 0.0)
     seg_arc0 = cum - seg_len - lane_total_before[seg_lane]
     lane_length = np.bincount(seg_lane, weights=seg_len, minlength=n)
-    edges = np.concatenate([map_data.left_neighbors, map_data.right_neighbors]).reshape(-1, 2)
-    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    _, roadblock = connected_components(graph, directed=False) if n else (0, np.zeros(0, np.int64))
+    roadblock = map_data.roadblocks
     baselines = shapely.linestrings(pts, indices=lane_of_point) if n else np.zeros(0, object)
     geom = _LaneGeometry(
         polys, seg_start, seg_vec, seg_lane, seg_arc0, lane_first_seg, lane_length, roadblock, baselines
@@ -455,12 +451,15 @@ def route_station(
     if block is None:
         member = route_roadblocks_containing(map_data, route, pts)
         block = np.where(member.any(1), member.argmax(1), -1)
-    block = np.asarray(block, np.int64)
-    ok = block >= 0
+    return _station(map_data, route, pts, np.asarray(block, np.int64))
+
+
+def _station(map_data: MapData, route: ExpertRoute, pts: np.ndarray, block: np.ndarray) -> np.ndarray:
+    """:func:`route_station` for a built ``route`` and roadblock indices ``block (N,)`` (-1: NaN)."""
     k = np.maximum(block, 0)
     lines = lane_geometry(map_data).baselines[route.baseline[k]]
     arc = shapely.line_locate_point(lines, shapely.points(pts))  # shapely's LineString.project
-    return np.where(ok, route.offset[k] + arc, np.nan)
+    return np.where(block >= 0, route.offset[k] + arc, np.nan)
 
 
 def route_progress(map_data: MapData, route_lanes: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -496,7 +495,7 @@ def route_progress(map_data: MapData, route_lanes: np.ndarray, points: np.ndarra
         current[t0:] = a
     credited = member[np.arange(n), current]
     credited[0] = True
-    station = route_station(map_data, route_lanes, pts, current)
+    station = _station(map_data, route, pts, current)
     last = np.maximum.accumulate(np.where(credited, np.arange(n), 0))
     prev = np.concatenate([[0], last[:-1]])  # previous credited frame
     progress = np.where(credited, station - station[prev], 0.0)

@@ -43,6 +43,7 @@ __all__ = [
     "ContrastiveConfig",
     "ContrastiveFeatures",
     "EgoPath",
+    "AGENT_NEGATIVES",
     "NEGATIVE_KINDS",
     "contrastive_features",
     "ego_path",
@@ -52,6 +53,8 @@ __all__ = [
 
 #: Negative generators, in the order they are listed when applicable.
 NEGATIVE_KINDS = ("drop_interacting", "insert_leading", "flip_red_light")
+#: The negatives that change only the agents (rows removed or appended), nothing of the map, lights or frame.
+AGENT_NEGATIVES = ("drop_interacting", "insert_leading")
 
 
 @dataclass(frozen=True)
@@ -220,7 +223,15 @@ class ContrastiveAugmenter:
     def __call__(
         self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
     ) -> tuple[Sample, Sample | None]:
-        """``lines``: the reference lines of the ego-centred ``sample`` if already built (see :func:`ego_path`)."""
+        """``(positive, negative | None)``; ``lines``: the reference lines of the ego-centred ``sample`` if already
+        built (see :func:`ego_path`)."""
+        positive, negative, _ = self.views(sample, rng, lines)
+        return positive, negative
+
+    def views(
+        self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
+    ) -> tuple[Sample, Sample | None, str | None]:
+        """As :meth:`__call__`, plus the kind of the negative (one of :data:`NEGATIVE_KINDS`, None without one)."""
         centred = ego_centred(sample)
         if centred is not sample:
             lines = None  # built in another frame
@@ -230,8 +241,8 @@ class ContrastiveAugmenter:
         labels = interaction_labels(sample.tracks, sample.current, cfg.interaction_horizon, cfg.interaction_distance)
         leading, lead_arc = leading_agents(sample, path)
         positive = self.positive(sample, rng, labels > 0, leading)
-        negative = self.negative(sample, rng, path, labels > 0, leading, lead_arc)
-        return positive, negative
+        negative, kind = self.negative(sample, rng, path, labels > 0, leading, lead_arc)
+        return positive, negative, kind
 
     # ----------------------------------------------------------------------------------------- positive
     def noise(self, sample: Sample, rng: np.random.Generator) -> np.ndarray:
@@ -347,8 +358,9 @@ class ContrastiveAugmenter:
         interacting: np.ndarray,
         leading: np.ndarray,
         lead_arc: np.ndarray,
-    ) -> Sample | None:
-        """A behaviour-changing negative of an ego-centred ``sample``, or None when no generator applies."""
+    ) -> tuple[Sample | None, str | None]:
+        """A behaviour-changing negative of an ego-centred ``sample`` and its kind, or ``(None, None)`` when no
+        generator applies."""
         red = self.red_lanes(sample, path, lead_arc)
         span = self.free_path(sample, path, lead_arc, red)
         has_others = bool(sample.tracks.valid[1:, sample.current].any())
@@ -360,15 +372,15 @@ class ContrastiveAugmenter:
         if len(red):
             applicable.append("flip_red_light")
         if not applicable:
-            return None
+            return None, None
         kind = applicable[int(rng.integers(len(applicable)))]
         if kind == "drop_interacting":
             drop = leading | interacting
             drop[0] = False
-            return _drop_rows(sample, drop)
+            return _drop_rows(sample, drop), kind
         if kind == "insert_leading":
-            return self.insert_leading(sample, rng, path, span)
-        return self.flip_red_light(sample, rng, red)
+            return self.insert_leading(sample, rng, path, span), kind
+        return self.flip_red_light(sample, rng, red), kind
 
 
 def contrastive_features(
@@ -385,7 +397,7 @@ def contrastive_features(
     """
     sample = ego_centred(sample)
     anchor, lines = featurizer.featurize(sample)
-    positive, negative = augmenter(sample, rng, lines)
+    positive, negative, kind = augmenter.views(sample, rng, lines)
     cost_map = None
     if anchor.cost_map is not None:  # the positive's frame in the anchor's: resample, do not rasterise again
         pose = compose(invert(sample.scene_from_sample), positive.scene_from_sample)

@@ -250,14 +250,17 @@ class PlutoModule(L.LightningModule):
             metric.update(candidates, scores, target, batch.ego_target_valid)
             self.log(f"{stage}/{name}", metric, on_step=False, on_epoch=True, batch_size=b)
 
-    def _step(self, batch: PlutoBatch | ContrastiveBatch, stage: str) -> torch.Tensor:
+    def compute_losses(
+        self, batch: PlutoBatch | ContrastiveBatch
+    ) -> tuple[dict[str, torch.Tensor], torch.Tensor, PlutoBatch, PlutoOutput]:
+        """Every loss term of one batch, their weighted ``total``, and the (anchor) batch and outputs the open-loop
+        metrics read. A :class:`ContrastiveBatch` runs ``[anchors | positives | negatives]`` through the encoder,
+        anchors and positives through the decoder and the supervised losses, and adds the contrastive term."""
         if isinstance(batch, ContrastiveBatch):
             b = batch.batch_size
             joint = batch.concatenated()
             out = self.net(joint, num_decoded=2 * b)  # negatives: encoder only
-            supervised = joint.slice(0, 2 * b)
-            supervised_out = _slice_output(out, 0, 2 * b)
-            losses = self._supervised_losses(supervised, supervised_out)
+            losses = self._supervised_losses(joint.slice(0, 2 * b), _slice_output(out, 0, 2 * b))
             losses["contrastive"] = contrastive_loss(
                 out.hidden[:b],
                 out.hidden[b : 2 * b],
@@ -268,11 +271,15 @@ class PlutoModule(L.LightningModule):
             )
             metric_batch, metric_out = batch.anchor, _slice_output(out, 0, b)
         else:
-            b = batch.batch_size
             out = self.net(batch)
             losses = self._supervised_losses(batch, out)
             metric_batch, metric_out = batch, out
         total = sum(self.weights[name] * value for name, value in losses.items() if self.weights[name] != 0)
+        return losses, total, metric_batch, metric_out
+
+    def _step(self, batch: PlutoBatch | ContrastiveBatch, stage: str) -> torch.Tensor:
+        b = batch.batch_size
+        losses, total, metric_batch, metric_out = self.compute_losses(batch)
         for name, value in losses.items():
             self.log(f"{stage}/{name}_loss", value.detach(), on_step=stage == "train", on_epoch=True, batch_size=b)
         self.log(f"{stage}/loss", total.detach(), on_step=stage == "train", on_epoch=True, prog_bar=True, batch_size=b)

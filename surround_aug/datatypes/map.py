@@ -184,6 +184,23 @@ class MapData:
     def replace(self, **changes) -> MapData:
         return replace(self, **changes)
 
+    @cached_property
+    def roadblocks(self) -> np.ndarray:
+        """``(L,)`` int64 roadblock of each lane: lanes joined by same-direction left/right neighbour edges
+        (transitively) form one, labelled by its smallest lane index. nuPlan's roadblocks are the same groups."""
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        n = self.num_lanes
+        edges = np.concatenate([self.left_neighbors, self.right_neighbors]).reshape(-1, 2)
+        if n == 0:
+            return np.zeros(0, np.int64)
+        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+        _, component = connected_components(graph, directed=False)
+        # components are numbered in order of their first lane, so that lane is the smallest of each
+        _, first = np.unique(component, return_index=True)
+        return first[component].astype(np.int64)
+
     def lane_polygon(self, lane: int) -> np.ndarray:
         """Outline ``(K, 2)`` of a lane: left boundary then reversed right boundary."""
         return np.concatenate([self.left_boundaries[lane], self.right_boundaries[lane][::-1]])

@@ -127,3 +127,5 @@ def test_only_restricts_a_variant_and_names_a_bad_axis():
     assert "only" not in expand_grid(spec).cells[-1].params
     with pytest.raises(ValueError, match="'only' must map axes"):
         expand_grid({**spec, "variants": [{"name": "a", "only": {"sizes": [2]}}]})
+    with pytest.raises(ValueError, match="'only' must map axes"):
+        expand_grid({**spec, "variants": [{"name": "a", "only": {"size": 2}}]})  # a value, not a list

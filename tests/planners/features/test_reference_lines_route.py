@@ -13,7 +13,7 @@ from feature_scenes import constant_velocity, line, sample_from, t_junction_map
 
 from planners.features import PlutoFeatureConfig, PlutoFeaturizer
 from planners.features.ragged import project_on_lines
-from planners.features.reference_lines import build_reference_lines, roadblocks, route_masks
+from planners.features.reference_lines import build_reference_lines, route_masks
 from surround_aug.datatypes.builders import map_from_centerlines, straight_road
 
 ROUTE = PlutoFeatureConfig()
@@ -104,7 +104,7 @@ def test_roadblock_lanes_heading_away_or_ending_behind_start_no_line():
 
 def test_roadblocks_and_route_masks():
     m = two_lane_fork()
-    label = roadblocks(m)
+    label = m.roadblocks
     np.testing.assert_array_equal(label, [0, 0, 2, 3, 4, 5, 5, 7])
     on_route, route_end = route_masks(m, np.asarray([0, 2, 5]), label)
     # route roadblocks {0, 1}, {2}, {5, 6} and connector 3 between two of them; not the exit 4 nor lane 7
