@@ -9,7 +9,9 @@ never mutated), in the (possibly perturbed) ego frame, to be featurized afterwar
   steering and yaw rate derived from it are unchanged), its future stays where it was, and the sample is
   re-centred on the perturbed pose: the GT future is re-expressed in the perturbed frame. With probability
   ``drop_probability`` (and more than one candidate) a fraction U(``drop_fraction``) of the non-interacting,
-  non-leading agents is removed.
+  non-leading agents is removed. The drawn perturbation is a :class:`PositiveView`; :func:`contrastive_features`
+  applies it to the anchor's built features (:func:`positive_features`, as PLUTO does: no second featurization,
+  the positive sees the anchor's map crop, agents and reference lines), :func:`apply_positive` to the sample.
 * negative (behaviour-changing), one generator drawn uniformly among the applicable ones: drop the
   interacting and leading agents; insert a slower leading agent on the ego's path; or turn the red lights the
   ego waits at (no lead) GREEN or UNKNOWN. ``None`` when none applies.
@@ -28,27 +30,31 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planners.features.cost_map import resample_sdf
-from planners.features.pluto import NoReferenceLineError, PlutoFeaturizer, ego_centred
+from planners.features.pluto import NoReferenceLineError, PlutoFeaturizer, agent_rows, ego_centred
 from planners.features.ragged import polyline_lengths, project_on_lines
 from planners.features.reference_lines import ReferenceLines, build_reference_lines, lane_projections
-from planners.features.types import ContrastiveFeatures, PlutoFeatureConfig
+from planners.features.transform import reframe_features, select_agents
+from planners.features.types import ContrastiveFeatures, PlutoFeatureConfig, PlutoFeatures
 from surround_aug.datatypes.enums import AgentType, TrafficLight
 from surround_aug.datatypes.sample import Sample
 from surround_aug.datatypes.tracks import AgentTracks
 from surround_aug.geometry.boxes import box_corners, boxes_overlap
-from surround_aug.geometry.se2 import compose, invert, wrap_angle
+from surround_aug.geometry.se2 import wrap_angle
 
 __all__ = [
     "ContrastiveAugmenter",
     "ContrastiveConfig",
     "ContrastiveFeatures",
     "EgoPath",
+    "PositiveView",
     "AGENT_NEGATIVES",
     "NEGATIVE_KINDS",
+    "apply_positive",
     "contrastive_features",
     "ego_path",
     "interaction_labels",
     "leading_agents",
+    "positive_features",
 ]
 
 #: Negative generators, in the order they are listed when applicable.
@@ -118,6 +124,22 @@ class EgoPath:
     @property
     def length(self) -> float:
         return float(np.linalg.norm(np.diff(self.points, axis=0), axis=-1).sum())
+
+
+@dataclass(frozen=True, eq=False)
+class PositiveView:
+    """The drawn behaviour-preserving perturbation of an ego-centred sample.
+
+    Attributes:
+        pose: ``(3,)`` (x, y, yaw) of the perturbed ego pose in the sample's ego frame (m, m, rad): the positive's
+            frame.
+        dv: speed added to the ego, m/s (the perturbed speed stays >= 0).
+        drop: ``(A,)`` bool over the sample's rows: agents removed from the positive (row 0 never).
+    """
+
+    pose: np.ndarray
+    dv: float
+    drop: np.ndarray
 
 
 def ego_path(sample: Sample, config: ContrastiveConfig, lines: ReferenceLines | None = None) -> EgoPath:
@@ -214,6 +236,32 @@ def _drop_rows(sample: Sample, drop: np.ndarray) -> Sample:
     return sample.replace(tracks=sample.tracks.take(keep), expert_row=expert)
 
 
+def apply_positive(sample: Sample, view: PositiveView) -> Sample:
+    """The positive sample of an ego-centred ``sample``: the ego's history moved rigidly to ``view.pose`` with
+    ``view.dv`` added to its speed, its future where it was, the dropped agents removed, re-centred on the new
+    pose."""
+    cur = sample.current
+    moved = sample.replace(tracks=_rigid(sample.tracks, slice(0, cur + 1), view.pose, view.dv))
+    if view.drop.any():
+        moved = _drop_rows(moved, view.drop)
+    return ego_centred(moved)
+
+
+def positive_features(
+    anchor: PlutoFeatures, view: PositiveView, agent_rows: np.ndarray, map_radius: float | None = None
+) -> PlutoFeatures:
+    """The positive's features from the anchor's, as PLUTO builds them: the anchor's features re-framed on the
+    perturbed pose (:func:`~planners.features.transform.reframe_features`), the ego's speed + ``view.dv``, the
+    dropped agents removed. ``agent_rows`` ``(N,)``: the sample row of each anchor agent. The cost map is not
+    touched. Nothing is cropped or built again: the positive sees the anchor's map, agents and reference lines."""
+    out = reframe_features(anchor, view.pose, map_radius)
+    ego_state = anchor.ego_state.copy()
+    ego_state[3] += view.dv
+    out = dataclasses.replace(out, ego_state=ego_state)
+    keep = ~view.drop[agent_rows]
+    return out if keep.all() else select_agents(out, keep)
+
+
 class ContrastiveAugmenter:
     """``(sample, rng) -> (positive, negative | None)``; all randomness from the given generator."""
 
@@ -232,6 +280,15 @@ class ContrastiveAugmenter:
         self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
     ) -> tuple[Sample, Sample | None, str | None]:
         """As :meth:`__call__`, plus the kind of the negative (one of :data:`NEGATIVE_KINDS`, None without one)."""
+        view, negative, kind = self.draw(sample, rng, lines)
+        return apply_positive(ego_centred(sample), view), negative, kind
+
+    def draw(
+        self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
+    ) -> tuple[PositiveView, Sample | None, str | None]:
+        """The positive's perturbation (applied to the ego-centred sample by :func:`apply_positive`, to its features
+        by :func:`positive_features`), the negative sample (ego-centred) and its kind; the same draws as
+        :meth:`views`."""
         centred = ego_centred(sample)
         if centred is not sample:
             lines = None  # built in another frame
@@ -240,9 +297,9 @@ class ContrastiveAugmenter:
         path = ego_path(sample, cfg, lines)
         labels = interaction_labels(sample.tracks, sample.current, cfg.interaction_horizon, cfg.interaction_distance)
         leading, lead_arc = leading_agents(sample, path)
-        positive = self.positive(sample, rng, labels > 0, leading)
+        view = self.positive_view(sample, rng, labels > 0, leading)
         negative, kind = self.negative(sample, rng, path, labels > 0, leading, lead_arc)
-        return positive, negative, kind
+        return view, negative, kind
 
     # ----------------------------------------------------------------------------------------- positive
     def noise(self, sample: Sample, rng: np.random.Generator) -> np.ndarray:
@@ -262,25 +319,29 @@ class ContrastiveAugmenter:
             noise = noise * 0.5
         return np.zeros(4)
 
-    def positive(
+    def positive_view(
         self, sample: Sample, rng: np.random.Generator, interacting: np.ndarray, leading: np.ndarray
-    ) -> Sample:
-        """The behaviour-preserving positive of an ego-centred ``sample``, re-centred on the perturbed pose."""
+    ) -> PositiveView:
+        """Draw the positive's perturbation of an ego-centred ``sample`` (:class:`PositiveView`)."""
         cfg = self.config
         tracks, cur = sample.tracks, sample.current
         noise = self.noise(sample, rng)
         h = tracks.heading[0, cur]
         v = float(tracks.velocity[0, cur] @ np.asarray([np.cos(h), np.sin(h)]))
         dv = max(float(noise[3]), -max(v, 0.0))  # the perturbed speed stays >= 0
-        moved = sample.replace(tracks=_rigid(tracks, slice(0, cur + 1), noise[:3], dv))
+        drop = np.zeros(tracks.num_agents, bool)
         candidates = np.flatnonzero(~interacting & ~leading)
         candidates = candidates[candidates != 0]
         if len(candidates) > 1 and rng.uniform() < cfg.drop_probability:
             count = int(len(candidates) * rng.uniform(*cfg.drop_fraction))
-            drop = np.zeros(tracks.num_agents, bool)
             drop[rng.choice(candidates, size=count, replace=False)] = True
-            moved = _drop_rows(moved, drop)
-        return ego_centred(moved)
+        return PositiveView(np.asarray(noise[:3], np.float64), dv, drop)
+
+    def positive(
+        self, sample: Sample, rng: np.random.Generator, interacting: np.ndarray, leading: np.ndarray
+    ) -> Sample:
+        """The behaviour-preserving positive of an ego-centred ``sample``, re-centred on the perturbed pose."""
+        return apply_positive(sample, self.positive_view(sample, rng, interacting, leading))
 
     # ----------------------------------------------------------------------------------------- negative
     def red_lanes(self, sample: Sample, path: EgoPath, lead_arc: np.ndarray) -> np.ndarray:
@@ -388,21 +449,22 @@ def contrastive_features(
 ) -> ContrastiveFeatures:
     """Anchor, positive and negative features of one sample (run in the DataLoader workers).
 
-    The anchor's reference lines serve the augmenter's ego path too, and a negative that only removes or inserts
+    The positive is the anchor's features re-framed on the perturbed pose (:func:`positive_features`, PLUTO's
+    state perturbation of built features), its cost map the anchor's resampled. The anchor's reference lines serve
+    the augmenter's ego path too, and a negative that only removes or inserts
     agents (same map, lights and frame as the anchor) is the anchor's features with the ``agent_*`` fields
     re-built (:meth:`PlutoFeaturizer.agent_fields`): the same arrays a full featurization gives, at a fraction of
-    the cost. Raises :class:`NoReferenceLineError` if the anchor or the positive has no reference line (wrap the
+    the cost. Raises :class:`NoReferenceLineError` if the anchor has no reference line (wrap the
     call to count it as a skip); a negative without one, or no applicable negative, gives
     ``negative_valid=False``.
     """
     sample = ego_centred(sample)
     anchor, lines = featurizer.featurize(sample)
-    positive, negative, kind = augmenter.views(sample, rng, lines)
-    cost_map = None
+    view, negative, kind = augmenter.draw(sample, rng, lines)
+    cfg = featurizer.config
+    pos = positive_features(anchor, view, agent_rows(sample, cfg.max_agents, cfg.agent_radius), cfg.map_radius)
     if anchor.cost_map is not None:  # the positive's frame in the anchor's: resample, do not rasterise again
-        pose = compose(invert(sample.scene_from_sample), positive.scene_from_sample)
-        cost_map = resample_sdf(anchor.cost_map, anchor.cost_map_resolution, pose)
-    pos = featurizer.featurize(positive, cost_map)[0]
+        pos = dataclasses.replace(pos, cost_map=resample_sdf(anchor.cost_map, anchor.cost_map_resolution, view.pose))
     if negative is None:
         return ContrastiveFeatures(anchor, pos, anchor, False)
     if negative.map is sample.map and negative.traffic_lights is sample.traffic_lights:

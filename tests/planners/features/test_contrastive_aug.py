@@ -231,3 +231,55 @@ def test_the_positive_cost_map_is_the_anchor_map_resampled_into_the_perturbed_fr
     assert np.abs(item.positive.cost_map[inner] - direct[inner]).max() <= 1.0
     assert np.abs(item.positive.cost_map[inner] - direct[inner]).mean() < 0.5  # half a pixel
     assert not np.array_equal(item.positive.cost_map, item.anchor.cost_map)
+
+
+#: Fields a re-framing must reproduce exactly when nothing is cropped: a second featurization of the positive sample
+#: gives the same agents (nearest first may reorder them), map, static objects, ego state and target.
+_FRAME_FIELDS = (
+    "ego_state",
+    "ego_target",
+    "ego_target_valid",
+    "map_point_position",
+    "map_point_vector",
+    "map_point_orientation",
+    "map_polygon_center",
+    "map_polygon_position",
+    "map_polygon_orientation",
+    "map_valid",
+)
+
+
+@pytest.mark.parametrize("pose", [(0.8, -0.5, 0.2, 0.7), (-1.0, 0.75, -0.35, -1.0), (0.3, 0.2, 0.05, 0.0)])
+def test_the_positive_features_equal_a_featurization_of_the_positive_sample(pose):
+    """PLUTO re-frames the built features; featurizing the perturbed sample again is the independent reference.
+    Without crops that bind (a map square far larger than the road, no agent cap reached) both agree on every
+    frame-dependent field; the agents agree as a set (the featurizer orders them by distance to the new ego)."""
+    from planners.features.types import PlutoFeatureConfig
+
+    featurizer = PlutoFeaturizer(PlutoFeatureConfig(map_radius=1000.0))  # the whole road inside the map square
+    s = highway_sample()
+    aug = fixed_noise(*pose, drop_probability=0.0)
+    item = contrastive_features(s, featurizer, aug, np.random.default_rng(0))
+    positive, _ = aug(s, np.random.default_rng(0))
+    full = featurizer(positive)
+    for name in _FRAME_FIELDS:
+        np.testing.assert_allclose(getattr(item.positive, name), getattr(full, name), atol=2e-4, err_msg=name)
+    order_got = np.lexsort(item.positive.agent_position.T)
+    order_want = np.lexsort(full.agent_position.T)
+    for name in ("agent_position", "agent_heading", "agent_velocity", "agent_history", "agent_target"):
+        got, want = getattr(item.positive, name)[order_got], getattr(full, name)[order_want]
+        np.testing.assert_allclose(got, want, atol=2e-4, err_msg=name)
+    # the positive keeps the anchor's reference lines, moved with the frame: same shape, different coordinates
+    assert item.positive.reference_position.shape == item.anchor.reference_position.shape
+    if np.abs(pose[:3]).max() > 0:
+        assert not np.allclose(item.positive.reference_position, item.anchor.reference_position)
+    np.testing.assert_array_equal(item.positive.reference_future_projection, item.anchor.reference_future_projection)
+
+
+def test_the_positive_features_drop_the_drawn_agents():
+    s = highway_sample()  # rows: ego, leader (leading), two agents on lane 1 (non-interacting)
+    aug = fixed_noise(drop_probability=1.0, drop_fraction=(1.0, 1.0))
+    item = contrastive_features(s, FEATURIZER, aug, np.random.default_rng(3))
+    assert item.anchor.num_agents == 3 and item.positive.num_agents == 1
+    np.testing.assert_allclose(item.positive.agent_position, [[16.0, 0.0]], atol=1e-6)  # the leader, 16 m ahead
+    assert np.isclose(item.anchor.agent_position, [16.0, 0.0]).all(-1).sum() == 1
