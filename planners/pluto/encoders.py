@@ -125,9 +125,19 @@ class MapEncoder(nn.Module):
         speed_limit: torch.Tensor,
         has_speed_limit: torch.Tensor,
         valid: torch.Tensor,
+        rows: torch.Tensor | None = None,
     ) -> torch.Tensor:
-        feats = map_point_features(point_position, point_vector, point_orientation, polygon_center)
-        x = self.points(feats, valid)
+        """``rows`` ``(B,)`` int64 (None: every sample its own): sample ``i``'s polygon geometry is sample
+        ``rows[i]``'s, so the PointNet runs once per distinct row (CIL negatives share their anchor's map); the
+        type, route, light and speed-limit embeddings stay each sample's own."""
+        if rows is None:
+            x = self.points(map_point_features(point_position, point_vector, point_orientation, polygon_center), valid)
+        else:
+            source, inverse = torch.unique(rows, return_inverse=True)
+            feats = map_point_features(
+                point_position[source], point_vector[source], point_orientation[source], polygon_center[source]
+            )
+            x = self.points(feats, valid[source])[inverse]
         x = x + self.type_embedding(polygon_type) + self.route_embedding(on_route.long())
         x = x + self.light_embedding(tl_status)
         speed = self.speed_embedding(torch.nan_to_num(speed_limit).unsqueeze(-1))

@@ -181,11 +181,19 @@ class PlutoNet(nn.Module):
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
 
-    def forward(self, batch: PlutoInputs, num_decoded: int | None = None) -> PlutoOutput:
+    def forward(
+        self, batch: PlutoInputs, num_decoded: int | None = None, map_rows: torch.Tensor | None = None
+    ) -> PlutoOutput:
         """Encode every sample; run the prediction head and the planning decoder on the first ``num_decoded``
         (all when None). CIL passes ``2B`` for ``[anchors | positives | negatives]``: the negatives only enter the
         contrastive term, which reads the encoder's ego token, so their decoding would be wasted work. ``hidden`` and
-        ``ego_token`` cover every sample; ``trajectory``, ``score`` and ``prediction`` the decoded ones."""
+        ``ego_token`` cover every sample; ``trajectory``, ``score`` and ``prediction`` the decoded ones.
+
+        ``map_rows`` ``(B,)`` int64: sample ``i`` has sample ``map_rows[i]``'s map polygon geometry (points, vectors,
+        orientations, centres, validity), so the map's PointNet runs once per distinct row; CIL passes
+        ``[0 .. 2B-1, 0 .. B-1]`` (a negative changes agents or lights, never the map or the frame). In eval mode the
+        output equals the unshared one exactly; in training mode BatchNorm's batch statistics count each distinct
+        polygon once."""
         b = batch.ego_state.shape[0]
         n = batch.agent_position.shape[1]
         device = batch.ego_state.device
@@ -209,6 +217,7 @@ class PlutoNet(nn.Module):
             batch.map_polygon_speed_limit,
             batch.map_polygon_has_speed_limit,
             batch.map_valid & batch.map_mask.unsqueeze(-1),
+            map_rows,
         )
         center = batch.map_polygon_center
         polygons = polygons + self.pose_embedding(torch.cat([center[..., :2], _wrap(center[..., 2:])], dim=-1))

@@ -255,11 +255,14 @@ class PlutoModule(L.LightningModule):
     ) -> tuple[dict[str, torch.Tensor], torch.Tensor, PlutoBatch, PlutoOutput]:
         """Every loss term of one batch, their weighted ``total``, and the (anchor) batch and outputs the open-loop
         metrics read. A :class:`ContrastiveBatch` runs ``[anchors | positives | negatives]`` through the encoder,
-        anchors and positives through the decoder and the supervised losses, and adds the contrastive term."""
+        anchors and positives through the decoder and the supervised losses, and adds the contrastive term; the negatives
+        reuse their anchor's map encoding (``PlutoNet.forward``'s ``map_rows``)."""
         if isinstance(batch, ContrastiveBatch):
             b = batch.batch_size
             joint = batch.concatenated()
-            out = self.net(joint, num_decoded=2 * b)  # negatives: encoder only
+            # negatives: encoder only, and the anchor's map PointNet (same map and frame; contrastive_features)
+            map_rows = torch.cat([torch.arange(2 * b), torch.arange(b)]).to(joint.ego_state.device)
+            out = self.net(joint, num_decoded=2 * b, map_rows=map_rows)
             losses = self._supervised_losses(joint.slice(0, 2 * b), _slice_output(out, 0, 2 * b))
             losses["contrastive"] = contrastive_loss(
                 out.hidden[:b],

@@ -85,3 +85,34 @@ def test_contrastive_datamodule_trains_through_training_step() -> None:
     assert last.negative_valid.dtype == torch.bool
     # the step value is of the last batch: positive iff it has a valid negative (InfoNCE > 0, else 0)
     assert (metrics["train/contrastive_loss_step"] > 0) == bool(last.negative_valid.any())
+
+
+#: The map polygon geometry a CIL negative shares with its anchor (``PlutoNet.forward``'s ``map_rows``).
+MAP_GEOMETRY = ("map_point_position", "map_point_vector", "map_point_orientation", "map_polygon_center", "map_valid")
+
+
+def test_negatives_share_the_anchor_map_and_the_shared_encoding_is_exact_in_eval() -> None:
+    """Every negative of real contrastive batches has its anchor's map geometry (so the PointNet may run on it once),
+    and in eval mode the net's output with the shared map encoding equals the unshared one."""
+    dm = _datamodule(num_workers=0)
+    dm.setup("fit")
+    batches = list(dm.train_dataloader())
+    for batch in batches:
+        for name in MAP_GEOMETRY:
+            torch.testing.assert_close(getattr(batch.negative, name), getattr(batch.anchor, name), msg=name)
+    torch.manual_seed(0)
+    module = PlutoModule(preset="cpu", history_steps=21, future_steps=30, ref_length=SIZES["max_ref_points"] * 4.0)
+    module.eval()
+    batch = batches[0]
+    b = batch.batch_size
+    joint = batch.concatenated()
+    rows = torch.cat([torch.arange(2 * b), torch.arange(b)])
+    with torch.no_grad():
+        shared = module.net(joint, num_decoded=2 * b, map_rows=rows)
+        full = module.net(joint, num_decoded=2 * b)
+    torch.testing.assert_close(shared.hidden, full.hidden)
+    torch.testing.assert_close(shared.trajectory, full.trajectory)
+    # a wrong sharing is visible: negatives reading the positives' map change their ego tokens
+    with torch.no_grad():
+        wrong = module.net(joint, num_decoded=2 * b, map_rows=torch.cat([torch.arange(2 * b), torch.arange(b, 2 * b)]))
+    assert not torch.allclose(wrong.hidden[2 * b :], full.hidden[2 * b :])
