@@ -82,23 +82,6 @@ def along_reference(
     return torch.cat([xy, rotate(local[..., 2:4]), rotate(local[..., 4:6])], -1)
 
 
-def ego_on_reference(reference_position: torch.Tensor, reference_valid: torch.Tensor) -> torch.Tensor:
-    """``(B, R, 2)`` (arc length, lateral offset) in m of the ego (the ego-frame origin) in each line's Frenet frame
-    (:func:`along_reference`): its projection on the line's first segment (lines start at the ego's projection on
-    their lane, so the arc is about 0 and the offset is the ego's signed distance, left positive). A line with
-    fewer than 2 valid points runs along +x from its first point."""
-    pos = reference_position
-    seg = pos[:, :, 1] - pos[:, :, 0]
-    length = seg.norm(dim=-1, keepdim=True)
-    usable = (reference_valid[:, :, 0] & reference_valid[:, :, 1]).unsqueeze(-1) & (length > 1e-6)
-    fallback = torch.tensor([1.0, 0.0], dtype=pos.dtype, device=pos.device)
-    tangent = torch.where(usable, seg / length.clamp(min=1e-6), fallback)
-    rel = -pos[:, :, 0]  # the origin relative to the line's first point
-    arc = (rel * tangent).sum(-1)
-    lateral = tangent[..., 0] * rel[..., 1] - tangent[..., 1] * rel[..., 0]
-    return torch.stack([arc, lateral], -1)
-
-
 class DecoderLayer(nn.Module):
     """One planning-decoder layer over queries ``(B, R, K, dim)``, all pre-norm with residuals:
     (a) self-attention across reference lines per mode, (b) self-attention across modes per line (learned
@@ -158,9 +141,7 @@ class PlanningDecoder(nn.Module):
     concatenated with the ego encoder token (PLUTO's ``cat_x``) before the heads. Padded lines score -1e6.
     ``along_reference_lines``: the head's output is read in the Frenet frame of the query's line
     (:func:`along_reference`) instead of the ego frame (PLUTO), so a plan that follows its line is the zero-offset
-    output and little data suffices to stay in the lane. With ``cumulative`` too, the running sums start at the
-    ego's own (arc, offset) on the line (:func:`ego_on_reference`), so every candidate starts at the ego, as in the
-    ego frame: a line of the neighbouring lane is reached by the displacements, not by a jump at the first step.
+    output and little data suffices to stay in the lane.
     """
 
     def __init__(
@@ -226,9 +207,6 @@ class PlanningDecoder(nn.Module):
         query = self.cat_x(torch.cat([query, ego_token[:, None, None].expand_as(query)], dim=-1))
         trajectory = self.trajectory_head(query)  # (B, R, K, F, 6)
         if self.along_reference_lines:
-            if self.trajectory_head.cumulative:  # the displacements run from the ego, as in the ego frame
-                start = ego_on_reference(reference_position, point_valid)
-                trajectory = torch.cat([trajectory[..., :2] + start[:, :, None, None], trajectory[..., 2:]], -1)
             trajectory = along_reference(trajectory, reference_position, point_valid)
         score = self.score_head(query).squeeze(-1)
         score = score.masked_fill(line_padding.unsqueeze(-1), -1e6)

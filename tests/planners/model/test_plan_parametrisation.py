@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from planners.collate import collate
 from planners.datamodule import DrivingDataModule
 from planners.metrics.open_loop import top_k_displacements
-from planners.pluto.decoder import TrajectoryHead, along_reference, ego_on_reference
+from planners.pluto.decoder import TrajectoryHead, along_reference
 from planners.pluto.losses import assign_labels
 from planners.pluto.model import PRESETS, PlutoNet, preset_config
 from planners.pluto.module import PlutoModule
@@ -81,51 +81,6 @@ def test_cumulative_head_is_the_running_sum_of_the_location_outputs() -> None:
     out = head(x)
     torch.testing.assert_close(out[..., :2], loc.cumsum(-2))
     torch.testing.assert_close(out[..., 2:4], head.yaw(x).view(3, 5, 2))
-
-
-def test_ego_on_reference_hand_cases() -> None:
-    """Line 0 starts at (0, 3.5) along +x: the ego is 3.5 m to its right (arc 0, offset -3.5). Line 1 starts at
-    (1, -2) along +y: the ego is 1 m to its left, 2 m ahead of its first point (arc 2, offset +1). Line 2 has one
-    valid point at (-1, 0): it runs along +x, the ego is 1 m ahead on it."""
-    pos = torch.tensor([[[[0.0, 3.5], [2.0, 3.5]], [[1.0, -2.0], [1.0, 0.0]], [[-1.0, 0.0], [5.0, 5.0]]]])
-    valid = torch.tensor([[[True, True], [True, True], [True, False]]])
-    torch.testing.assert_close(ego_on_reference(pos, valid), torch.tensor([[[0.0, -3.5], [2.0, 1.0], [1.0, 0.0]]]))
-
-
-def test_cumulative_frenet_candidates_start_at_the_ego() -> None:
-    """With zero displacements every candidate stays on the ego (the origin) for its whole horizon, whichever line
-    it is read along: the running sums start at the ego's own (arc, offset) on the line, not at the line's start."""
-    torch.manual_seed(0)
-    config = preset_config("cpu")
-    net = PlutoNet(config).eval()
-    head = net.decoder.trajectory_head.loc[-1]
-    torch.nn.init.zeros_(head.weight)
-    torch.nn.init.zeros_(head.bias)
-    dm = DrivingDataModule(
-        contrastive=False,
-        num_scenes=4,
-        seed=0,
-        batch_size=4,
-        num_workers=0,
-        stride=100,
-        val_fraction=0.0,
-        test_fraction=0.0,
-        max_agents=8,
-        max_polygons=16,
-        points_per_polyline=11,
-        ref_line_spacing=2.0,
-        max_ref_points=60,
-        max_ref_lines=4,
-    )
-    dm.setup("fit")
-    batch = next(iter(dm.train_dataloader()))
-    lines = batch.reference_mask
-    starts = batch.reference_position[:, :, 0].norm(dim=-1)
-    assert (starts[lines] > 1.0).any(), "the test needs a line that does not start at the ego"
-    with torch.no_grad():
-        trajectory = net(batch).trajectory  # (B, R, K, F, 6)
-    xy = trajectory[..., :2][lines]
-    torch.testing.assert_close(xy, torch.zeros_like(xy), atol=1e-4, rtol=0)
 
 
 def test_assign_labels_two_lines_hand_case() -> None:
