@@ -27,9 +27,16 @@ class TrajectoryHead(nn.Module):
         self.yaw = mlp([dim, 2 * dim, 2 * future_steps])
         self.vel = mlp([dim, 2 * dim, 2 * future_steps])
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, step_prior: torch.Tensor | None = None) -> torch.Tensor:
+        """``step_prior`` (cumulative only): per-step longitudinal displacement (m) added to every step's output
+        before the running sum, broadcast against ``x.shape[:-1]`` (the ego's speed x dt: the outputs are then the
+        residuals to driving on at the current speed)."""
         shape = (*x.shape[:-1], self.future_steps, 2)
         loc = self.loc(x).view(shape)
+        if step_prior is not None:
+            if not self.cumulative:
+                raise ValueError("a longitudinal step prior needs cumulative positions")
+            loc = torch.cat([loc[..., :1] + step_prior[..., None, None], loc[..., 1:]], -1)
         if self.cumulative:
             loc = loc.cumsum(dim=-2)
         return torch.cat([loc, self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
@@ -180,7 +187,9 @@ class PlanningDecoder(nn.Module):
         memory: torch.Tensor,
         memory_padding: torch.Tensor,
         ego_token: torch.Tensor,
+        step_prior: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor]:
+        """``step_prior`` ``(B,)``: see :meth:`TrajectoryHead.forward` (None: none)."""
         b, r = reference_mask.shape
         first = reference_position[:, :, :1]
         feats = torch.cat(
@@ -205,7 +214,8 @@ class PlanningDecoder(nn.Module):
             query = layer(query, line_padding, self.mode_position.weight, memory, memory_padding)
         query = self.norm(query)
         query = self.cat_x(torch.cat([query, ego_token[:, None, None].expand_as(query)], dim=-1))
-        trajectory = self.trajectory_head(query)  # (B, R, K, F, 6)
+        prior = None if step_prior is None else step_prior[:, None, None]
+        trajectory = self.trajectory_head(query, prior)  # (B, R, K, F, 6)
         if self.along_reference_lines:
             trajectory = along_reference(trajectory, reference_position, point_valid)
         score = self.score_head(query).squeeze(-1)

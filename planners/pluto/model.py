@@ -20,7 +20,10 @@ class PlutoConfig:
     ``cumulative_positions``: the trajectory heads give per-step displacements whose running sums are the
     positions (:class:`~planners.pluto.decoder.TrajectoryHead`). ``plan_along_reference``: the planning head's
     output is in the Frenet frame of its reference line (:func:`~planners.pluto.decoder.along_reference`).
-    Both False = PLUTO's direct ego-frame regression."""
+    Both False = PLUTO's direct ego-frame regression. ``speed_prior`` (with ``cumulative_positions``): each
+    planned step's longitudinal displacement is the ego's current speed x ``step_seconds`` plus the head's output, so
+    a zero output drives on at the current speed and the head learns the change (the speed is read from the
+    ``ego_state`` input itself, never dropped by the state dropout)."""
 
     dim: int = 128
     num_heads: int = 4
@@ -37,12 +40,18 @@ class PlutoConfig:
     ref_length: float = 120.0
     cumulative_positions: bool = False
     plan_along_reference: bool = False
+    speed_prior: bool = False
+    step_seconds: float = 0.1
 
     def __post_init__(self) -> None:
         if self.dim % self.num_heads:
             raise ValueError(f"dim {self.dim} must be divisible by num_heads {self.num_heads}")
         if self.num_modes < 1 or self.future_steps < 1 or self.history_steps < 2 or self.ref_length <= 0:
             raise ValueError(f"invalid PlutoConfig {self}")
+        if self.speed_prior and not self.cumulative_positions:
+            raise ValueError("speed_prior needs cumulative_positions (the prior is a per-step displacement)")
+        if self.step_seconds <= 0:
+            raise ValueError(f"step_seconds must be > 0, got {self.step_seconds}")
         for name in ("state_dropout", "dropout", "drop_path"):
             if not 0.0 <= getattr(self, name) < 1.0:
                 raise ValueError(f"{name} must be in [0, 1), got {getattr(self, name)}")
@@ -235,6 +244,9 @@ class PlutoNet(nn.Module):
         ego_token = tokens[:, 0]
         k = b if num_decoded is None else num_decoded
         prediction = self.prediction_head(tokens[:k, 1 : 1 + n])
+        step_prior = None
+        if self.config.speed_prior:
+            step_prior = batch.ego_state[:k, 3].clamp(min=0.0) * self.config.step_seconds
         trajectory, score = self.decoder(
             batch.reference_position[:k],
             batch.reference_vector[:k],
@@ -244,6 +256,7 @@ class PlutoNet(nn.Module):
             tokens[:k],
             padding[:k],
             ego_token[:k],
+            step_prior,
         )
         return PlutoOutput(trajectory, score, prediction, self.hidden_proj(ego_token), ego_token)
 

@@ -9,7 +9,7 @@ list of scenarios simulated with :meth:`PlutoModule.plan` as the policy.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
 import lightning as L
 import torch
@@ -83,6 +83,8 @@ class PlutoModule(L.LightningModule):
             which collapses to ln 2 at this budget: docs/planner.md).
         state_dropout: probability of masking each of the ego's (v, a, steering) tokens in training; None = the
             preset's (0.75 in every preset, PLUTO's).
+        speed_prior: plan each step's longitudinal displacement as the ego's speed x ``dt`` plus the head's output
+            (``PlutoConfig.speed_prior``; cumulative-position presets only); None = the preset's.
         top_k: candidates for minADE/minFDE/miss rate.
         miss_threshold: miss-rate FDE threshold (m).
         closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out: the closed-loop
@@ -115,6 +117,7 @@ class PlutoModule(L.LightningModule):
         contrastive_temperature: float = 0.1,
         contrastive_negatives: Literal["in_batch", "pluto"] = "in_batch",
         state_dropout: float | None = None,
+        speed_prior: bool | None = None,
         top_k: int = 6,
         miss_threshold: float = 2.0,
         closed_loop_horizon_s: float = 15.0,
@@ -142,10 +145,17 @@ class PlutoModule(L.LightningModule):
                 f"contrastive_negatives must be one of {CONTRASTIVE_NEGATIVES}, got {contrastive_negatives!r}"
             )
         self.save_hyperparameters(ignore=["net"])
-        overrides = {} if state_dropout is None else {"state_dropout": state_dropout}
+        overrides: dict[str, Any] = {} if state_dropout is None else {"state_dropout": state_dropout}
+        if speed_prior is not None:
+            overrides["speed_prior"] = speed_prior
         self.net = net or PlutoNet(
             preset_config(
-                preset, history_steps=history_steps, future_steps=future_steps, ref_length=ref_length, **overrides
+                preset,
+                history_steps=history_steps,
+                future_steps=future_steps,
+                ref_length=ref_length,
+                step_seconds=dt,
+                **overrides,
             )
         )
         self.weights = {
@@ -255,8 +265,8 @@ class PlutoModule(L.LightningModule):
     ) -> tuple[dict[str, torch.Tensor], torch.Tensor, PlutoBatch, PlutoOutput]:
         """Every loss term of one batch, their weighted ``total``, and the (anchor) batch and outputs the open-loop
         metrics read. A :class:`ContrastiveBatch` runs ``[anchors | positives | negatives]`` through the encoder,
-        anchors and positives through the decoder and the supervised losses, and adds the contrastive term; the negatives
-        reuse their anchor's map encoding (``PlutoNet.forward``'s ``map_rows``)."""
+        anchors and positives through the decoder and the supervised losses, and adds the contrastive term; the
+        negatives reuse their anchor's map encoding (``PlutoNet.forward``'s ``map_rows``)."""
         if isinstance(batch, ContrastiveBatch):
             b = batch.batch_size
             joint = batch.concatenated()

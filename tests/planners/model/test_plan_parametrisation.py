@@ -83,6 +83,43 @@ def test_cumulative_head_is_the_running_sum_of_the_location_outputs() -> None:
     torch.testing.assert_close(out[..., 2:4], head.yaw(x).view(3, 5, 2))
 
 
+def test_speed_prior_head_drives_on_at_the_current_speed() -> None:
+    """Zero location outputs with a step prior of v dt: step t (0-based) is at (v dt (t + 1), 0)."""
+    head = TrajectoryHead(8, 5, cumulative=True)
+    torch.nn.init.zeros_(head.loc[-1].weight)
+    torch.nn.init.zeros_(head.loc[-1].bias)
+    out = head(torch.randn(2, 8), torch.tensor([1.0, 0.5]))
+    want = torch.stack([torch.arange(1, 6) * 1.0, torch.arange(1, 6) * 0.5])
+    torch.testing.assert_close(out[..., 0], want)
+    torch.testing.assert_close(out[..., 1], torch.zeros(2, 5))
+    with pytest.raises(ValueError, match="cumulative"):
+        TrajectoryHead(8, 5)(torch.randn(2, 8), torch.tensor([1.0, 0.5]))
+
+
+def test_speed_prior_plans_follow_the_line_at_the_ego_speed(procedural_batches) -> None:
+    """With ``speed_prior`` and zero location outputs every Frenet candidate runs along its line at the ego's speed:
+    its arc length after t steps is v dt t from the line's first point (lateral offset 0), whatever the state
+    dropout hides from the encoder."""
+    config = preset_config("cpu", speed_prior=True)
+    net = PlutoNet(config).train()  # state dropout active: the prior still reads the true speed
+    torch.nn.init.zeros_(net.decoder.trajectory_head.loc[-1].weight)
+    torch.nn.init.zeros_(net.decoder.trajectory_head.loc[-1].bias)
+    batch = procedural_batches
+    trajectory = net(batch).trajectory[..., :2]  # (B, R, K, F, 2) ego frame
+    first = batch.reference_position[:, :, :1]  # (B, R, 1, 2)
+    steps = torch.linalg.norm(trajectory.diff(dim=-2), dim=-1)  # on the polyline: chord lengths of v dt
+    speed = batch.ego_state[:, 3].clamp(min=0.0)
+    lines = batch.reference_mask
+    want = (speed * config.step_seconds)[:, None, None, None].expand_as(steps)
+    # chords of a polyline are at most the arc: equal on straight stretches, shorter across a vertex
+    assert (steps[lines] <= want[lines] + 1e-4).all()
+    assert torch.isclose(steps[lines], want[lines], atol=1e-3).float().mean() > 0.9
+    start = torch.linalg.norm(trajectory[..., 0, :] - first[:, :, None, 0], dim=-1)  # (B, R, K)
+    torch.testing.assert_close(
+        start[lines], (speed * config.step_seconds)[:, None, None].expand_as(start)[lines], atol=1e-3, rtol=0
+    )
+
+
 def test_assign_labels_two_lines_hand_case() -> None:
     """GT 8 s endpoint at (arc 45, lateral 3.4) on line 0 and (45, 0.1) on line 1; bins of 20 m -> line 1, mode 2."""
     projection = torch.zeros(1, 2, 8, 2)
