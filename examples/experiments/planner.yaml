@@ -25,7 +25,7 @@ variants:
 # one change off at a time, at 1K
 - {name: pure_learning, post_processing: false, only: {size: [1000]}}
 - {name: no_cil, contrastive: false, only: {size: [1000]}}
-- {name: pluto_negatives, contrastive_negatives: pluto, only: {size: [1000]}}
+- {name: in_batch_negatives, contrastive_negatives: in_batch, only: {size: [1000]}}
 - {name: no_state_dropout, state_dropout: 0.0, only: {size: [1000]}}
 - {name: no_collision_loss, collision_weight: 0.0, cost_map_size: 0, only: {size: [1000]}}
 - {name: successor_ref_lines, ref_line_mode: successors, only: {size: [1000]}}

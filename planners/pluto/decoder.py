@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -11,35 +12,71 @@ from planners.pluto.layers import FourierEmbedding, PointsEncoder, mlp, safe_key
 REFERENCE_POINT_CHANNELS = 6
 
 
+def spline_basis(future_steps: int, knots: int) -> torch.Tensor:
+    """``(future_steps, knots)`` float32: the natural cubic spline through ``knots`` values at evenly spaced steps
+    ``1 .. future_steps`` (first and last step included), evaluated at every step; ``basis @ values`` interpolates.
+    Built with scipy's ``CubicSpline`` (the spline of the identity's columns)."""
+    from scipy.interpolate import CubicSpline
+
+    if not 2 <= knots <= future_steps:
+        raise ValueError(f"knots must be in [2, future_steps={future_steps}], got {knots}")
+    times = knot_steps(future_steps, knots)
+    basis = CubicSpline(times, np.eye(knots), bc_type="natural")(np.arange(1, future_steps + 1, dtype=np.float64))
+    return torch.as_tensor(basis, dtype=torch.float32)
+
+
+def knot_steps(future_steps: int, knots: int) -> np.ndarray:
+    """``(knots,)`` float64: the step (1-based, fractional) of each knot, evenly from 1 to ``future_steps``."""
+    return np.linspace(1.0, float(future_steps), knots)
+
+
 class TrajectoryHead(nn.Module):
     """Three MLPs (dim -> 2dim -> 2F) giving ``(..., F, 6)`` = [x, y, cos, sin, vx, vy].
 
     ``cumulative``: the location MLP gives per-step displacements (m per step) and the positions are their
     cumulative sums, so a metre-scale future is a sum of O(1) outputs instead of outputs of tens of metres
     (PLUTO regresses the positions directly).
+
+    ``knots`` (0 = one output per step, PLUTO's): each MLP gives ``knots`` values per channel at evenly spaced steps
+    (:func:`knot_steps`) and every step is read off their natural cubic spline (:func:`spline_basis`), so a plan
+    cannot zig-zag from one 0.1 s step to the next (the tracker turns such noise into jerk and steering). With
+    ``cumulative`` the location outputs are the displacements between knots.
     """
 
-    def __init__(self, dim: int, future_steps: int, cumulative: bool = False) -> None:
+    def __init__(self, dim: int, future_steps: int, cumulative: bool = False, knots: int = 0) -> None:
         super().__init__()
         self.future_steps = future_steps
         self.cumulative = cumulative
-        self.loc = mlp([dim, 2 * dim, 2 * future_steps])
-        self.yaw = mlp([dim, 2 * dim, 2 * future_steps])
-        self.vel = mlp([dim, 2 * dim, 2 * future_steps])
+        self.knots = knots
+        width = knots or future_steps
+        self.loc = mlp([dim, 2 * dim, 2 * width])
+        self.yaw = mlp([dim, 2 * dim, 2 * width])
+        self.vel = mlp([dim, 2 * dim, 2 * width])
+        if knots:
+            self.register_buffer("basis", spline_basis(future_steps, knots), persistent=False)
+            steps = torch.as_tensor(knot_steps(future_steps, knots), dtype=torch.float32)
+            self.register_buffer("elapsed", torch.diff(steps, prepend=steps.new_zeros(1)), persistent=False)
+        else:
+            self.register_buffer("elapsed", torch.ones(future_steps), persistent=False)
 
     def forward(self, x: torch.Tensor, step_prior: torch.Tensor | None = None) -> torch.Tensor:
         """``step_prior`` (cumulative only): per-step longitudinal displacement (m) added to every step's output
         before the running sum, broadcast against ``x.shape[:-1]`` (the ego's speed x dt: the outputs are then the
         residuals to driving on at the current speed)."""
-        shape = (*x.shape[:-1], self.future_steps, 2)
+        width = self.knots or self.future_steps
+        shape = (*x.shape[:-1], width, 2)
         loc = self.loc(x).view(shape)
         if step_prior is not None:
             if not self.cumulative:
                 raise ValueError("a longitudinal step prior needs cumulative positions")
-            loc = torch.cat([loc[..., :1] + step_prior[..., None, None], loc[..., 1:]], -1)
+            prior = step_prior[..., None, None] * self.elapsed[:, None]  # (..., width, 1): m since the last output
+            loc = torch.cat([loc[..., :1] + prior, loc[..., 1:]], -1)
         if self.cumulative:
             loc = loc.cumsum(dim=-2)
-        return torch.cat([loc, self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
+        out = torch.cat([loc, self.yaw(x).view(shape), self.vel(x).view(shape)], dim=-1)
+        if self.knots:
+            out = torch.einsum("fk,...kc->...fc", self.basis, out)
+        return out
 
 
 def along_reference(
@@ -162,6 +199,7 @@ class PlanningDecoder(nn.Module):
         dropout: float,
         cumulative: bool = False,
         along_reference_lines: bool = False,
+        knots: int = 0,
     ) -> None:
         super().__init__()
         self.num_modes = num_modes
@@ -174,7 +212,7 @@ class PlanningDecoder(nn.Module):
         self.layers = nn.ModuleList([DecoderLayer(dim, num_heads, dropout) for _ in range(depth)])
         self.norm = nn.LayerNorm(dim)
         self.cat_x = nn.Linear(2 * dim, dim)
-        self.trajectory_head = TrajectoryHead(dim, future_steps, cumulative)
+        self.trajectory_head = TrajectoryHead(dim, future_steps, cumulative, knots)
         self.score_head = mlp([dim, dim, 1])
 
     def forward(
@@ -227,9 +265,9 @@ class AgentPredictionHead(nn.Module):
     """Agent futures ``(B, N, F, 6)`` = [x, y, cos, sin, vx, vy] relative to each agent's current position,
     from the encoded agent tokens ``(B, N, dim)``."""
 
-    def __init__(self, dim: int, future_steps: int, cumulative: bool = False) -> None:
+    def __init__(self, dim: int, future_steps: int, cumulative: bool = False, knots: int = 0) -> None:
         super().__init__()
-        self.head = TrajectoryHead(dim, future_steps, cumulative)
+        self.head = TrajectoryHead(dim, future_steps, cumulative, knots)
 
     def forward(self, agent_tokens: torch.Tensor) -> torch.Tensor:
         return self.head(agent_tokens)

@@ -23,7 +23,9 @@ class PlutoConfig:
     Both False = PLUTO's direct ego-frame regression. ``speed_prior`` (with ``cumulative_positions``): each
     planned step's longitudinal displacement is the ego's current speed x ``step_seconds`` plus the head's output, so
     a zero output drives on at the current speed and the head learns the change (the speed is read from the
-    ``ego_state`` input itself, never dropped by the state dropout)."""
+    ``ego_state`` input itself, never dropped by the state dropout). ``trajectory_knots`` (0 = an output per step,
+    PLUTO's): the trajectory heads give that many knots per channel and every step lies on their natural cubic
+    spline (:class:`~planners.pluto.decoder.TrajectoryHead`)."""
 
     dim: int = 128
     num_heads: int = 4
@@ -42,6 +44,7 @@ class PlutoConfig:
     plan_along_reference: bool = False
     speed_prior: bool = False
     step_seconds: float = 0.1
+    trajectory_knots: int = 0
 
     def __post_init__(self) -> None:
         if self.dim % self.num_heads:
@@ -50,6 +53,8 @@ class PlutoConfig:
             raise ValueError(f"invalid PlutoConfig {self}")
         if self.speed_prior and not self.cumulative_positions:
             raise ValueError("speed_prior needs cumulative_positions (the prior is a per-step displacement)")
+        if self.trajectory_knots and not 2 <= self.trajectory_knots <= self.future_steps:
+            raise ValueError(f"trajectory_knots must be 0 or in [2, future_steps], got {self.trajectory_knots}")
         if self.step_seconds <= 0:
             raise ValueError(f"step_seconds must be > 0, got {self.step_seconds}")
         for name in ("state_dropout", "dropout", "drop_path"):
@@ -175,7 +180,9 @@ class PlutoNet(nn.Module):
             [TransformerEncoderLayer(d, config.num_heads, rate, config.dropout) for rate in rates]
         )
         self.encoder_norm = nn.LayerNorm(d)
-        self.prediction_head = AgentPredictionHead(d, config.future_steps, config.cumulative_positions)
+        self.prediction_head = AgentPredictionHead(
+            d, config.future_steps, config.cumulative_positions, config.trajectory_knots
+        )
         self.decoder = PlanningDecoder(
             d,
             config.num_heads,
@@ -186,6 +193,7 @@ class PlutoNet(nn.Module):
             config.dropout,
             config.cumulative_positions,
             config.plan_along_reference,
+            config.trajectory_knots,
         )
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)

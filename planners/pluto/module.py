@@ -78,13 +78,16 @@ class PlutoModule(L.LightningModule):
         collision_weight: weight of the drivable-area (ESDF) auxiliary loss on the WTA trajectory (PLUTO: 1);
             > 0 needs batches with a cost map (``data.cost_map_size > 0``), 0 switches it off.
         contrastive_temperature: InfoNCE temperature.
-        contrastive_negatives: ``in_batch`` (default: every positive and valid negative of the batch competes
-            with the anchor's positive) or ``pluto`` (the anchor's own negative only, PLUTO's triplet InfoNCE,
-            which collapses to ln 2 at this budget: docs/planner.md).
+        contrastive_negatives: ``pluto`` (default: the anchor's own negative only, PLUTO's triplet InfoNCE; it
+            collapses to ln 2 at this budget but leaves the planner intact) or ``in_batch`` (every positive and
+            valid negative of the batch competes with the anchor's positive; measured to wreck closed-loop driving
+            at 1K, CLS-NR 1.3 against 54.0: docs/planner.md).
         state_dropout: probability of masking each of the ego's (v, a, steering) tokens in training; None = the
             preset's (0.75 in every preset, PLUTO's).
         speed_prior: plan each step's longitudinal displacement as the ego's speed x ``dt`` plus the head's output
             (``PlutoConfig.speed_prior``; cumulative-position presets only); None = the preset's.
+        trajectory_knots: spline knots per trajectory channel (``PlutoConfig.trajectory_knots``; 0 = an output
+            per step); None = the preset's.
         top_k: candidates for minADE/minFDE/miss rate.
         miss_threshold: miss-rate FDE threshold (m).
         closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out: the closed-loop
@@ -115,9 +118,10 @@ class PlutoModule(L.LightningModule):
         contrastive_weight: float = 1.0,
         collision_weight: float = 1.0,
         contrastive_temperature: float = 0.1,
-        contrastive_negatives: Literal["in_batch", "pluto"] = "in_batch",
+        contrastive_negatives: Literal["in_batch", "pluto"] = "pluto",
         state_dropout: float | None = None,
         speed_prior: bool | None = None,
+        trajectory_knots: int | None = None,
         top_k: int = 6,
         miss_threshold: float = 2.0,
         closed_loop_horizon_s: float = 15.0,
@@ -148,6 +152,8 @@ class PlutoModule(L.LightningModule):
         overrides: dict[str, Any] = {} if state_dropout is None else {"state_dropout": state_dropout}
         if speed_prior is not None:
             overrides["speed_prior"] = speed_prior
+        if trajectory_knots is not None:
+            overrides["trajectory_knots"] = trajectory_knots
         self.net = net or PlutoNet(
             preset_config(
                 preset,

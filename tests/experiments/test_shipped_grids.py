@@ -107,7 +107,7 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
     assert off == {
         "pure_learning": {"post_processing"},
         "no_cil": {"contrastive"},
-        "pluto_negatives": {"contrastive_negatives"},
+        "in_batch_negatives": {"contrastive_negatives"},
         "no_state_dropout": {"state_dropout"},
         "no_collision_loss": {"collision_weight"},
         "successor_ref_lines": {"ref_line_mode"},
