@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from planners.collate import collate
 from planners.datamodule import DrivingDataModule
 from planners.metrics.open_loop import top_k_displacements
-from planners.pluto.decoder import TrajectoryHead, along_reference
+from planners.pluto.decoder import TrajectoryHead, along_reference, knot_steps, spline_basis
 from planners.pluto.losses import assign_labels
 from planners.pluto.model import PRESETS, PlutoNet, preset_config
 from planners.pluto.module import PlutoModule
@@ -118,6 +118,45 @@ def test_speed_prior_plans_follow_the_line_at_the_ego_speed(procedural_batches) 
     torch.testing.assert_close(
         start[lines], (speed * config.step_seconds)[:, None, None].expand_as(start)[lines], atol=1e-3, rtol=0
     )
+
+
+@pytest.mark.parametrize("knots", [2, 5, 16, 80])
+def test_spline_basis_interpolates_and_reproduces_lines(knots: int) -> None:
+    """A natural cubic spline passes through its knots and reproduces any straight line exactly, so the basis
+    rows sum to 1 and ``basis @ (a + b t_k) = a + b t`` at every step ``t``."""
+    basis = spline_basis(80, knots).double()
+    steps = torch.arange(1, 81, dtype=torch.float64)
+    times = torch.as_tensor(knot_steps(80, knots))
+    torch.testing.assert_close(basis.sum(1), torch.ones(80, dtype=torch.float64), atol=1e-6, rtol=0)
+    torch.testing.assert_close(basis @ (3.0 - 0.25 * times), 3.0 - 0.25 * steps, atol=1e-5, rtol=0)
+    integer = torch.isclose(times, times.round())  # knots that fall on a step are hit exactly
+    torch.testing.assert_close(
+        basis[times[integer].long() - 1][:, integer], torch.eye(int(integer.sum())).double(), atol=1e-6, rtol=0
+    )
+    with pytest.raises(ValueError, match="knots"):
+        spline_basis(80, 1)
+
+
+def test_knot_head_with_the_speed_prior_drives_on_at_the_current_speed_and_cannot_zigzag() -> None:
+    """Zero location outputs with knots: step t at (v dt t, 0), the constant-speed line, exactly. Random outputs:
+    every channel lies on a spline of 15 cubic pieces, whose derivative (a quadratic per piece) changes sign at most
+    twice per piece, so the step-to-step differences flip sign at most 30 times; a free per-step head flips far
+    more often (zig-zag)."""
+    torch.manual_seed(0)
+    head = TrajectoryHead(8, 80, cumulative=True, knots=16)
+    torch.nn.init.zeros_(head.loc[-1].weight)
+    torch.nn.init.zeros_(head.loc[-1].bias)
+    out = head(torch.randn(2, 8), torch.tensor([1.0, 0.5]))
+    steps = torch.arange(1, 81, dtype=torch.float32)
+    torch.testing.assert_close(out[..., 0], torch.stack([steps, 0.5 * steps]), atol=1e-4, rtol=0)
+    torch.testing.assert_close(out[..., 1], torch.zeros(2, 80), atol=1e-6, rtol=0)
+    free, knotted = TrajectoryHead(8, 80), TrajectoryHead(8, 80, knots=16)
+    x = torch.randn(64, 8)
+    with torch.no_grad():
+        flips = [
+            torch.diff(torch.sign(torch.diff(h(x)[..., 1], dim=-1)), dim=-1).ne(0).sum(-1) for h in (free, knotted)
+        ]
+    assert flips[1].max() <= 2 * 15 and flips[0].float().mean() > 3 * flips[1].float().mean()
 
 
 def test_assign_labels_two_lines_hand_case() -> None:
