@@ -167,7 +167,11 @@ def footprint_circles(
 
 
 def collision_loss(
-    trajectory: torch.Tensor, cost_map: torch.Tensor, resolution: torch.Tensor, sample_valid: torch.Tensor
+    trajectory: torch.Tensor,
+    cost_map: torch.Tensor,
+    resolution: torch.Tensor,
+    sample_valid: torch.Tensor,
+    heading_gradient: bool = False,
 ) -> torch.Tensor:
     """PLUTO's drivable-area (ESDF) auxiliary loss on the WTA trajectory (spec §3 ``L_collision``).
 
@@ -177,6 +181,13 @@ def collision_loss(
             ``((j - (C-1)/2) res, (i - (C-1)/2) res)`` (:mod:`planners.features.cost_map`).
         resolution: ``(B,)`` m per pixel.
         sample_valid: ``(B,)`` bool; samples whose ego box centre is off the drivable area are skipped as well.
+        heading_gradient: let the loss reach the heading outputs through ``atan2(sin, cos)`` (False: the circles
+            follow the predicted heading, but only the positions receive the gradient). ``atan2``'s gradient grows
+            as ``1 / |(cos, sin)|``: at initialisation, where the heading outputs are near 0, it spikes on a few
+            output units, and Adam's second-moment estimate (memory ~1,000 steps) then all but freezes those units
+            for a short training: measured at 1K scenes (348 steps), every plan's heading flipped at the same one
+            or two steps (cos -0.7 against a target of +1) and the closed loop left the road. PLUTO back-propagates
+            through the heading (``True``).
 
     Returns:
         ``sum(relu(radius - sdf)) / (#positive costs + 1e-6)`` over the 3 footprint circles of every step, the SDF
@@ -186,7 +197,8 @@ def collision_loss(
     b, f, _ = trajectory.shape
     offsets, radius = footprint_circles()
     offset = torch.as_tensor(offsets, dtype=trajectory.dtype, device=trajectory.device)  # (3,)
-    yaw = torch.atan2(trajectory[..., 3], trajectory[..., 2])
+    heading = trajectory[..., 2:4] if heading_gradient else trajectory[..., 2:4].detach()
+    yaw = torch.atan2(heading[..., 1], heading[..., 0])
     direction = torch.stack([yaw.cos(), yaw.sin()], dim=-1)  # (B, F, 2)
     centres = trajectory[..., None, :2] + offset[:, None] * direction[..., None, :]  # (B, F, 3, 2)
     half = (cost_map.shape[-1] - 1) / 2.0 * resolution.to(trajectory.dtype)  # (B,) m, first/last pixel centre

@@ -177,3 +177,26 @@ def test_datamodule_cost_maps_train_with_the_collision_loss() -> None:
     assert torch.isfinite(trainer.callback_metrics["train/collision_loss"])
     batch = next(iter(DataLoader(dm.datasets["train"], batch_size=2, collate_fn=collate)))
     assert batch.cost_map.shape == (2, 64, 64)
+
+
+def test_collision_loss_reaches_the_heading_only_when_asked(lane_map) -> None:
+    """Heading ~17 deg to the left, 1 m left of the centre: every circle near the left edge (positive costs that
+    move with the heading and the position): by
+    default only the positions get a gradient; ``heading_gradient=True`` also reaches (cos, sin), and its size grows
+    as 1 / |(cos, sin)| (the atan2 singularity that froze heading units at initialisation)."""
+    cost_map, res = lane_map
+    valid = torch.tensor([True])
+    grads = {}
+    for scale in (1.0, 0.01):
+        for through in (False, True):
+            traj = _trajectory(torch.full((5,), 5.0), torch.full((5,), 1.0), 1.0 * scale, 0.3 * scale)
+            traj.requires_grad_(True)
+            collision_loss(traj, cost_map, res, valid, heading_gradient=through).backward()
+            grads[scale, through] = traj.grad
+    for scale in (1.0, 0.01):
+        assert grads[scale, False][..., 2:4].abs().max() == 0.0
+        assert grads[scale, False][..., 1].abs().max() > 0.0
+        assert grads[scale, True][..., 2:4].abs().max() > 0.0
+        torch.testing.assert_close(grads[scale, False][..., :2], grads[scale, True][..., :2])
+    ratio = grads[0.01, True][..., 2:4].abs().max() / grads[1.0, True][..., 2:4].abs().max()
+    assert ratio == pytest.approx(100.0, rel=1e-3)
