@@ -2,7 +2,9 @@
 # augmentation) with PLUTO's setup at 1K / 3K / 10K, 3 seeds, against the old setup, and one ablation per change
 # at 1K, each switching one change off. Closed loop on the Table I hard split with post-processing (the default);
 # the pure-learning planner is the `pure_learning` variant. Open loop reports top-1 ADE / FDE beside minADE.
-# The primary comparison (declared before running): `baseline` CLS-NR at 1K < 3K < 10K (seed means).
+# The primary comparison (declared before running): `baseline` CLS-NR at 1K < 3K < 10K (seed means); every
+# other variant is exploratory. Resumable across sessions: finished cells are archived in docs/results/planner/
+#   surround-aug experiment examples/experiments/planner.yaml --out runs/planner --jobs 2 --reuse docs/results/planner
 #   surround-aug experiment examples/experiments/planner.yaml --out runs/planner --jobs 2
 #   surround-aug report runs/planner
 name: planner
@@ -30,3 +32,6 @@ variants:
 - {name: no_collision_loss, collision_weight: 0.0, cost_map_size: 0, only: {size: [1000]}}
 - {name: successor_ref_lines, ref_line_mode: successors, only: {size: [1000]}}
 - {name: no_red_light_cut, mask_red_light_future: false, only: {size: [1000]}}
+# exploratory (not PLUTO, options of the cpu preset; docs/planner.md "Comfort"): spline plans, a speed prior
+- {name: spline_knots, trajectory_knots: 16, only: {size: [1000]}}
+- {name: speed_prior, speed_prior: true, only: {size: [1000]}}

@@ -112,6 +112,8 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
         "no_collision_loss": {"collision_weight"},
         "successor_ref_lines": {"ref_line_mode"},
         "no_red_light_cut": {"mask_red_light_future"},
+        "spline_knots": {"trajectory_knots"},
+        "speed_prior": {"speed_prior"},
     }
 
 
