@@ -103,6 +103,7 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     from planners.datamodule import DrivingDataModule
     from planners.pluto.module import PlutoModule
 
+    code = code_version()  # at the start: a commit made while the cell runs is not the code that ran
     threads = int(os.environ.get("SURROUND_AUG_THREADS", "1"))
     torch.set_num_threads(threads)
     cell_dir = Path(cell_dir)
@@ -145,7 +146,7 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         "open_loop": best_validation(cell_dir),
         "timing": {"fit_s": fit_s, "test_s": test_s, "total_s": fit_s + test_s},
         "hardware": hardware(),
-        "code": code_version(),
+        "code": code,
     }
     (cell_dir / "result.json").write_text(json.dumps(result, indent=1, default=str))
     return result
