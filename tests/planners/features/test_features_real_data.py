@@ -52,12 +52,16 @@ def samples(shared_data):
     return out
 
 
-def check_invariants(f, config):
+def check_invariants(f, config, reframed: bool = False):
+    """A featurized sample's invariants. ``reframed`` (a CIL positive: the anchor's features seen from the perturbed
+    pose) keeps the anchor's agent order and polygons, so "nearest first" and "every polygon has a valid point"
+    (a polygon may leave the map square with the shift) are the anchor's, not its own."""
     assert (f.ego_state[:3] == 0).all() and np.isfinite(f.ego_state).all()
     assert f.num_agents <= config.max_agents and f.agent_valid.all()
-    dist = np.linalg.norm(f.agent_position, axis=-1)
-    assert (np.diff(dist) >= -1e-4).all(), "agents nearest first"
-    assert f.map_valid.any(-1).all(), "every polygon has a valid point"
+    if not reframed:
+        dist = np.linalg.norm(f.agent_position, axis=-1)
+        assert (np.diff(dist) >= -1e-4).all(), "agents nearest first"
+        assert f.map_valid.any(-1).all(), "every polygon has a valid point"
     assert (np.abs(f.map_point_position[:, 0][f.map_valid]) < config.map_radius).all()
     assert f.num_reference_lines >= 1
     first = f.reference_position[:, 0]
@@ -88,7 +92,9 @@ def test_real_samples_contrastive_items(samples):
         for i, s in enumerate(samples[:6])
     ]
     for it in items:
-        check_invariants(it.positive, featurizer.config)
+        check_invariants(it.anchor, featurizer.config)
+        check_invariants(it.positive, featurizer.config, reframed=True)
+        assert it.positive.num_polygons == it.anchor.num_polygons and it.positive.num_agents <= it.anchor.num_agents
         if it.negative_valid:
             check_invariants(it.negative, featurizer.config)
     batch = collate_contrastive(items)
