@@ -69,6 +69,16 @@ def _by_seed(members: list[dict[str, Any]], value: Callable[[dict[str, Any]], An
     return {m["axes"].get("seed", 0): v for m in members if (v := value(m)) is not None}
 
 
+def inference_of(cell: dict[str, Any]) -> str:
+    """Which inference a learned planner's closed-loop cell drove: ``post-processing`` (PLUTO's) or ``pure
+    learning`` (the argmax candidate), as its closed-loop summary records it; a cell from before the summary
+    recorded it drove the argmax unless its settings asked for post-processing."""
+    recorded = (cell.get("closed_loop") or {}).get("inference")
+    if recorded:
+        return str(recorded)
+    return "post-processing" if (cell.get("params") or {}).get("post_processing") else "pure learning"
+
+
 def summarize(
     cells: list[dict[str, Any]],
     baseline: str = "baseline",
@@ -88,6 +98,7 @@ def summarize(
     for (variant, axes), members in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0] != baseline, kv[0][0])):
         row: dict[str, Any] = {"variant": variant, **dict(axes), "seeds": len(members)}
         params = members[0].get("params", {})
+        row["inference"] = inference_of(members[0])
         if params.get("augment"):
             # "inf" as a string: summary.json stays strict JSON (no Infinity literal).
             row["settings"] = {
@@ -144,6 +155,7 @@ _NON_AXIS_KEYS = (
     set(TABLE_COLUMNS)
     | {f"{k}_std" for k in TABLE_COLUMNS}
     | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings", "delta_by_seed"}
+    | {"inference"}
     | {"open_loop"}
 )
 
@@ -156,11 +168,11 @@ def _axis_keys(rows: list[dict[str, Any]]) -> list[str]:
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """Rows as a Markdown table in the paper's Table I columns (x100), with the Δ-score CI and each seed's Δ."""
     axis_keys = _axis_keys(rows)
-    head = axis_keys + ["variant", "seeds"] + list(TABLE_COLUMNS.values())
+    head = axis_keys + ["variant", "inference", "seeds"] + list(TABLE_COLUMNS.values())
     head += ["Δ score (95 % CI)", "Δ per seed", "wall (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], str(r["seeds"])]
+        cells = [str(r.get(k, "")) for k in axis_keys] + [r["variant"], r.get("inference", ""), str(r["seeds"])]
         cells += [f"{r[k]:.2f} ± {r[f'{k}_std']:.2f}" for k in TABLE_COLUMNS]
         if "delta" in r:
             cells.append(f"{r['delta']:+.2f} [{r['delta_low']:+.2f}, {r['delta_high']:+.2f}] {r['verdict']}")

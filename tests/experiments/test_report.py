@@ -6,7 +6,7 @@ import pytest
 from planners.experiments.report import build_report, load_cells, summarize
 
 
-def _write_cell(root: Path, variant: str, size: int, seed: int, scores: dict[str, float]):
+def _write_cell(root: Path, variant: str, size: int, seed: int, scores: dict[str, float], **extra):
     cell_id = f"{variant}__size{size}__seed{seed}"
     d = root / "cells" / cell_id
     d.mkdir(parents=True)
@@ -21,6 +21,7 @@ def _write_cell(root: Path, variant: str, size: int, seed: int, scores: dict[str
                 "summary": summary,
                 "timing": {"total_s": 10.0},
                 "hardware": {"cpu": "test"},
+                **extra,
             }
         )
     )
@@ -48,7 +49,7 @@ def test_build_report_writes_markdown_and_figure(tmp_path: Path):
         _write_cell(tmp_path, "baseline", size, 0, {"a": 0.5, "b": 0.6})
         _write_cell(tmp_path, "aug", size, 0, {"a": 0.6, "b": 0.6})
     md = build_report(tmp_path).read_text()
-    assert "| size | variant | seeds | Score |" in md
+    assert "| size | variant | inference | seeds | Score |" in md
     assert "+5.00" in md and "| +5.0 |" in md  # the CI, then the one seed's Δ
     assert (tmp_path / "score_vs_size.png").is_file() and (tmp_path / "score_by_variant.png").is_file()
 
@@ -206,3 +207,20 @@ def test_top1_errors_are_reported_beside_min_ade_where_logged(tmp_path):
     assert (
         "| 100 | baseline | 2 | 2.500 ± 0.707 | 5.000 ± 1.414 | 1.500 ± 0.707 | 3.000 ± 1.414 | 0.500 ± 0.000 |" in md
     )
+
+
+def test_every_row_says_which_inference_it_drove(tmp_path: Path):
+    """Recorded in the closed-loop summary; an older cell drove the argmax unless its settings asked otherwise."""
+    _write_cell(tmp_path, "baseline", 100, 0, {"a": 0.5}, closed_loop={"inference": "post-processing"})
+    _write_cell(tmp_path, "pure", 100, 0, {"a": 0.4}, closed_loop={"inference": "pure learning"})
+    _write_cell(tmp_path, "old", 100, 0, {"a": 0.3})
+    _write_cell(tmp_path, "asked", 100, 0, {"a": 0.3}, params={"post_processing": True})
+    rows = {r["variant"]: r["inference"] for r in summarize(load_cells(tmp_path))}
+    assert rows == {
+        "baseline": "post-processing",
+        "pure": "pure learning",
+        "old": "pure learning",
+        "asked": "post-processing",
+    }
+    md = build_report(tmp_path).read_text()
+    assert "| 100 | pure | pure learning | 1 |" in md
