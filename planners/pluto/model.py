@@ -25,7 +25,9 @@ class PlutoConfig:
     a zero output drives on at the current speed and the head learns the change (the speed is read from the
     ``ego_state`` input itself, never dropped by the state dropout). ``trajectory_knots`` (0 = an output per step,
     PLUTO's): the trajectory heads give that many knots per channel and every step lies on their natural cubic
-    spline (:class:`~planners.pluto.decoder.TrajectoryHead`)."""
+    spline (:class:`~planners.pluto.decoder.TrajectoryHead`). ``zero_init_heads``: the last layer of every trajectory
+    head (planning and prediction; location, heading and velocity) starts at zero, so every planned step starts
+    equal and learns from the same smooth targets instead of first undoing a random per-step output."""
 
     dim: int = 128
     num_heads: int = 4
@@ -45,6 +47,7 @@ class PlutoConfig:
     speed_prior: bool = False
     step_seconds: float = 0.1
     trajectory_knots: int = 0
+    zero_init_heads: bool = False
 
     def __post_init__(self) -> None:
         if self.dim % self.num_heads:
@@ -197,6 +200,11 @@ class PlutoNet(nn.Module):
         )
         self.hidden_proj = mlp([d, d, d], norm=False)
         self.apply(init_weights)
+        if config.zero_init_heads:
+            for head in (self.decoder.trajectory_head, self.prediction_head.head):
+                for branch in (head.loc, head.yaw, head.vel):
+                    nn.init.zeros_(branch[-1].weight)
+                    nn.init.zeros_(branch[-1].bias)
 
     def forward(
         self, batch: PlutoInputs, num_decoded: int | None = None, map_rows: torch.Tensor | None = None

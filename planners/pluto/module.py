@@ -88,6 +88,8 @@ class PlutoModule(L.LightningModule):
             (``PlutoConfig.speed_prior``; cumulative-position presets only); None = the preset's.
         trajectory_knots: spline knots per trajectory channel (``PlutoConfig.trajectory_knots``; 0 = an output
             per step); None = the preset's.
+        zero_init_heads: start the trajectory heads' last layers at zero (``PlutoConfig.zero_init_heads``); None =
+            the preset's.
         top_k: candidates for minADE/minFDE/miss rate.
         miss_threshold: miss-rate FDE threshold (m).
         closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out: the closed-loop
@@ -122,6 +124,7 @@ class PlutoModule(L.LightningModule):
         state_dropout: float | None = None,
         speed_prior: bool | None = None,
         trajectory_knots: int | None = None,
+        zero_init_heads: bool | None = None,
         top_k: int = 6,
         miss_threshold: float = 2.0,
         closed_loop_horizon_s: float = 15.0,
@@ -154,6 +157,8 @@ class PlutoModule(L.LightningModule):
             overrides["speed_prior"] = speed_prior
         if trajectory_knots is not None:
             overrides["trajectory_knots"] = trajectory_knots
+        if zero_init_heads is not None:
+            overrides["zero_init_heads"] = zero_init_heads
         self.net = net or PlutoNet(
             preset_config(
                 preset,
