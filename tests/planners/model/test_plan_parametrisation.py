@@ -159,6 +159,26 @@ def test_knot_head_with_the_speed_prior_drives_on_at_the_current_speed_and_canno
     assert flips[1].max() <= 2 * 15 and flips[0].float().mean() > 3 * flips[1].float().mean()
 
 
+def test_zero_init_heads_start_every_candidate_at_its_line_start(procedural_batches) -> None:
+    """``zero_init_heads``: at initialisation every (line, mode) candidate of the Frenet plan sits at its line's first
+    point at every step (arc 0, offset 0: all steps equal, nothing random per step), heading along the line's first
+    segment; every agent forecast is its current pose (zero displacement). Without it the per-step outputs differ."""
+    batch = procedural_batches
+    lines = batch.reference_mask
+    for zero in (True, False):
+        torch.manual_seed(0)
+        net = PlutoNet(preset_config("cpu", zero_init_heads=zero)).eval()
+        with torch.no_grad():
+            out = net(batch)
+        xy = out.trajectory[..., :2]  # (B, R, K, F, 2)
+        start = batch.reference_position[:, :, None, None, 0].expand_as(xy)
+        if zero:
+            torch.testing.assert_close(xy[lines], start[lines], atol=1e-5, rtol=0)
+            torch.testing.assert_close(out.prediction, torch.zeros_like(out.prediction))
+        else:
+            assert (xy[lines] - start[lines]).abs().max() > 0.1
+
+
 def test_assign_labels_two_lines_hand_case() -> None:
     """GT 8 s endpoint at (arc 45, lateral 3.4) on line 0 and (45, 0.1) on line 1; bins of 20 m -> line 1, mode 2."""
     projection = torch.zeros(1, 2, 8, 2)
