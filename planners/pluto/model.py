@@ -91,6 +91,7 @@ PRESETS: dict[str, PlutoConfig] = {
         dropout=0.0,
         cumulative_positions=True,
         plan_along_reference=True,
+        zero_init_heads=True,
     ),
 }
 

@@ -112,6 +112,7 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
         "no_collision_loss": {"collision_weight"},
         "successor_ref_lines": {"ref_line_mode"},
         "no_red_light_cut": {"mask_red_light_future"},
+        "random_init_heads": {"zero_init_heads"},
         "spline_knots": {"trajectory_knots"},
         "speed_prior": {"speed_prior"},
     }

@@ -193,7 +193,9 @@ def test_assign_labels_two_lines_hand_case() -> None:
 def test_cpu_preset_parametrisation() -> None:
     cpu, pluto = PRESETS["cpu"], PRESETS["pluto"]
     assert cpu.cumulative_positions and cpu.plan_along_reference and cpu.state_dropout == 0.75
+    assert cpu.zero_init_heads and not cpu.speed_prior and cpu.trajectory_knots == 0
     assert not pluto.cumulative_positions and not pluto.plan_along_reference and pluto.state_dropout == 0.75
+    assert not pluto.zero_init_heads
 
 
 @pytest.fixture(scope="module")
