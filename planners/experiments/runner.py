@@ -10,7 +10,8 @@ Layout of an experiment folder::
     DIR/cells/<cell_id>/log.txt   the cell process's output
 
 An unfinished cell (no ``result.json``) is rerun from an empty folder: whatever an interrupted run
-left there is removed first.
+left there is removed first. So is a finished cell whose ``cell.json`` holds other training settings than the grid
+now gives that cell id (the grid changed): it is never reported as finished.
 
 A cell that another experiment folder already ran with the same training settings and the same
 test set (``reuse=``) is copied instead of rerun; its ``result.json`` names the source in
@@ -164,6 +165,17 @@ def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
     (cell_dir / RESULT_FILE).write_text(json.dumps(result, indent=1))  # last: marks the cell finished
 
 
+def has_other_settings(cell_dir: Path, cell: Cell) -> bool:
+    """Whether a finished cell in ``cell_dir`` ran with other training settings than ``cell`` (its ``cell.json``
+    differs: the grid changed under the same cell id), so it must run again; a cell without ``cell.json`` counts
+    as matching."""
+    try:
+        stored = json.loads((Path(cell_dir) / "cell.json").read_text())["params"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+    return training_settings(stored) != training_settings(cell.params)
+
+
 def default_command(cell_json: Path, cell_dir: Path) -> list[str]:
     return [sys.executable, "-m", "planners.experiments.cell", str(cell_json), str(cell_dir)]
 
@@ -201,7 +213,7 @@ def run_grid(
     todo = []
     for cell in cells:
         cell_dir = out / "cells" / cell.cell_id
-        if is_done(cell_dir):
+        if is_done(cell_dir) and not has_other_settings(cell_dir, cell):
             status[cell.cell_id] = "skipped"
         elif (source := catalogue.get(training_settings(cell.params))) is not None:
             copy_reused(source, cell, cell_dir)

@@ -209,3 +209,14 @@ def test_a_corrupt_cell_file_in_a_reuse_folder_is_named(tmp_path: Path):
     (bad / "cell.json").write_text("{truncated")
     with pytest.raises(ValueError, match=r"x__seed0/cell.json: not a cell file"):
         reusable_cells([source], folder_test_set_fingerprint(source))
+
+
+def test_a_finished_cell_of_a_changed_grid_runs_again(tmp_path: Path):
+    """Same cell id, other settings (a default changed in the grid): the old result is not the new cell's."""
+    run_grid(expand_grid(SPEC), tmp_path, jobs=1, command=_fake_command(set()))
+    changed = {**SPEC, "defaults": {"preset": "cpu", "zero_init_heads": True}}
+    status = run_grid(expand_grid(changed), tmp_path, jobs=1, command=_fake_command(set()))
+    assert set(status.values()) == {"done"}
+    stored = json.loads((tmp_path / "cells/baseline__size10__seed0/cell.json").read_text())["params"]
+    assert stored["zero_init_heads"] is True
+    assert set(run_grid(expand_grid(changed), tmp_path, jobs=1, command=_fake_command(set())).values()) == {"skipped"}
