@@ -280,8 +280,9 @@ class ContrastiveAugmenter:
         self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
     ) -> tuple[Sample, Sample | None, str | None]:
         """As :meth:`__call__`, plus the kind of the negative (one of :data:`NEGATIVE_KINDS`, None without one)."""
-        view, negative, kind = self.draw(sample, rng, lines)
-        return apply_positive(ego_centred(sample), view), negative, kind
+        centred = ego_centred(sample)
+        view, negative, kind = self.draw(centred, rng, lines if centred is sample else None)
+        return apply_positive(centred, view), negative, kind
 
     def draw(
         self, sample: Sample, rng: np.random.Generator, lines: ReferenceLines | None = None
@@ -336,12 +337,6 @@ class ContrastiveAugmenter:
             count = int(len(candidates) * rng.uniform(*cfg.drop_fraction))
             drop[rng.choice(candidates, size=count, replace=False)] = True
         return PositiveView(np.asarray(noise[:3], np.float64), dv, drop)
-
-    def positive(
-        self, sample: Sample, rng: np.random.Generator, interacting: np.ndarray, leading: np.ndarray
-    ) -> Sample:
-        """The behaviour-preserving positive of an ego-centred ``sample``, re-centred on the perturbed pose."""
-        return apply_positive(sample, self.positive_view(sample, rng, interacting, leading))
 
     # ----------------------------------------------------------------------------------------- negative
     def red_lanes(self, sample: Sample, path: EgoPath, lead_arc: np.ndarray) -> np.ndarray:
