@@ -5,6 +5,12 @@ routes each key to the DataModule, the LightningModule or the Trainer by their t
 signatures (an unknown key is an error, never ignored), fits with the best-validation
 checkpoint, runs ``trainer.test`` (the batched closed-loop simulator) from it, and writes
 ``result.json`` last, so a cell without it is unfinished and runs again on resume.
+
+A cell that drives with PLUTO's post-processing also drives the same checkpoint with pure learning (the argmax
+candidate): ``closed_loop_pure_learning`` in ``result.json``, its per-scenario scores in
+``scenarios_pure_learning.csv``. Both inferences come from one training run, so their difference is paired by
+seed and scenario. ``python -m planners.experiments.cell --pure-learning CELL_DIR`` adds them to a finished cell
+that predates this (the code that ran it is recorded in that record's ``code``).
 """
 
 from __future__ import annotations
@@ -134,6 +140,9 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     table = json.loads((cell_dir / "closed_loop" / "summary.json").read_text())
     shutil.copyfile(cell_dir / "closed_loop" / "scenarios.csv", cell_dir / "scenarios.csv")
     summary = {key.lower(): float(value) / 100.0 for key, value in table["table"].items()}
+    pure = None
+    if module.hparams.post_processing and best:
+        pure = pure_learning_test(cell_dir, best, datamodule, code, trainer_kw)
     result = {
         "cell_id": cell["cell_id"],
         "variant": cell["variant"],
@@ -148,14 +157,86 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         "hardware": hardware(),
         "code": code,
     }
+    if pure is not None:
+        result["closed_loop_pure_learning"] = pure
     (cell_dir / "result.json").write_text(json.dumps(result, indent=1, default=str))
+    return result
+
+
+def pure_learning_test(
+    cell_dir: Path, checkpoint: str, datamodule: Any, code: str, trainer_kw: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """The closed-loop test of ``checkpoint`` with pure-learning inference (``post_processing=False``), written to
+    ``CELL_DIR/closed_loop_pure_learning/`` and ``CELL_DIR/scenarios_pure_learning.csv``; returns its summary
+    (the closed-loop ``summary.json``) with ``summary`` (fractions, as a cell's), ``test_s`` and ``code``."""
+    import lightning as L
+
+    from planners.pluto.module import PlutoModule
+
+    out = Path(cell_dir) / "closed_loop_pure_learning"
+    module = PlutoModule.load_from_checkpoint(
+        checkpoint, map_location="cpu", post_processing=False, closed_loop_out=str(out)
+    )
+    keep = {k: v for k, v in (trainer_kw or {}).items() if k in ("accelerator", "precision", "devices")}
+    trainer = L.Trainer(
+        default_root_dir=cell_dir,
+        logger=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        **{"accelerator": "auto", "devices": 1, **keep},
+    )
+    start = time.perf_counter()
+    trainer.test(module, datamodule=datamodule)
+    table = json.loads((out / "summary.json").read_text())
+    shutil.copyfile(out / "scenarios.csv", Path(cell_dir) / "scenarios_pure_learning.csv")
+    table["summary"] = {key.lower(): float(value) / 100.0 for key, value in table["table"].items()}
+    table["test_s"] = time.perf_counter() - start
+    table["code"] = code
+    return table
+
+
+def add_pure_learning(cell_dir: Path) -> dict[str, Any]:
+    """Add the pure-learning closed-loop test to a finished post-processing cell (``result.json`` rewritten
+    atomically with ``closed_loop_pure_learning``); an error naming the file if the cell is unfinished, drove pure
+    learning already, or lost its checkpoint."""
+    import torch
+
+    from planners.datamodule import DrivingDataModule
+
+    cell_dir = Path(cell_dir)
+    path = cell_dir / "result.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no result.json (the cell has not finished)")
+    result = json.loads(path.read_text())
+    if not result.get("params", {}).get("post_processing", True):
+        raise ValueError(f"{path}: the cell already drives with pure learning (post_processing: false)")
+    checkpoint = Path(str(result.get("checkpoint", "")))
+    if not checkpoint.is_file():
+        raise FileNotFoundError(f"{path}: its checkpoint {checkpoint} is not there")
+    torch.set_num_threads(int(os.environ.get("SURROUND_AUG_THREADS", "1")))
+    data_kw, _, trainer_kw = route_params(result["params"])
+    datamodule = DrivingDataModule(**data_kw)
+    result["closed_loop_pure_learning"] = pure_learning_test(
+        cell_dir, str(checkpoint), datamodule, code_version(), trainer_kw
+    )
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=1, default=str))
+    os.replace(tmp, path)
     return result
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if len(argv) >= 2 and argv[0] == "--pure-learning":
+        for folder in argv[1:]:
+            add_pure_learning(Path(folder))
+        return 0
     if len(argv) != 2:
-        print("usage: python -m planners.experiments.cell CELL_JSON CELL_DIR", file=sys.stderr)
+        print(
+            "usage: python -m planners.experiments.cell CELL_JSON CELL_DIR\n"
+            "       python -m planners.experiments.cell --pure-learning CELL_DIR [CELL_DIR ...]",
+            file=sys.stderr,
+        )
         return 2
     cell = json.loads(Path(argv[0]).read_text())
     run_cell(cell, Path(argv[1]))

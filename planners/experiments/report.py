@@ -35,27 +35,62 @@ OPEN_LOOP_KEYS = {
     "val_miss_rate": "val miss rate",
 }
 #: Top-1 = the argmax candidate (what pure-learning inference drives); cells logged before it have no such key.
+#: Suffix of the variant name of a post-processing cell's second, pure-learning, closed-loop test.
+PURE_LEARNING = " (pure learning)"
+
+
+def _scenario_scores(path: Path) -> dict[str, float]:
+    """``scenario_id -> score`` of a per-scenario CSV (empty when the file is not there)."""
+    if not path.is_file():
+        return {}
+    with path.open() as fh:
+        return {row["scenario_id"]: float(row["score"]) for row in csv.DictReader(fh)}
+
+
+def pure_learning_cell(cell: dict[str, Any], folder: Path) -> dict[str, Any] | None:
+    """The pure-learning closed-loop test of a post-processing cell (``closed_loop_pure_learning``, same
+    checkpoint) as a cell of its own: variant ``<variant> (pure learning)``, its per-scenario scores from
+    ``scenarios_pure_learning.csv``, no open-loop record (the same as the cell's), ``derived_from`` the cell id;
+    None when the cell has no such test."""
+    pure = cell.get("closed_loop_pure_learning")
+    if not pure:
+        return None
+    derived = {
+        "cell_id": f"{cell['cell_id']}+pure_learning",
+        "variant": cell["variant"] + PURE_LEARNING,
+        "axes": cell["axes"],
+        "params": {**cell.get("params", {}), "post_processing": False},
+        "summary": pure["summary"],
+        "closed_loop": pure,
+        "timing": {"total_s": float(pure.get("test_s", 0.0))},
+        "hardware": cell.get("hardware", {}),
+        "code": pure.get("code"),
+        "open_loop": {},
+        "scenario_scores": _scenario_scores(folder / "scenarios_pure_learning.csv"),
+        "derived_from": cell["cell_id"],
+    }
+    if "reused_from" in cell:
+        derived["reused_from"] = cell["reused_from"]
+    return derived
 
 
 def load_cells(folder: Path) -> list[dict[str, Any]]:
     """Every finished cell's ``result.json`` plus its per-scenario scores (``scenario_id -> score``) and its
     ``open_loop`` validation record (from its training log, or the log of the cell it was reused from, when
     ``result.json`` predates that field; ``reused_from`` is read from the working directory, as the runner
-    wrote it; None when neither log is there)."""
+    wrote it; None when neither log is there); after each post-processing cell with a pure-learning test, that
+    test as a cell (:func:`pure_learning_cell`)."""
     cells = []
     for result in sorted(Path(folder).glob("cells/*/result.json")):
         data = json.loads(result.read_text())
-        scores: dict[str, float] = {}
-        csv_path = result.parent / "scenarios.csv"
-        if csv_path.is_file():
-            with csv_path.open() as fh:
-                for row in csv.DictReader(fh):
-                    scores[row["scenario_id"]] = float(row["score"])
-        data["scenario_scores"] = scores
+        data["scenario_scores"] = _scenario_scores(result.parent / "scenarios.csv")
         if data.get("open_loop") is None:  # cells run before result.json kept it: read their own log
             source = Path(data["reused_from"]) if "reused_from" in data else result.parent
             data["open_loop"] = best_validation(source)
         cells.append(data)
+        pure = pure_learning_cell(data, result.parent)
+        if pure is not None:
+            cells.append(pure)
     return cells
 
 
@@ -90,7 +125,11 @@ def summarize(
 
     ``baseline_at`` overrides axes of the baseline each row is paired with (same seed, same test
     scenarios), e.g. ``{"size": 10000}`` compares every size with the 10K baseline (the paper's "10 % of
-    the data" claim)."""
+    the data" claim).
+
+    A pure-learning row (``<variant> (pure learning)``, :func:`pure_learning_cell`) is paired with the baseline's
+    pure-learning row (the same inference), and the baseline's own with the baseline (what pure learning loses
+    against post-processing on the same checkpoints)."""
     groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
     for cell in cells:
         groups[_group_key(cell)].append(cell)
@@ -116,15 +155,20 @@ def summarize(
                 if all(key in o for o in logged)
             }
         base_axes = tuple(sorted({**dict(axes), **baseline_at}.items())) if baseline_at else axes
-        base = groups.get((baseline, base_axes))
-        if "open_loop" in row and base and base_axes == axes and variant != baseline:
+        reference = baseline
+        if variant.endswith(PURE_LEARNING) and variant != baseline + PURE_LEARNING:
+            reference = baseline + PURE_LEARNING
+        base = groups.get((reference, base_axes))
+        if "open_loop" in row and base and base_axes == axes and variant != reference:
             # Same axes, same seed: the same validation scenes, so the ADE difference is paired.
             base_ade = _by_seed(base, lambda m: (m.get("open_loop") or {}).get("val_min_ade"))
             own_ade = _by_seed(members, lambda m: (m.get("open_loop") or {}).get("val_min_ade"))
             row["open_loop"]["delta_min_ade_by_seed"] = [
                 own_ade[s] - base_ade[s] for s in sorted(own_ade) if s in base_ade
             ]
-        if (variant, axes) != (baseline, base_axes) and base:
+        if reference != baseline:
+            row["against"] = reference
+        if (variant, axes) != (reference, base_axes) and base:
             by_seed_v = _by_seed(members, lambda m: m["scenario_scores"] or None)
             by_seed_b = _by_seed(base, lambda m: m["scenario_scores"] or None)
             try:
@@ -155,7 +199,7 @@ _NON_AXIS_KEYS = (
     set(TABLE_COLUMNS)
     | {f"{k}_std" for k in TABLE_COLUMNS}
     | {"variant", "seeds", "wall_s", "delta", "delta_low", "delta_high", "verdict", "settings", "delta_by_seed"}
-    | {"inference"}
+    | {"inference", "against"}
     | {"open_loop"}
 )
 
@@ -335,7 +379,15 @@ def build_report(
     rows = summarize(cells, baseline, baseline_at=baseline_at)
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=float))
     at = "".join(f", {k} = {v}" for k, v in sorted((baseline_at or {}).items()))
-    parts = [f"# Report: {folder.name}", "", f"{len(cells)} finished cells; Δ against `{baseline}`{at}.", ""]
+    derived = [c for c in cells if "derived_from" in c]
+    cells = [c for c in cells if "derived_from" not in c]
+    head = f"{len(cells)} finished cells; Δ against `{baseline}`{at}."
+    if derived:
+        head += (
+            f" {len(derived)} of them also drove their checkpoint with pure learning (rows `<variant>{PURE_LEARNING}`"
+            f"; Δ against `{baseline}{PURE_LEARNING}`, and that row's against `{baseline}`)."
+        )
+    parts = [f"# Report: {folder.name}", "", head, ""]
     parts += [markdown_table(rows), ""]
     validation = open_loop_table(rows)
     if validation is not None:
@@ -352,6 +404,7 @@ def build_report(
     parts.append(f"![score by variant]({bars.name})")
     ran = [c for c in cells if "reused_from" not in c]
     total = sum(c.get("timing", {}).get("total_s", 0.0) for c in ran)
+    total += sum(c["timing"]["total_s"] for c in derived if "reused_from" not in c)
     hardware = cells[0].get("hardware", {})
     parts += ["", f"Total wall time of the {len(ran)} cells run here: {total / 3600:.2f} h on {hardware}."]
     if len(ran) < len(cells):

@@ -156,8 +156,8 @@ def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
     """Copy a finished cell's results into ``cell_dir`` under this grid's cell id, variant name and
     settings (the same training settings; this folder's test-set location)."""
     cell_dir.mkdir(parents=True, exist_ok=True)
-    if (source / "scenarios.csv").is_file():
-        shutil.copyfile(source / "scenarios.csv", cell_dir / "scenarios.csv")
+    for table in sorted(source.glob("scenarios*.csv")):  # scenarios.csv, scenarios_pure_learning.csv
+        shutil.copyfile(table, cell_dir / table.name)
     result = json.loads((source / RESULT_FILE).read_text())
     origin = result.get("reused_from", str(source))  # a copy of a copy names the cell that ran
     (cell_dir / "cell.json").write_text(json.dumps({**json.loads(cell.to_json()), "reused_from": origin}, indent=1))

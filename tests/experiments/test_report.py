@@ -224,3 +224,42 @@ def test_every_row_says_which_inference_it_drove(tmp_path: Path):
     }
     md = build_report(tmp_path).read_text()
     assert "| 100 | pure | pure learning | 1 |" in md
+
+
+def _add_pure_learning(root: Path, variant: str, size: int, seed: int, scores: dict[str, float]) -> None:
+    """Give a written cell a pure-learning test (as ``planners.experiments.cell.pure_learning_test`` records it)."""
+    d = root / "cells" / f"{variant}__size{size}__seed{seed}"
+    result = json.loads((d / "result.json").read_text())
+    mean = sum(scores.values()) / len(scores)
+    result["closed_loop_pure_learning"] = {
+        "inference": "pure learning",
+        "summary": {"score": mean, "collisions": 0.5, "ttc": 0.5, "drivable": 1.0, "comfort": 0.9, "progress": 0.9},
+        "test_s": 3.0,
+        "code": "abc",
+    }
+    (d / "result.json").write_text(json.dumps(result))
+    with (d / "scenarios_pure_learning.csv").open("w") as fh:
+        fh.write("scenario_id,score\n" + "".join(f"{k},{v}\n" for k, v in scores.items()))
+
+
+def test_a_cells_pure_learning_test_is_a_row_paired_with_the_same_inference(tmp_path: Path):
+    for seed in (0, 1):
+        _write_cell(tmp_path, "baseline", 100, seed, {"a": 0.6, "b": 0.8}, closed_loop={"inference": "post-processing"})
+        _write_cell(tmp_path, "aug", 100, seed, {"a": 0.7, "b": 0.9}, closed_loop={"inference": "post-processing"})
+        _add_pure_learning(tmp_path, "baseline", 100, seed, {"a": 0.2, "b": 0.4})
+        _add_pure_learning(tmp_path, "aug", 100, seed, {"a": 0.5, "b": 0.5})
+    cells = load_cells(tmp_path)
+    assert len(cells) == 8 and sum("derived_from" in c for c in cells) == 4
+    rows = {r["variant"]: r for r in summarize(cells)}
+    pure = rows["baseline (pure learning)"]
+    assert pure["inference"] == "pure learning" and pure["score"] == pytest.approx(30.0)
+    # the baseline's pure learning against its post-processing (same checkpoints): 0.3 - 0.7 on every seed
+    assert pure["delta"] == pytest.approx(-40.0) and pure["delta_by_seed"] == pytest.approx([-40.0, -40.0])
+    # another variant's pure learning against the baseline's pure learning: 0.5 - 0.3
+    assert rows["aug (pure learning)"]["delta"] == pytest.approx(20.0)
+    assert rows["aug (pure learning)"]["against"] == "baseline (pure learning)"
+    assert rows["aug"]["delta"] == pytest.approx(10.0) and "against" not in rows["aug"]
+    assert "open_loop" not in pure  # the same checkpoint's validation is the post-processing row's
+    md = build_report(tmp_path).read_text()
+    assert "4 finished cells" in md and "4 of them also drove their checkpoint with pure learning" in md
+    assert "| 100 | baseline (pure learning) | pure learning | 2 | 30.00 ± 0.00 |" in md

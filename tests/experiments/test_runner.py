@@ -127,6 +127,7 @@ def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
         copy_reused_src.mkdir(parents=True)
         (copy_reused_src / "cell.json").write_text(done.to_json())
         (copy_reused_src / "scenarios.csv").write_text("scenario_id,score\ns1,0.25\n")
+        (copy_reused_src / "scenarios_pure_learning.csv").write_text("scenario_id,score\ns1,0.125\n")
         (copy_reused_src / "result.json").write_text(
             json.dumps({"cell_id": done.cell_id, "variant": "per_scene", "timing": {"total_s": 9.0}})
         )
@@ -143,6 +144,7 @@ def test_reuse_copies_identical_cells_and_reruns_the_rest(tmp_path: Path):
     assert (result["cell_id"], result["variant"], result["timing"]) == ("ns1__seed0", "ns1", {"total_s": 9.0})
     assert result["reused_from"] == str(source / "cells/per_scene__seed0")
     assert (target / "scenarios.csv").read_text() == "scenario_id,score\ns1,0.25\n"
+    assert (target / "scenarios_pure_learning.csv").read_text() == "scenario_id,score\ns1,0.125\n"
     assert json.loads((target / "cell.json").read_text())["params"]["variant"] == "ns1"
     assert result["params"] == params
     # A copy of the copy still names the cell that ran.

@@ -105,7 +105,6 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
             changed.add("state_dropout")
         off.setdefault(cell.variant, set()).update(changed - {"cost_map_size", "variant", "seed"})
     assert off == {
-        "pure_learning": {"post_processing"},
         "no_cil": {"contrastive"},
         "in_batch_negatives": {"contrastive_negatives"},
         "no_state_dropout": {"state_dropout"},
