@@ -1,12 +1,13 @@
 """Closed-loop comfort and plan-shape diagnosis of one trained experiment cell (docs/planner.md "What the 1K
 diagnosis found" and "Comfort" quote it).
 
-    python benchmarks/planner_diagnosis.py CELL_DIR [--scenarios 38] [--pure-learning]
+    python benchmarks/planner_diagnosis.py CELL_DIR [--scenarios 38] [--pure-learning] [--post-process KEY=VALUE ...]
 
 CELL_DIR is a finished ``surround-aug experiment`` cell (``cell.json`` + ``checkpoints/``). Its test split is
-rolled out again (post-processing unless ``--pure-learning``), and printed:
+rolled out again (post-processing unless ``--pure-learning``; ``--post-process brake_hard_decel=4.0`` changes a
+field of :class:`planners.sim.learned.PostProcessConfig`, docs/planner.md "Comfort"), and printed:
 - per comfort bound, the episodes that leave it (``lon_acceleration`` split into braking / accelerating);
-- PLUTO's emergency-brake count;
+- CLS-NR, the at-fault-collision and TTC sub-scores, and PLUTO's emergency-brake count;
 - the plan's fitted speed at 1 s minus the ego's speed at every replan (mean, 5th / 95th percentile, m/s);
 - on one validation batch, the mean WTA candidate's x and cos(heading) at steps 0-7 against the targets (a frozen or
   random per-step output shows as a step out of line).
@@ -15,6 +16,7 @@ rolled out again (post-processing unless ``--pure-learning``), and printed:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -28,6 +30,7 @@ from planners.experiments.cell import route_params
 from planners.metrics.functional import COMFORT_BOUNDS, comfort_signals, score_episode
 from planners.pluto.losses import assign_labels
 from planners.pluto.module import PlutoModule
+from planners.sim.learned import PostProcessConfig
 from planners.sim.rollout import rollout
 from planners.sim.tracker import reference_profiles
 from surround_aug.io.load import load_scenes
@@ -38,7 +41,26 @@ def main() -> None:
     parser.add_argument("cell", type=Path)
     parser.add_argument("--scenarios", type=int, default=38)
     parser.add_argument("--pure-learning", action="store_true")
+    parser.add_argument(
+        "--post-process",
+        nargs="+",
+        default=[],
+        metavar="KEY=VALUE",
+        help="PostProcessConfig fields to change (numbers or strings), e.g. brake_hard_decel=4.0",
+    )
     args = parser.parse_args()
+    fields = {f.name: f for f in dataclasses.fields(PostProcessConfig)}
+    changes = {}
+    for item in args.post_process:
+        key, sep, value = item.partition("=")
+        if not sep or key not in fields:
+            parser.error(f"--post-process {item!r}: expected KEY=VALUE with KEY one of {sorted(fields)}")
+        try:
+            changes[key] = float(value)
+        except ValueError:
+            changes[key] = value
+    if changes and args.pure_learning:
+        parser.error("--post-process changes the post-processing; it does not apply with --pure-learning")
     torch.set_num_threads(1)
     params = json.loads((args.cell / "cell.json").read_text())["params"]
     ckpts = sorted((args.cell / "checkpoints").glob("*.ckpt"))
@@ -51,6 +73,8 @@ def main() -> None:
     split = scenarios_from_split(params["test_split"], list(load_scenes(params["test_paths"])))
     scenarios = [split[i] for i in range(min(args.scenarios, len(split)))]
     policy = learned_policy(module, dm, not args.pure_learning)
+    if changes:
+        policy.post_process = dataclasses.replace(policy.post_process, **changes)
     episodes = rollout(policy, scenarios, horizon_s=15.0, keep_plans=True)
 
     fails = dict.fromkeys(COMFORT_BOUNDS, 0)
@@ -65,12 +89,17 @@ def main() -> None:
         lo, hi = COMFORT_BOUNDS["lon_acceleration"]
         braking += bool((sig["lon_acceleration"] <= lo).any())
         accelerating += bool((sig["lon_acceleration"] >= hi).any())
-        scores.append(score_episode(e)["score"])
+        scores.append(score_episode(e))
         profile = reference_profiles(torch.as_tensor(e.planned[:-1])).velocity  # (T, M) per replan
         gaps.append(profile[:, 10].numpy() - e.ego_velocity[:-1, 0])
     gap = np.concatenate(gaps)
     n = len(episodes)
-    print(f"{n} episodes, CLS-NR {100 * np.mean(scores):.1f}, comfortable {comfortable} of {n}")
+    mean = {k: 100 * float(np.mean([s[k] for s in scores])) for k in ("score", "no_ego_at_fault_collisions")}
+    ttc = 100 * float(np.mean([s["time_to_collision_within_bound"] for s in scores]))
+    print(
+        f"{n} episodes, CLS-NR {mean['score']:.1f}, comfortable {comfortable} of {n}, no at-fault collision "
+        f"{mean['no_ego_at_fault_collisions']:.1f}, TTC {ttc:.1f}"
+    )
     print("failing each bound:", fails, f"(lon_acceleration: {braking} braking, {accelerating} accelerating)")
     print(f"emergency brakes: {policy.num_emergency_brakes} planner calls")
     print(

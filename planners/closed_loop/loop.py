@@ -178,10 +178,24 @@ class ClosedLoopTester(nn.Module):
         return means
 
 
+def inference_featurizer(featurizer: Any) -> Any:
+    """The featurizer a planner drives with: ``featurizer`` without the cost map (the drivable-area SDF only feeds
+    the training's collision loss; the network never reads it, and rasterising it was two fifths of a
+    closed-loop step, ``benchmarks/closed_loop.py``). Any other featurizer is returned as it is."""
+    import dataclasses
+
+    from planners.features.pluto import PlutoFeaturizer
+
+    if isinstance(featurizer, PlutoFeaturizer) and featurizer.config.cost_map_size:
+        return PlutoFeaturizer(dataclasses.replace(featurizer.config, cost_map_size=0))
+    return featurizer
+
+
 def learned_policy(module: L.LightningModule, datamodule: Any, post_processing: bool = False) -> LearnedPlannerPolicy:
     """The learned planner's closed-loop policy: ``module.plan`` on features of the datamodule's featurizer
-    (samples without a reference line fall back to constant velocity, counted); the argmax-scored trajectory, or
-    with ``post_processing`` PLUTO's rule-based refinement of the top candidates (``PostProcessConfig()``)."""
+    (:func:`inference_featurizer`: without the training-only cost map; samples without a reference line fall back
+    to constant velocity, counted); the argmax-scored trajectory, or with ``post_processing`` PLUTO's rule-based
+    refinement of the top candidates (``PostProcessConfig()``)."""
     featurizer = getattr(datamodule, "featurizer", None)
     if featurizer is None:
         raise ValueError(
@@ -198,7 +212,7 @@ def learned_policy(module: L.LightningModule, datamodule: Any, post_processing: 
 
     return LearnedPlannerPolicy(
         module,
-        SkipInvalid(featurizer),
+        SkipInvalid(inference_featurizer(featurizer)),
         collate,
         future_steps=hp.future_steps,
         post_process=PostProcessConfig() if post_processing else None,

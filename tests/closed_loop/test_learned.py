@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import lightning as L
@@ -139,3 +140,33 @@ def test_fit_then_closed_loop_test_through_the_cli(tmp_path):
     assert report["aggregate"]["cls_nr"] == pytest.approx(np.mean([r["score"] for r in rows]))
     assert "| pluto_refine |" in (out / "summary.md").read_text()
     assert len(list((out / "render").glob("*.png"))) == 1
+
+
+def test_the_planner_drives_without_the_training_only_cost_map():
+    """The test featurizer drops the cost map (the network never reads it): the same closed-loop driving as with it."""
+    from planners.closed_loop.loop import inference_featurizer, learned_policy
+    from planners.datamodule import DrivingDataModule
+    from planners.features.pluto import PlutoFeaturizer, SkipInvalid
+    from planners.sim import ClosedLoopScenario, rollout
+    from planners.sim.synthetic import road_scene
+
+    dm = DrivingDataModule(cost_map_size=40, max_agents=8, max_polygons=16, max_ref_points=40)
+    full = dm.featurizer
+    lean = inference_featurizer(full)
+    assert full.config.cost_map_size == 40 and lean.config.cost_map_size == 0
+    assert dataclasses.replace(lean.config, cost_map_size=40) == full.config  # nothing else changed
+    other = object()
+    assert inference_featurizer(other) is other
+    assert inference_featurizer(lean) is lean
+    torch.manual_seed(0)
+    module = PlutoModule(preset="cpu", max_epochs=1).eval()
+    rng = np.random.default_rng(3)
+    scenarios = [ClosedLoopScenario.from_scene(road_scene(rng, scene_id=f"r{i}")) for i in range(2)]
+    policy = learned_policy(module, dm, post_processing=True)
+    assert policy.featurizer.featurizer.config.cost_map_size == 0
+    with_map = learned_policy(module, dm, post_processing=True)
+    with_map.featurizer = SkipInvalid(full)
+    lean_run, full_run = (rollout(p, scenarios, horizon_s=1.0) for p in (policy, with_map))
+    for a, b in zip(lean_run, full_run, strict=True):
+        np.testing.assert_array_equal(a.ego_rear_axle, b.ego_rear_axle)
+        np.testing.assert_array_equal(a.ego_velocity, b.ego_velocity)
