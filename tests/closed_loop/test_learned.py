@@ -146,7 +146,7 @@ def test_the_planner_drives_without_the_training_only_cost_map():
     """The test featurizer drops the cost map (the network never reads it): the same closed-loop driving as with it."""
     from planners.closed_loop.loop import inference_featurizer, learned_policy
     from planners.datamodule import DrivingDataModule
-    from planners.features.pluto import PlutoFeaturizer, SkipInvalid
+    from planners.features.pluto import SkipInvalid
     from planners.sim import ClosedLoopScenario, rollout
     from planners.sim.synthetic import road_scene
 
