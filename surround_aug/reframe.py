@@ -144,12 +144,20 @@ KERNELS: dict[Kind, Callable[[np.ndarray, _Motion], np.ndarray]] = {
 }
 
 
+#: Cached properties that no rigid transform changes (lane topology), carried over to the reframed copy.
+FRAME_INVARIANT_CACHES = {MapData: ("lane_index", "roadblocks")}
+
+
 def _rebuild(obj, changes: dict):
-    """A copy of the frozen dataclass ``obj`` with ``changes``; cached properties are not carried over."""
+    """A copy of the frozen dataclass ``obj`` with ``changes``; of its cached properties only the frame-invariant
+    ones (:data:`FRAME_INVARIANT_CACHES`, computed from fields no transform changes) are carried over."""
     new = object.__new__(type(obj))
     d = obj.__dict__
     state = {f: d[f] for f in FIELD_KINDS[type(obj)]}
     state.update(changes)
+    for name in FRAME_INVARIANT_CACHES.get(type(obj), ()):
+        if name in d:
+            state[name] = d[name]
     new.__dict__.update(state)
     return new
 

@@ -130,6 +130,20 @@ def test_reframe_is_pure_and_passes_invariants_through():
     assert out.tracks.size is not SAMPLE.tracks.size  # swapped rows: a copy, never the input
 
 
+def test_only_the_frame_invariant_map_caches_travel_with_a_reframe():
+    fresh = ROAD.replace(map=dataclasses.replace(ROAD.map))  # a map without any cached property
+    assert "roadblocks" not in fresh.map.__dict__
+    assert "roadblocks" not in reframe(fresh, np.asarray([3.0, -2.0, 0.7])).map.__dict__  # not computed: not made
+    blocks, index = fresh.map.roadblocks, fresh.map.lane_index
+    fresh.map.drivable_mask(np.zeros((1, 2)))  # the drivable geometry is cached too, in the old frame
+    moved = reframe(fresh, np.asarray([3.0, -2.0, 0.7]))
+    assert moved.map.__dict__["roadblocks"] is blocks and moved.map.__dict__["lane_index"] is index
+    assert "_drivable_geometry" not in moved.map.__dict__  # frame-dependent: rebuilt on use
+    rebuilt = dataclasses.replace(moved.map)  # computed from scratch on the moved map
+    np.testing.assert_array_equal(rebuilt.roadblocks, blocks)
+    assert rebuilt.lane_index == index
+
+
 def test_recenter_on_road_scene_roles_route_and_provenance():
     sample = ROAD  # expert row 0, the lane changer is row 2
     out = recenter_on(sample, 2, probability=0.25)
