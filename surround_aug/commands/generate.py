@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from collections import Counter
 
@@ -23,6 +24,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--kinds", default=",".join(KINDS), help=f"comma-separated map kinds (default {','.join(KINDS)})"
     )
+    parser.add_argument(
+        "--situations",
+        default="",
+        help="comma-separated situations to build scenes for (one per scene, equally often), or 'all' "
+        "(surround_aug.io.procedural.situations.SITUATIONS: one per nuPlan scenario type; default: none)",
+    )
     parser.add_argument("--noise", action="store_true", help="sensor-like noise on the non-expert agents")
     parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
 
@@ -33,22 +40,30 @@ def run(args: argparse.Namespace) -> int:
 
     if args.n < 0:
         raise SystemExit("surround-aug generate: -n must be >= 0")
+    from surround_aug.io.procedural.situations import SITUATIONS
+
     kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+    situations = tuple(k.strip() for k in args.situations.split(",") if k.strip())
+    if situations == ("all",):
+        situations = tuple(name for name in SITUATIONS if set(SITUATIONS[name].kinds) & set(kinds))
     try:
         config = ProceduralConfig(
             duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig()
         )
         config = config.with_kinds(kinds)
+        config = dataclasses.replace(config, situations=situations)
     except ValueError as err:
         raise SystemExit(f"surround-aug generate: {err}") from err
     start = time.perf_counter()
     paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers)
     elapsed = time.perf_counter() - start
     kinds_seen: Counter[str] = Counter()
+    situations_seen: Counter[str] = Counter()
     agents: Counter[str] = Counter()
     for path in paths:
         scene = read_scene(path)
         kinds_seen[scene.tags[0]] += 1
+        situations_seen.update(t.removeprefix("situation:") for t in scene.tags if t.startswith("situation:"))
         types = scene.tracks.agent_type
         for t in AgentType:
             agents[t.name.lower()] += int(np.sum(types == t))
@@ -60,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
         f"noise {'on' if config.noise.enabled else 'off'}"
     )
     print("  kinds: " + ", ".join(f"{k} {c}" for k, c in sorted(kinds_seen.items())))
+    if situations_seen:
+        print("  situations: " + ", ".join(f"{k} {c}" for k, c in sorted(situations_seen.items())))
     n = max(len(paths), 1)
     print("  agents per scene: " + ", ".join(f"{k} {agents[k] / n:.1f}" for k in ("vehicle", "pedestrian", "bicycle")))
     return 0

@@ -28,6 +28,15 @@ from surround_aug.io.procedural.maps import (
     RoadNetwork,
     build_network,
 )
+from surround_aug.io.procedural.situations import (
+    SITUATIONS,
+    ExpertPlan,
+    PlacedVehicles,
+    Situation,
+    plan_expert,
+    signal_offset,
+    situation_vehicles,
+)
 from surround_aug.io.procedural.traffic import (
     Vehicles,
     light_states,
@@ -48,6 +57,9 @@ TRUCK_LENGTH = (8.0, 12.5)
 BIKE_LENGTH = 1.8
 #: Highest desired speed relative to the limit (the top of the speed-factor range).
 MAX_SPEED_FACTOR = 1.1
+#: Third seed word of the generator of a scene's situation draws (``[seed, index, SITUATION_STREAM]``), so the
+#: scenes of a config without situations are exactly those of before situations existed.
+SITUATION_STREAM = 1
 #: The expert starts between these fractions of min(entry-lane length, EXPERT_SPAN) from the border.
 EXPERT_START = (0.1, 0.5)
 EXPERT_SPAN = 120.0
@@ -106,6 +118,10 @@ class ProceduralConfig:
         parked_prob: share of the map's parking spots that hold a parked car.
         green_s, yellow_s, all_red_s, walk_s, clearance_s: s, signal timing (split phasing + pedestrian phase).
         noise: :class:`NoiseConfig`; off by default.
+        situations: names of :data:`~surround_aug.io.procedural.situations.SITUATIONS` to build scenes for, one
+            drawn per scene by ``situation_weights`` (empty: none, every scene as drawn from the settings above;
+            the default, and the embedded default data).
+        situation_weights: relative frequency of each situation (empty: equal).
     """
 
     kinds: tuple[str, ...] = KINDS
@@ -127,6 +143,8 @@ class ProceduralConfig:
     walk_s: float = 6.0
     clearance_s: float = 3.0
     noise: NoiseConfig = field(default_factory=NoiseConfig)
+    situations: tuple[str, ...] = ()
+    situation_weights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS)
@@ -145,6 +163,18 @@ class ProceduralConfig:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
             raise ValueError("vehicle_gap_m must be positive; rates and turn weights non-negative")
+        unknown = [name for name in self.situations if name not in SITUATIONS]
+        if unknown:
+            raise ValueError(f"unknown situations {unknown}; known: {sorted(SITUATIONS)}")
+        if self.situation_weights and (
+            len(self.situation_weights) != len(self.situations) or min(self.situation_weights) < 0
+        ):
+            raise ValueError(
+                f"situation_weights {self.situation_weights} must give one non-negative weight per situation"
+            )
+        for name in self.situations:
+            if not set(SITUATIONS[name].kinds) & set(self.kinds):
+                raise ValueError(f"situation {name!r} needs a map kind in {SITUATIONS[name].kinds}, not {self.kinds}")
 
     @property
     def num_steps(self) -> int:
@@ -211,17 +241,50 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator) -> dict[str, np.
     }
 
 
+@dataclass(frozen=True)
+class _SituationDraw:
+    """A scene's situation with what was drawn for it: the expert's plan and length (m), the vehicles it places,
+    and the generator of every further situation draw."""
+
+    situation: Situation
+    plan: ExpertPlan
+    expert_length: float
+    placed: PlacedVehicles
+    rng: np.random.Generator
+
+
 def _place_vehicles(
-    net: RoadNetwork, config: ProceduralConfig, lights0: np.ndarray, rng: np.random.Generator
+    net: RoadNetwork,
+    config: ProceduralConfig,
+    lights0: np.ndarray,
+    rng: np.random.Generator,
+    drawn: _SituationDraw | None = None,
 ) -> tuple[Vehicles, np.ndarray]:
-    """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert.
-    Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck, 2 bicycle)."""
+    """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert; with a
+    situation (``drawn``) the expert starts as planned and the situation's vehicles follow it (rows 1..K), the
+    lanes they need kept clear of the others. Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck,
+    2 bicycle)."""
     lanes = net.map
-    weights = np.asarray(config.turn_weights, float)[net.route_turn]
-    expert_route = int(rng.choice(net.num_routes, p=weights / weights.sum()))
-    first = net.routes[expert_route][0]
-    expert_s = rng.uniform(*EXPERT_START) * min(net.lane_length[first], EXPERT_SPAN)
+    if drawn is None:
+        weights = np.asarray(config.turn_weights, float)[net.route_turn]
+        expert_route = int(rng.choice(net.num_routes, p=weights / weights.sum()))
+        first = net.routes[expert_route][0]
+        expert_s = rng.uniform(*EXPERT_START) * min(net.lane_length[first], EXPERT_SPAN)
+        clear: tuple[tuple[int, float, float], ...] = ()
+        gap_m = config.vehicle_gap_m
+    else:
+        expert_route, expert_s = drawn.plan.route, drawn.plan.s
+        first = net.routes[expert_route][0]
+        clear = drawn.placed.clear
+        gap_m = drawn.situation.vehicle_gap_m or config.vehicle_gap_m
     routes, ss, kinds, arrivals, prev = [expert_route], [expert_s], [0], [0.0], [-1]
+    if drawn is not None:  # the situation's vehicles: rows 1..K
+        placed = drawn.placed
+        routes += placed.route.tolist()
+        ss += placed.s.tolist()
+        kinds += placed.kind.tolist()
+        arrivals += [0.0] * len(placed.route)
+        prev += [-1] * len(placed.route)
     merging = np.bincount(lanes.successors[:, 1], minlength=lanes.num_lanes)[lanes.successors[:, 1]] > 1
     merge_lanes = set(lanes.successors[merging, 0].tolist())
     entries = set(net.entry_lanes.tolist())
@@ -251,11 +314,14 @@ def _place_vehicles(
         kind = np.where(rightmost & (draw > 1.0 - config.bicycle_prob), 2, kind)
         size = np.where(kind == 1, TRUCK_LENGTH[1], np.where(kind == 2, BIKE_LENGTH, CAR_LENGTH[1]))
         # centre spacing: both half lengths, 2.5 m standstill gap and an exponential free gap
-        spacing = (size[1:] + size[:-1]) / 2 + 2.5 + rng.exponential(config.vehicle_gap_m, n_max - 1)
-        u = top - size[0] / 2 - rng.uniform(0.0, config.vehicle_gap_m) - np.concatenate([[0.0], np.cumsum(spacing)])
+        spacing = (size[1:] + size[:-1]) / 2 + 2.5 + rng.exponential(gap_m, n_max - 1)
+        u = top - size[0] / 2 - rng.uniform(0.0, gap_m) - np.concatenate([[0.0], np.cumsum(spacing)])
         keep = u >= bottom + size / 2
         if lane == first:
             keep &= np.abs(u - expert_s) > (size + TRUCK_LENGTH[1]) / 2 + 3.0
+        for clear_lane, lo, hi in clear:
+            if clear_lane == lane:
+                keep &= (u + size / 2 < lo) | (u - size / 2 > hi)
         u, kind, size = u[keep], kind[keep], size[keep]
         for k in (1, 2, 0):
             sel = kind == k
@@ -291,6 +357,8 @@ def _place_vehicles(
     p = _vehicle_params(kind, rng)
     s = np.asarray(ss, float)
     n = len(route)
+    if drawn is not None:
+        _situation_params(p, drawn, n)
     idx = np.clip((s / SPACING).astype(np.int64), 0, net.points.shape[1] - 1)
     v = np.minimum(
         p["speed_factor"] * net.speed_limit[route, idx], np.minimum(net.curve_speed[route, idx], p["speed_cap"])
@@ -306,9 +374,24 @@ def _place_vehicles(
     red = has_sig & (lights0[np.maximum(net.signal_lane[route], 0)] != TrafficLight.GREEN) & (to_stop > 0)
     gap = np.minimum(gap, np.where(red, to_stop, np.inf))
     v = np.minimum(v, np.sqrt(2.0 * 2.0 * np.maximum(gap - p["s0"], 0.0)))
+    if drawn is not None:  # as the situation placed them (a lead and its follower start at the same speed)
+        k = len(drawn.placed.route)
+        v[1 : 1 + k] = drawn.placed.v
+        if drawn.plan.v is not None:
+            v[0] = drawn.plan.v
     arrival = np.asarray(arrivals, float)
     is_car = kind == 0
     wants = is_car & (rng.random(n) < config.lane_change_prob)
+    lc_time = np.where(wants, rng.uniform(-3.0, config.duration_s, n), np.inf)
+    lc_left = rng.random(n) < 0.5
+    if drawn is not None:
+        k = len(drawn.placed.route)
+        lc_time[1 : 1 + k] = np.inf  # a situation's lead or queue stays in its lane
+        lc_time[0] = np.inf
+        if drawn.situation.expert_lane_change:
+            lc_time[0] = drawn.rng.uniform(2.0, 5.0)  # inside the scenario window (from 2 s)
+            left, right = net.left_lane[first] >= 0, net.right_lane[first] >= 0
+            lc_left[0] = bool(left and (not right or drawn.rng.random() < 0.5))
     veh = Vehicles(
         route=route,
         s=s,
@@ -324,12 +407,38 @@ def _place_vehicles(
         headway=p["headway"],
         arrival=arrival,
         queue_prev=np.asarray(prev, np.int64),
-        lc_time=np.where(wants, rng.uniform(-3.0, config.duration_s, n), np.inf),
-        lc_left=rng.random(n) < 0.5,
+        lc_time=lc_time,
+        lc_left=lc_left,
         lc_pick=rng.random(n),
         lc_duration=rng.uniform(3.0, 5.0, n),
     )
     return veh, kind
+
+
+def _situation_params(p: dict[str, np.ndarray], drawn: _SituationDraw, n: int) -> None:
+    """Set, in place, what the situation fixes of the vehicle parameters ``p`` (``(n,)`` arrays): the expert's
+    length, its placed vehicles' lengths, widths and desired speeds, and every vehicle's headway and desired speed
+    factor where the situation draws them."""
+    placed, situation, rng = drawn.placed, drawn.situation, drawn.rng
+    k = len(placed.route)
+    p["length"][0] = drawn.expert_length
+    rows = slice(1, 1 + k)
+    p["length"][rows] = placed.length
+    p["width"][rows] = np.where(placed.kind == 1, 2.5, p["width"][rows])
+    p["speed_cap"][rows] = placed.speed_cap
+    if situation.headway is not None:
+        p["headway"][:] = rng.uniform(*situation.headway, n)
+    if situation.expert_headway is not None:
+        p["headway"][0] = rng.uniform(*situation.expert_headway)
+    if situation.speed_factor is not None:
+        p["speed_factor"][:] = rng.uniform(*situation.speed_factor, n)
+        p["v_init_factor"][:] = 1.0
+    if situation.lead is not None:  # the expert keeps up with its lead, whatever its own desired speed
+        p["speed_factor"][0] = max(p["speed_factor"][0], 1.0)
+    if drawn.plan.v is not None:
+        p["v_init_factor"][0] = 1.0
+    if situation.queue is not None:  # queued no closer than its standstill gap: it does not creep up
+        p["s0"][0] = min(p["s0"][0], situation.queue.gap[0] - 0.2)
 
 
 def _poses_from_sim(net: RoadNetwork, route, s, lateral, rate, v):
@@ -385,10 +494,23 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
     The scene id is ``procedural-<kind>-s<seed>-i<index>``; the expert is row 0."""
     config = config or ProceduralConfig()
     rng = np.random.default_rng([int(seed), int(index)])
-    w = np.asarray(config.kind_weights, float)
-    kind = config.kinds[int(rng.choice(len(config.kinds), p=w / w.sum()))]
-    lanes_n, limit = VARIANTS[kind][int(rng.integers(len(VARIANTS[kind])))]
+    situation, srng = None, None
+    kinds, weights = config.kinds, config.kind_weights
+    if config.situations:
+        srng = np.random.default_rng([int(seed), int(index), SITUATION_STREAM])
+        sw = np.asarray(config.situation_weights or [1.0] * len(config.situations), float)
+        situation = SITUATIONS[config.situations[int(srng.choice(len(sw), p=sw / sw.sum()))]]
+        pairs = [(k, w) for k, w in zip(config.kinds, config.kind_weights, strict=True) if k in situation.kinds]
+        kinds, weights = tuple(k for k, _ in pairs), tuple(w if w > 0 else 1.0 for _, w in pairs)
+    w = np.asarray(weights, float)
+    kind = kinds[int(rng.choice(len(kinds), p=w / w.sum()))]
+    variants = VARIANTS[kind]
+    if situation is not None and situation.lanes is not None:
+        limits = sorted({limit for _, limit in variants})
+        variants = tuple((n, limit) for n in situation.lanes for limit in limits)
+    lanes_n, limit = variants[int(rng.integers(len(variants)))]
     net = build_network(kind, lanes_n, limit, arm_length(kind, limit, config.duration_s))
+    drawn = _draw_situation(net, situation, srng) if situation is not None else None
     t_num, dt = config.num_steps, config.dt
     times = np.arange(t_num) * dt
     lights = np.full((net.map.num_lanes, t_num), TrafficLight.UNKNOWN, np.int8)
@@ -402,6 +524,8 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
     if net.num_phases:
         cycle, _ = signal_plan(net.num_phases, **timing)
         offset = rng.uniform(0.0, cycle)
+        if drawn is not None:
+            offset = _situation_offset(net, drawn, timing, offset)
         states, _ = light_states(times, net.num_phases, offset, **timing)
         conn = np.flatnonzero(net.lane_phase >= 0)
         lights[conn] = states[net.lane_phase[conn]]
@@ -414,7 +538,7 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), config.pedestrian_rate, rng)
     else:
         peds = pedestrian_plans(net, times, np.zeros((0, 2)), 0.0, rng)
-    veh, vkind = _place_vehicles(net, config, lights[:, 0], rng)
+    veh, vkind = _place_vehicles(net, config, lights[:, 0], rng, drawn)
     sim = simulate(net, veh, lights, peds, dt, t_num, config.substeps)
     seen = sim.valid.any(1)
     seen[0] = True
@@ -456,8 +580,38 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         traffic_lights=lights,
         expert_index=0,
         route_lanes=_expert_route(net, sim.route[0], sim.s[0]),
-        tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}"),
+        tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}") + ((f"situation:{situation.name}",) if situation else ()),
     )
+
+
+def _draw_situation(net: RoadNetwork, situation: Situation, rng: np.random.Generator) -> _SituationDraw:
+    """The expert's plan and the situation's vehicles on ``net`` (an error naming the situation when the map
+    has no route for it: the kinds of :data:`SITUATIONS` guarantee one)."""
+    expert_length = float(rng.uniform(4.5, 5.0))
+    plan = plan_expert(net, situation, expert_length, rng)
+    if plan is None:
+        raise ValueError(f"situation {situation.name!r}: no expert route on this {net.kind} map")
+    plan, placed = situation_vehicles(net, situation, plan, expert_length, rng)
+    return _SituationDraw(situation, plan, expert_length, placed, rng)
+
+
+def _situation_offset(net: RoadNetwork, drawn: _SituationDraw, timing: dict[str, float], drawn_offset: float) -> float:
+    """The signal-cycle offset (s) the situation needs: green at the expert's stop line from 1 s before its
+    arrival to 2 s after, or red over the first 10 s for a queue; ``drawn_offset`` when it needs neither."""
+    situation, plan = drawn.situation, drawn.plan
+    if situation.queue is not None:
+        state, at = TrafficLight.RED, (0.0, 10.0)
+    elif situation.light is not None and plan.arrival is not None:
+        state = TrafficLight.GREEN if situation.light == "green" else TrafficLight.RED
+        at = (max(plan.arrival - 1.0, 0.0), plan.arrival + 2.0)
+    else:
+        return drawn_offset
+    offset = signal_offset(net, plan.route, state, at, timing, drawn.rng)
+    if offset is None:
+        raise ValueError(
+            f"situation {situation.name!r}: no signal offset gives {state.name} over {at} s with timing {timing}"
+        )
+    return offset
 
 
 def parked_rows(scene: Scene) -> np.ndarray:

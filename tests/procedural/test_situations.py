@@ -1,0 +1,119 @@
+"""Situations: each builds the scenes of its nuPlan type (the tagger finds it), deterministically, and a config
+without one generates exactly the scenes of before."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from planners.scenarios.tagger import tag_scenario
+from surround_aug.cli import main
+from surround_aug.datatypes import TrafficLight
+from surround_aug.io.procedural import ProceduralConfig, generate_scene
+from surround_aug.io.procedural.maps import build_network
+from surround_aug.io.procedural.situations import SITUATIONS, signal_offset
+from surround_aug.io.procedural.traffic import light_states
+from surround_aug.io.scene_cache import read_scene
+
+SCENES = 8
+#: The tagger's hits of 8 scenes built for each type, at least (seed 7: deterministic, so this cannot flake;
+#: measured 5-8 of 8, near_multiple_vehicles 2, docs/procedural.md).
+AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2}
+
+
+def _scenes(name: str, n: int = SCENES, seed: int = 7):
+    config = ProceduralConfig(duration_s=17.5, situations=(name,))
+    return [generate_scene(seed, i, config) for i in range(n)]
+
+
+@pytest.mark.parametrize("name", list(SITUATIONS))
+def test_each_situation_is_generated_and_tagged_as_its_type(name):
+    scenes = _scenes(name)
+    assert all(f"situation:{name}" in s.tags for s in scenes)
+    assert all(s.tags[0] in SITUATIONS[name].kinds for s in scenes)
+    hits = sum(name in tag_scenario(s, 20, 150, 0) for s in scenes)  # the Table I window: 2 s history + 15 s
+    assert hits >= AT_LEAST[name], f"{name}: tagged in {hits} of {SCENES} scenes built for it"
+
+
+def test_situation_scenes_are_deterministic_per_seed_and_index():
+    config = ProceduralConfig(duration_s=17.5, situations=tuple(SITUATIONS))
+    for index in range(4):
+        a, b = generate_scene(3, index, config), generate_scene(3, index, config)
+        assert a.tags == b.tags
+        np.testing.assert_array_equal(a.tracks.position, b.tracks.position)
+        np.testing.assert_array_equal(a.traffic_lights, b.traffic_lights)
+    tags = {generate_scene(3, i, config).tags[-1] for i in range(24)}
+    assert len(tags) >= 8  # drawn per scene, not one for the stream
+
+
+def test_a_config_without_situations_draws_nothing_for_them():
+    """The situation draws come from their own generator ([seed, index, 1]): the default scenes do not move."""
+    plain = generate_scene(5, 2, ProceduralConfig())
+    assert not any(t.startswith("situation:") for t in plain.tags)
+    again = generate_scene(5, 2, dataclasses.replace(ProceduralConfig(), situations=()))
+    np.testing.assert_array_equal(plain.tracks.position, again.tracks.position)
+
+
+def test_a_queue_is_stopped_without_overlap_and_the_expert_inside_it():
+    for scene in _scenes("stationary_in_traffic", 4):
+        tr = scene.tracks
+        assert tr.speed[0, 0] == 0.0
+        ahead = (tr.valid[1:, 0]) & (np.linalg.norm(tr.position[1:, 0] - tr.position[0, 0], axis=-1) < 15.0)
+        assert ahead.sum() >= 4  # queued around it, on its lane and both neighbours
+        # no two vehicle boxes overlap at the start (bumper gaps >= 0 along each lane)
+        from surround_aug.geometry.boxes import box_corners, boxes_overlap
+
+        rows = np.flatnonzero(tr.valid[:, 0] & (tr.agent_type == 0))
+        corners = box_corners(tr.position[rows, 0], tr.heading[rows, 0], *tr.size[rows, 0].T)
+        i, j = np.triu_indices(len(rows), 1)
+        assert not boxes_overlap(corners[i], corners[j]).any()
+
+
+def test_a_lead_starts_in_the_gap_and_length_it_was_drawn_with():
+    spec = SITUATIONS["behind_long_vehicle"].lead
+    for scene in _scenes("behind_long_vehicle", 4):
+        tr = scene.tracks
+        h = tr.heading[0, 0]
+        rel = tr.position[1, 0] - tr.position[0, 0]
+        lon = rel[0] * np.cos(h) + rel[1] * np.sin(h)
+        gap = lon - (tr.size[0, 0, 0] + tr.size[1, 0, 0]) / 2
+        assert spec.gap[0] - 1e-6 <= gap <= spec.gap[1] + 1e-6
+        assert spec.length[0] <= tr.size[1, 0, 0] <= spec.length[1]
+        assert abs(tr.speed[1, 0] - tr.speed[0, 0]) < 1e-6  # the expert starts at its lead's speed
+
+
+def test_signal_offset_gives_the_asked_light_over_the_interval():
+    net = build_network("intersection", 2, 13.9, 200.0)
+    timing = {"green": 6.0, "yellow": 3.0, "all_red": 1.0, "walk": 6.0, "clearance": 3.0}
+    rng = np.random.default_rng(0)
+    route = 0
+    phase = int(net.lane_phase[net.signal_lane[route]])
+    for state, at in ((TrafficLight.GREEN, (1.0, 4.0)), (TrafficLight.RED, (0.0, 10.0))):
+        offset = signal_offset(net, route, state, at, timing, rng)
+        states, _ = light_states(np.linspace(*at, 31), net.num_phases, offset, **timing)
+        assert (states[phase] == state).all()
+    # green lasts 6 s: no offset keeps it over 7 s
+    assert signal_offset(net, route, TrafficLight.GREEN, (0.0, 7.0), timing, rng) is None
+
+
+def test_bad_situation_settings_are_named():
+    with pytest.raises(ValueError, match="unknown situations"):
+        ProceduralConfig(situations=("roundabout_chaos",))
+    with pytest.raises(ValueError, match="one non-negative weight per situation"):
+        ProceduralConfig(situations=("changing_lane",), situation_weights=(1.0, 2.0))
+    with pytest.raises(ValueError, match="needs a map kind"):
+        ProceduralConfig(situations=("stationary_in_traffic",)).with_kinds(("straight",))
+
+
+def test_generate_command_builds_every_situation(tmp_path, capsys):
+    out = tmp_path / "cache"
+    assert (
+        main(["generate", "--out", str(out), "-n", "22", "--seed", "1", "--duration", "17.5", "--situations", "all"])
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "situations: " in text
+    seen = {t for f in out.glob("*.scene.npz") for t in read_scene(f).tags if t.startswith("situation:")}
+    assert len(seen) >= 8
