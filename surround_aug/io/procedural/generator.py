@@ -535,7 +535,10 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         walk_start = net.num_phases * (config.green_s + config.yellow_s + config.all_red_s)
         k = np.arange(math.floor((-30.0 + offset - walk_start) / cycle), math.ceil((times[-1] + offset) / cycle) + 1)
         begin = walk_start - offset + k * cycle
-        peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), config.pedestrian_rate, rng)
+        rate = config.pedestrian_rate
+        if drawn is not None and drawn.situation.pedestrian_rate is not None:
+            rate = drawn.situation.pedestrian_rate
+        peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), rate, rng)
     else:
         peds = pedestrian_plans(net, times, np.zeros((0, 2)), 0.0, rng)
     veh, vkind = _place_vehicles(net, config, lights[:, 0], rng, drawn)
@@ -597,7 +600,8 @@ def _draw_situation(net: RoadNetwork, situation: Situation, rng: np.random.Gener
 
 def _situation_offset(net: RoadNetwork, drawn: _SituationDraw, timing: dict[str, float], drawn_offset: float) -> float:
     """The signal-cycle offset (s) the situation needs: green at the expert's stop line from 1 s before its
-    arrival to 2 s after, or red over the first 10 s for a queue; ``drawn_offset`` when it needs neither."""
+    arrival to 2 s after, or red over the first 10 s for a queue (with the walk phase over ``situation.walk`` when
+    set); ``drawn_offset`` when it needs neither."""
     situation, plan = drawn.situation, drawn.plan
     if situation.queue is not None:
         state, at = TrafficLight.RED, (0.0, 10.0)
@@ -606,10 +610,11 @@ def _situation_offset(net: RoadNetwork, drawn: _SituationDraw, timing: dict[str,
         at = (max(plan.arrival - 1.0, 0.0), plan.arrival + 2.0)
     else:
         return drawn_offset
-    offset = signal_offset(net, plan.route, state, at, timing, drawn.rng)
+    offset = signal_offset(net, plan.route, state, at, timing, drawn.rng, walk=situation.walk)
     if offset is None:
         raise ValueError(
-            f"situation {situation.name!r}: no signal offset gives {state.name} over {at} s with timing {timing}"
+            f"situation {situation.name!r}: no signal offset gives {state.name} over {at} s (walk over "
+            f"{situation.walk} s) with timing {timing}"
         )
     return offset
 

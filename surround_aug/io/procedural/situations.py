@@ -8,9 +8,8 @@ generated as without one. Each situation is named after the nuPlan type it is bu
 types a scene shows (a scene built for one type often shows others too: a queue is also low speed).
 
 Not generated: ``on_pickup_dropoff`` (nuPlan tags it from map pickup / drop-off zones, which the procedural maps do
-not have), ``high_lateral_acceleration`` (it needs curved roads; the procedural roads are straight between
-intersections) and ``waiting_for_pedestrian_to_cross`` (it needs the walk phase timed to the expert's arrival at a
-crosswalk); see docs/procedural.md.
+not have) and ``high_lateral_acceleration`` (it needs curved roads; the procedural roads are straight between
+intersections); see docs/procedural.md.
 """
 
 from __future__ import annotations
@@ -68,6 +67,8 @@ class Situation:
         arrive: (min, max) s, the expert reaches its stop line this long after the start at its initial speed
             (None: it starts where it would without a situation).
         light: the expert's signal at that arrival (``"green"``, ``"red"``; None: as drawn).
+        walk: (start, end) s, the pedestrian walk phase is on over this interval (None: as drawn).
+        pedestrian_rate: mean pedestrians per crosswalk and walk phase (None: the config's).
         lead: a vehicle ahead of the expert (:class:`Lead`), or None.
         queue: queues at a red light on the expert's approach (:class:`Queue`), or None (implies ``light="red"``).
         vehicle_gap_m: m, mean free gap of the vehicles placed at the start (None: the config's).
@@ -85,6 +86,8 @@ class Situation:
     turn: int | None = None
     arrive: tuple[float, float] | None = None
     light: str | None = None
+    walk: tuple[float, float] | None = None
+    pedestrian_rate: float | None = None
     lead: Lead | None = None
     queue: Queue | None = None
     vehicle_gap_m: float | None = None
@@ -129,6 +132,15 @@ SITUATIONS: dict[str, Situation] = {
             ("intersection",),
             turn=TURN_STRAIGHT,
             queue=Queue(length=(6, 9), expert_position=(2, 4)),
+            lanes=(3,),
+        ),
+        Situation(
+            "waiting_for_pedestrian_to_cross",
+            ("intersection",),
+            turn=TURN_STRAIGHT,
+            queue=Queue(length=(1, 1), expert_position=(0, 0)),
+            walk=(3.5, 6.5),
+            pedestrian_rate=6.0,
             lanes=(3,),
         ),
         Situation("low_magnitude_speed", ("straight",), lead=Lead(gap=(2.5, 4.0), speed=(0.6, 1.0))),
@@ -206,18 +218,24 @@ def signal_offset(
     timing: dict[str, float],
     rng: np.random.Generator,
     num: int = 256,
+    walk: tuple[float, float] | None = None,
 ) -> float | None:
     """A signal-cycle offset (s) under which the light of ``route``'s stop line is ``state`` over the whole
-    interval ``at`` (s), drawn uniformly among ``num`` evenly spaced offsets; None if none is."""
+    interval ``at`` (s), and the pedestrian walk phase on over ``walk`` (s) when given, drawn uniformly among ``num``
+    evenly spaced offsets; None if none is."""
     cycle = net.num_phases * (timing["green"] + timing["yellow"] + timing["all_red"])
     cycle += timing["walk"] + timing["clearance"]
     phase = int(net.lane_phase[net.signal_lane[route]])
     offsets = np.arange(num) * (cycle / num)
     times = np.linspace(at[0], at[1], 9)
+    walk_times = np.linspace(walk[0], walk[1], 9) if walk is not None else np.zeros(0)
     ok = np.ones(num, bool)
     for i, offset in enumerate(offsets):
         states, _ = light_states(times, net.num_phases, float(offset), **timing)
         ok[i] = bool((states[phase] == state).all())
+        if walk is not None:
+            _, walking = light_states(walk_times, net.num_phases, float(offset), **timing)
+            ok[i] &= bool(walking.all())
     good = np.flatnonzero(ok)
     return float(offsets[rng.choice(good)]) if len(good) else None
 
