@@ -45,7 +45,9 @@ def run(args: argparse.Namespace) -> int:
     kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
     situations = tuple(k.strip() for k in args.situations.split(",") if k.strip())
     if situations == ("all",):
-        situations = tuple(name for name in SITUATIONS if set(SITUATIONS[name].kinds) & set(kinds))
+        from surround_aug.io.procedural.maps import EXTRA_KINDS
+
+        situations = tuple(name for name in SITUATIONS if set(SITUATIONS[name].kinds) & set(kinds + EXTRA_KINDS))
     try:
         config = ProceduralConfig(
             duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig()

@@ -8,11 +8,19 @@ import pytest
 from surround_aug.geometry.se2 import wrap_angle
 from surround_aug.io.procedural.maps import LANE_WIDTH, SPACING, TURN_LEFT, TURN_RIGHT, TURN_STRAIGHT, build_network
 
-VARIANTS = [("intersection", 2), ("intersection", 3), ("tjunction", 2), ("straight", 2), ("straight", 3)]
+VARIANTS = [
+    ("intersection", 2),
+    ("intersection", 3),
+    ("tjunction", 2),
+    ("straight", 2),
+    ("straight", 3),
+    ("curve", 2),
+    ("curve", 3),
+]
 
 
 def _build(kind: str, lanes: int):
-    return build_network(kind, lanes, 13.9, 320.0 if kind == "straight" else 140.0)
+    return build_network(kind, lanes, 13.9, 320.0 if kind in ("straight", "curve") else 140.0)
 
 
 @pytest.fixture(scope="module", params=VARIANTS, ids=lambda v: f"{v[0]}-{v[1]}")
@@ -25,7 +33,7 @@ def test_map_validates_and_is_cached_per_variant(kind, lanes):
     net = _build(kind, lanes)
     net.map.validate("test")
     assert _build(kind, lanes) is net  # one object per variant: its drivable union is built once
-    assert build_network(kind, lanes, 11.1, 320.0 if kind == "straight" else 140.0) is not net
+    assert build_network(kind, lanes, 11.1, 320.0 if kind in ("straight", "curve") else 140.0) is not net
     with pytest.raises(ValueError, match="unknown procedural map kind"):
         build_network("roundabout", 2, 13.9, 100.0)
 
@@ -78,9 +86,9 @@ def test_pair_offsets_map_to_the_same_world_point(net):
 
 
 def test_turn_connectors_are_curved(net):
-    if net.kind == "straight":
+    if net.kind in ("straight", "curve"):  # no junction
         assert not net.map.is_connector.any() and net.num_phases == 0
-        assert len(net.map.successors)  # the on-ramp merges
+        assert len(net.map.successors) or net.kind == "curve"  # the straight road's on-ramp merges
         return
     turns = set(net.route_turn.tolist())
     assert {TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT} <= turns
@@ -101,7 +109,7 @@ def test_turn_connectors_are_curved(net):
 
 
 def test_signal_phases_never_release_crossing_movements(net):
-    if net.kind == "straight":
+    if net.kind in ("straight", "curve"):  # no junction
         return
     conn = np.flatnonzero(net.map.is_connector)
     phase = net.lane_phase[conn]
@@ -117,7 +125,7 @@ def test_signal_phases_never_release_crossing_movements(net):
 
 
 def test_stop_lines_crosswalks_and_drivable_area(net):
-    if net.kind == "straight":
+    if net.kind in ("straight", "curve"):  # no junction
         assert len(net.map.stop_lines) == 0
     else:
         approach = {rt[0] for rt in net.routes}
@@ -143,3 +151,32 @@ def test_curve_speed_respects_lateral_acceleration_and_braking(net):
     for r in np.flatnonzero(net.route_turn != TURN_STRAIGHT):
         assert v[r].min() < 7.0  # turns are slow
     assert s[-1] > 0
+
+
+@pytest.mark.parametrize("lanes", [2, 3])
+def test_the_curve_road_is_an_s_bend_of_two_arcs(lanes):
+    from surround_aug.io.procedural.maps import CURVE_ANGLE, CURVE_RADIUS, EXTRA_KINDS, KINDS, LATERAL_ACCEL
+
+    assert "curve" in EXTRA_KINDS and "curve" not in KINDS  # never drawn by the default config
+    net = _build("curve", lanes)
+    assert net.num_routes == 2 * lanes and net.num_phases == 0
+    for r in range(net.num_routes):
+        heading = np.unwrap(net.heading[r])
+        valid = np.arange(len(heading)) * SPACING < net.length[r]
+        turn = heading[valid] - heading[0]
+        # an S-bend is point-symmetric: both directions bend left by the angle first, then back
+        np.testing.assert_allclose(turn.max(), CURVE_ANGLE, atol=0.02)
+        assert turn.min() > -0.02
+        np.testing.assert_allclose(turn[-1], 0.0, atol=0.02)  # back to the first heading: net turn 0
+        # each lane's arcs are the centre line's offset by its distance: radii R - o and R + o (inside / outside)
+        rate = np.gradient(heading[valid], SPACING)
+        curvature = np.abs(rate)
+        offset = (r // 2 + 0.5) * LANE_WIDTH
+        medians = sorted(
+            float(np.median(1.0 / np.abs(rate[sel]))) for sel in (rate > 0.5 / CURVE_RADIUS, rate < -0.5 / CURVE_RADIUS)
+        )
+        np.testing.assert_allclose(medians, [CURVE_RADIUS - offset, CURVE_RADIUS + offset], rtol=0.05)
+        # the curve speed keeps the lateral acceleration at the bound in the arcs
+        in_arc = curvature > 0.5 / CURVE_RADIUS
+        lateral = net.curve_speed[r, : valid.sum()][in_arc] ** 2 * curvature[in_arc]
+        assert lateral.max() < LATERAL_ACCEL * 1.3

@@ -92,6 +92,21 @@ def test_turns(sign, name):
     assert name in got and ({"starting_left_turn", "starting_right_turn"} - {name}).isdisjoint(got)
 
 
+def test_high_lateral_acceleration_in_an_s_bend_but_not_in_a_turn():
+    """8.5 m/s through arcs of 30 m (yaw rate 0.28 rad/s, lateral 2.4 m/s^2) turning +-40 deg: net turn 0."""
+    speed, radius, arc = 8.5, 30.0, np.deg2rad(40.0) * 30.0
+    s = speed * DT * np.arange(T)
+    # curvature: 0 for 10 m, +1/R for one arc, -1/R for the next, then 0
+    curvature = np.where(
+        s < 10.0, 0.0, np.where(s < 10.0 + arc, 1.0 / radius, np.where(s < 10 + 2 * arc, -1.0 / radius, 0.0))
+    )
+    heading = np.concatenate([[0.0], np.cumsum(curvature[:-1] * speed * DT)])
+    p = np.stack([np.cumsum(np.cos(heading)) * speed * DT, np.cumsum(np.sin(heading)) * speed * DT], -1)
+    road = straight_road(1, length=1000.0, x0=-500.0)
+    assert "high_lateral_acceleration" in tags([p], road=road)
+    assert "high_lateral_acceleration" not in tags([line(0, speed)], road=road)
+
+
 def test_straight_traffic_light_traversal():
     xs = np.linspace(0, 40, 9)
     road = map_from_centerlines(

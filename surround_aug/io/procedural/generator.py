@@ -20,6 +20,7 @@ import numpy as np
 from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
 from surround_aug.geometry.se2 import wrap_angle
 from surround_aug.io.procedural.maps import (
+    EXTRA_KINDS,
     KINDS,
     LANE_WIDTH,
     SPACING,
@@ -50,6 +51,7 @@ VARIANTS: dict[str, tuple[tuple[int, float], ...]] = {
     "intersection": ((2, 11.1), (2, 13.9), (3, 11.1), (3, 13.9)),
     "tjunction": ((2, 11.1), (2, 13.9)),
     "straight": ((2, 13.9), (2, 16.7), (3, 16.7)),
+    "curve": ((2, 13.9), (3, 13.9)),
 }
 #: Length ranges (m) of cars and trucks/buses, and the length of a bicycle (m).
 CAR_LENGTH = (3.9, 5.6)
@@ -147,9 +149,9 @@ class ProceduralConfig:
     situation_weights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        unknown = set(self.kinds) - set(KINDS)
+        unknown = set(self.kinds) - set(KINDS + EXTRA_KINDS)
         if unknown or not self.kinds:
-            raise ValueError(f"kinds must be a non-empty subset of {KINDS}, got {self.kinds}")
+            raise ValueError(f"kinds must be a non-empty subset of {KINDS + EXTRA_KINDS}, got {self.kinds}")
         if len(self.kind_weights) != len(self.kinds) or min(self.kind_weights) < 0 or sum(self.kind_weights) <= 0:
             raise ValueError(
                 f"kind_weights {self.kind_weights} must give one non-negative weight per kind {self.kinds}"
@@ -172,8 +174,8 @@ class ProceduralConfig:
             raise ValueError(
                 f"situation_weights {self.situation_weights} must give one non-negative weight per situation"
             )
-        for name in self.situations:
-            if not set(SITUATIONS[name].kinds) & set(self.kinds):
+        for name in self.situations:  # the extra kinds (a curved road) serve their situations whatever ``kinds`` is
+            if not set(SITUATIONS[name].kinds) & set(self.kinds + EXTRA_KINDS):
                 raise ValueError(f"situation {name!r} needs a map kind in {SITUATIONS[name].kinds}, not {self.kinds}")
 
     @property
@@ -193,7 +195,7 @@ class ProceduralConfig:
 def arm_length(kind: str, speed_limit: float, duration_s: float) -> float:
     """Arm (or road) length (m) that keeps the expert on the map for ``duration_s`` at its top speed."""
     reach = MAX_SPEED_FACTOR * speed_limit * duration_s + 10.0
-    need = reach / 0.75 if kind == "straight" else (reach - 15.0) / 1.5
+    need = reach / 0.75 if kind in ("straight", "curve") else (reach - 15.0) / 1.5
     return float(max(100.0, 20.0 * math.ceil(need / 20.0)))
 
 
@@ -500,7 +502,8 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         srng = np.random.default_rng([int(seed), int(index), SITUATION_STREAM])
         sw = np.asarray(config.situation_weights or [1.0] * len(config.situations), float)
         situation = SITUATIONS[config.situations[int(srng.choice(len(sw), p=sw / sw.sum()))]]
-        pairs = [(k, w) for k, w in zip(config.kinds, config.kind_weights, strict=True) if k in situation.kinds]
+        given = dict(zip(config.kinds, config.kind_weights, strict=True))
+        pairs = [(k, given.get(k, 1.0)) for k in situation.kinds if k in given or k in EXTRA_KINDS]
         kinds, weights = tuple(k for k, _ in pairs), tuple(w if w > 0 else 1.0 for _, w in pairs)
     w = np.asarray(weights, float)
     kind = kinds[int(rng.choice(len(kinds), p=w / w.sum()))]

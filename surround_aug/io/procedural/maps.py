@@ -42,6 +42,13 @@ MERGE_HORIZON = 60.0
 DIVERGE_HORIZON = 12.0
 
 KINDS = ("intersection", "tjunction", "straight")
+#: Map kinds only drawn when asked for (``ProceduralConfig.kinds`` or a situation), never by the default config:
+#: ``curve`` is a two-way road with an S-bend (two arcs of :data:`CURVE_RADIUS` m and :data:`CURVE_ANGLE` rad).
+EXTRA_KINDS = ("curve",)
+#: Radius (m, of the road's centre line) and turn (rad) of each arc of a ``curve`` road: at the curve speed
+#: (sqrt(LATERAL_ACCEL x R), ~8.7 m/s) a car turns at ~0.29 rad/s with ~2.5 m/s^2 lateral acceleration for ~2.4 s.
+CURVE_RADIUS = 30.0
+CURVE_ANGLE = np.deg2rad(40.0)
 TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 
 
@@ -332,6 +339,57 @@ def _straight_draft(n: int, road_length: float, speed: float) -> _Draft:
     return d
 
 
+def _s_bend(road_length: float, radius: float, angle: float, spacing: float = SPACING) -> np.ndarray:
+    """Centre line ``(N, 2)`` of an S-bend road from the origin along +x: straight for 35 % of ``road_length``, an arc
+    of ``radius`` turning left by ``angle``, 15 m straight, an arc turning right by ``angle``, then straight until the
+    polyline is ``road_length`` long."""
+    first = 0.35 * road_length
+    arc = radius * angle
+    pieces = [np.linspace(0.0, first, int(first // spacing) + 2)[:, None] * [1.0, 0.0]]
+    position, heading = np.array([first, 0.0]), 0.0
+    for length, curvature in ((arc, 1.0 / radius), (15.0, 0.0), (arc, -1.0 / radius)):
+        step = np.linspace(0.0, length, int(length // spacing) + 2)[1:]
+        h = heading + curvature * step
+        if curvature:
+            xy = position + np.stack([np.sin(h) - np.sin(heading), np.cos(heading) - np.cos(h)], -1) / curvature
+        else:
+            xy = position + step[:, None] * [np.cos(heading), np.sin(heading)]
+        pieces.append(xy)
+        position, heading = xy[-1], float(h[-1])
+    rest = road_length - first - 2 * arc - 15.0
+    step = np.linspace(0.0, max(rest, spacing), int(max(rest, spacing) // spacing) + 2)[1:]
+    pieces.append(position + step[:, None] * [np.cos(heading), np.sin(heading)])
+    return np.concatenate(pieces)
+
+
+def _offset(line: np.ndarray, distance: float) -> np.ndarray:
+    """``line`` ``(N, 2)`` shifted ``distance`` m to its left (negative: right), along each point's normal."""
+    heading = polyline_headings(line)
+    return line + distance * np.stack([-np.sin(heading), np.cos(heading)], -1)
+
+
+def _curve_draft(n: int, road_length: float, speed: float) -> _Draft:
+    """A two-way road with an S-bend (:func:`_s_bend`): ``n`` lanes per direction, no junction, cones on the verge,
+    a lay-by of 5 parking bays before the bend."""
+    w = LANE_WIDTH
+    d = _Draft([], [], [], [], [], [], [])
+    centre = _s_bend(road_length, CURVE_RADIUS, CURVE_ANGLE)
+    fwd = [_add_lane(d, _Lane(_offset(centre, -(k + 0.5) * w), f"fwd{k}", speed)) for k in range(n)]
+    bwd = [_add_lane(d, _Lane(_offset(centre, (k + 0.5) * w)[::-1].copy(), f"bwd{k}", speed)) for k in range(n)]
+    for group in (fwd, bwd):
+        _link_carriageway(d, group)
+    for k in range(n):
+        d.routes.append(((fwd[k],), TURN_STRAIGHT))
+        d.routes.append(((bwd[k],), TURN_STRAIGHT))
+    verge = _offset(centre, -(n * w + 0.9))
+    for i in np.linspace(0, len(verge) - 1, 5).astype(int)[1:-1]:
+        d.statics.append((verge[i, 0], verge[i, 1], 0.0, 0.4, 0.4, StaticObjectType.TRAFFIC_CONE))
+    rng = np.random.default_rng([n, int(road_length), 1])
+    for x in rng.uniform(10.0, 0.35 * road_length - 45.0) + 7.5 * np.arange(5):  # a lay-by before the bend
+        d.parking.append((x, -(n * w + 2.1), 0.0))
+    return d
+
+
 def _pair_tables(routes, lane_start, lane_length, stop_s):
     r = len(routes)
     off = np.full((r, r), np.nan)
@@ -509,7 +567,8 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
     """The (cached) network of one map variant.
 
     Args:
-        kind: ``intersection`` (4 arms), ``tjunction`` (3 arms) or ``straight`` (two directions and an on-ramp).
+        kind: ``intersection`` (4 arms), ``tjunction`` (3 arms), ``straight`` (two directions and an on-ramp) or
+            ``curve`` (two directions with an S-bend, :data:`EXTRA_KINDS`).
         lanes: incoming lanes per arm (2 or 3; exits have 2) or lanes per direction on a straight road.
         speed_limit: m/s.
         arm_length: m, length of each intersection arm, or of the whole straight road.
@@ -533,6 +592,8 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
         draft = _intersection_draft((0.0, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "straight":
         draft = _straight_draft(lanes, arm_length, speed_limit)
+    elif kind == "curve":
+        draft = _curve_draft(lanes, arm_length, speed_limit)
     else:
-        raise ValueError(f"unknown procedural map kind '{kind}'; expected one of {KINDS}")
+        raise ValueError(f"unknown procedural map kind '{kind}'; expected one of {KINDS + EXTRA_KINDS}")
     return _finish(kind, draft)

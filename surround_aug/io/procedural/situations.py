@@ -8,8 +8,8 @@ generated as without one. Each situation is named after the nuPlan type it is bu
 types a scene shows (a scene built for one type often shows others too: a queue is also low speed).
 
 Not generated: ``on_pickup_dropoff`` (nuPlan tags it from map pickup / drop-off zones, which the procedural maps do
-not have) and ``high_lateral_acceleration`` (it needs curved roads; the procedural roads are straight between
-intersections); see docs/procedural.md.
+not have); see docs/procedural.md. ``high_lateral_acceleration`` uses the ``curve`` map kind (an S-bend), which only
+its situation draws.
 """
 
 from __future__ import annotations
@@ -19,7 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from surround_aug.datatypes import TrafficLight
-from surround_aug.io.procedural.maps import TURN_LEFT, TURN_RIGHT, TURN_STRAIGHT, RoadNetwork
+from surround_aug.io.procedural.maps import (
+    CURVE_RADIUS,
+    SPACING,
+    TURN_LEFT,
+    TURN_RIGHT,
+    TURN_STRAIGHT,
+    RoadNetwork,
+)
 from surround_aug.io.procedural.traffic import light_states
 
 
@@ -66,6 +73,8 @@ class Situation:
         turn: the expert's route turn (``TURN_*``), None for any.
         arrive: (min, max) s, the expert reaches its stop line this long after the start at its initial speed
             (None: it starts where it would without a situation).
+        enter_curve: (min, max) s, the expert enters its route's first curve this long after the start, at the
+            curve speed (None: no such placement).
         light: the expert's signal at that arrival (``"green"``, ``"red"``; None: as drawn).
         walk: (start, end) s, the pedestrian walk phase is on over this interval (None: as drawn).
         pedestrian_rate: mean pedestrians per crosswalk and walk phase (None: the config's).
@@ -85,6 +94,7 @@ class Situation:
     kinds: tuple[str, ...]
     turn: int | None = None
     arrive: tuple[float, float] | None = None
+    enter_curve: tuple[float, float] | None = None
     light: str | None = None
     walk: tuple[float, float] | None = None
     pedestrian_rate: float | None = None
@@ -152,6 +162,7 @@ SITUATIONS: dict[str, Situation] = {
             speed_factor=(0.6, 0.7),
             lanes=(4,),
         ),
+        Situation("high_lateral_acceleration", ("curve",), enter_curve=(3.5, 4.5), clear_ahead=200.0),
         Situation("changing_lane", ("straight",), expert_lane_change=True),
         Situation("high_magnitude_speed", ("straight",), speed_factor=(0.95, 1.1), clear_ahead=100.0),
     )
@@ -205,6 +216,14 @@ def plan_expert(
         arrival = rng.uniform(*situation.arrive)
         s = float(net.stop_s[route]) - expert_length / 2 - v * arrival
         return ExpertPlan(route, max(s, expert_length), v, arrival)
+    if situation.enter_curve is not None:
+        curvature = np.abs(np.gradient(np.unwrap(net.heading[route]), SPACING))
+        bend = np.flatnonzero(curvature > 0.5 / CURVE_RADIUS)
+        if not len(bend):
+            return None
+        v = float(net.curve_speed[route, bend[0]]) * rng.uniform(0.95, 1.0)
+        s = bend[0] * SPACING - v * rng.uniform(*situation.enter_curve)
+        return ExpertPlan(route, max(s, expert_length), v, None)
     s = rng.uniform(0.1, 0.3) * min(float(net.lane_length[first]), 120.0)
     v = rng.uniform(*situation.lead.speed) if situation.lead is not None else None
     return ExpertPlan(route, s, v, None)
@@ -320,7 +339,9 @@ def situation_vehicles(
                 clear.append((first, plan.s - start - 30.0, float(net.lane_length[first])))
     if not rows:
         empty = np.zeros(0)
-        placed = PlacedVehicles(empty.astype(np.int64), empty, empty, empty, empty, empty.astype(np.int64), ())
+        placed = PlacedVehicles(
+            empty.astype(np.int64), empty, empty, empty, empty, empty.astype(np.int64), tuple(clear)
+        )
         return plan, placed
     route, s, v, length, cap, kind = (np.asarray(x) for x in zip(*rows, strict=True))
     placed = PlacedVehicles(
