@@ -13,6 +13,8 @@ A grid file::
     test_set:                 # optional: a held-out hard split built once for every cell
       generate: {n: 300, seed: 100000, duration: 17.5}     # `surround-aug generate` arguments
       curate: {per_type_max: 30, keep: 20, horizon: 15}     # `surround-aug curate-hard` arguments
+      # or, instead of curate, a shipped split of those scenes (a path relative to the grid file):
+      # split: ../splits/procedural_hard.yaml
 
 Every cell is ``defaults | axis values | variant``; its id names the variant and
 the axis values, so a rerun finds finished cells by id.
@@ -97,8 +99,10 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
             cell_id = "__".join([variant["name"]] + [f"{k}{_format(v)}" for k, v in axis_values.items()])
             cells.append(Cell(cell_id, variant["name"], axis_values, params))
     test_set = spec.get("test_set")
-    if test_set is not None and set(test_set) - {"generate", "curate"}:
-        raise ValueError(f"grid '{path}': test_set takes 'generate' and 'curate', got {sorted(test_set)}")
+    if test_set is not None and set(test_set) - {"generate", "curate", "split"}:
+        raise ValueError(f"grid '{path}': test_set takes 'generate' and 'curate' or 'split', got {sorted(test_set)}")
+    if test_set is not None and {"curate", "split"} <= set(test_set):
+        raise ValueError(f"grid '{path}': test_set takes 'curate' (build a split) or 'split' (a shipped one), not both")
     return Grid(name=str(spec["name"]), cells=tuple(cells), baseline=baseline, path=path, test_set=test_set)
 
 

@@ -54,7 +54,7 @@ def _copy_test_set(grid: Grid, out: Path, sources: Sequence[Path]) -> None:
     for source in map(Path, sources):
         if not (source / f"{TEST_SCENES}.done").is_file() or not (source / "grid.yaml").is_file():
             continue
-        if "curate" in grid.test_set and not (source / HARD_SPLIT).is_file():
+        if _has_split(grid.test_set) and not (source / HARD_SPLIT).is_file():
             continue
         if load_grid(source / "grid.yaml").test_set != grid.test_set:
             continue
@@ -64,6 +64,21 @@ def _copy_test_set(grid: Grid, out: Path, sources: Sequence[Path]) -> None:
             shutil.copyfile(source / HARD_SPLIT, out / HARD_SPLIT)
         (out / f"{TEST_SCENES}.done").write_text(f"copied from {source}\n")
         return
+
+
+def _has_split(recipe: dict[str, Any] | None) -> bool:
+    """Whether a test-set recipe ends in a split file (curated here, or shipped)."""
+    return bool(recipe) and ("curate" in recipe or "split" in recipe)
+
+
+def shipped_split(grid: Grid) -> Path:
+    """The grid's shipped split file (``test_set.split``, relative to the grid file); an error naming both when it
+    is not there."""
+    raw = Path(str(grid.test_set["split"]))
+    path = raw if raw.is_absolute() or grid.path is None else Path(grid.path).parent / raw
+    if not path.is_file():
+        raise FileNotFoundError(f"grid '{grid.path}': test_set.split {raw} is not there ({path})")
+    return path
 
 
 def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[str, Any]:
@@ -89,6 +104,11 @@ def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[
             subprocess.run([*cli, "curate-hard", "--data", str(scenes), "--out", str(tmp), *_cli_args(cur)], check=True)
             tmp.replace(split)
         settings["test_split"] = str(split)
+    elif "split" in grid.test_set:
+        source = shipped_split(grid)
+        if not split.is_file() or split.read_bytes() != source.read_bytes():
+            shutil.copyfile(source, split)
+        settings["test_split"] = str(split)
     return settings
 
 
@@ -107,12 +127,12 @@ LOCATION_KEYS = {"variant", "test_paths", "test_split"}
 
 
 def test_set_fingerprint(recipe: dict[str, Any] | None, folder: Path) -> str:
-    """sha256 of a test-set recipe (grid key ``test_set``) and, when it curates, the ``hard_split.yaml``
-    in ``folder``; ``""`` for a grid without a generated test set."""
+    """sha256 of a test-set recipe (grid key ``test_set``) and, when it curates or ships a split, the
+    ``hard_split.yaml`` in ``folder``; ``""`` for a grid without a generated test set."""
     if not recipe:
         return ""
     split = Path(folder) / HARD_SPLIT
-    curated = split.read_bytes() if "curate" in recipe and split.is_file() else b""
+    curated = split.read_bytes() if _has_split(recipe) and split.is_file() else b""
     return hashlib.sha256(json.dumps(recipe, sort_keys=True).encode() + b"\0" + curated).hexdigest()
 
 

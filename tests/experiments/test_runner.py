@@ -3,6 +3,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from planners.experiments.grid import expand_grid
 from planners.experiments.runner import is_done, run_grid
@@ -89,8 +90,37 @@ def test_cli_args_follow_argparse_conventions():
 
 
 def test_test_set_keys_are_checked():
-    with pytest.raises(ValueError, match="test_set takes 'generate' and 'curate'"):
+    with pytest.raises(ValueError, match="test_set takes 'generate' and 'curate' or 'split'"):
         expand_grid({**SPEC, "test_set": {"bogus": {}}}, "g.yaml")
+    with pytest.raises(ValueError, match="not both"):
+        expand_grid({**SPEC, "test_set": {"curate": {}, "split": "s.yaml"}}, "g.yaml")
+
+
+def test_a_shipped_split_is_copied_beside_the_scenes_and_fingerprinted(tmp_path: Path):
+    from planners.experiments.runner import HARD_SPLIT, folder_test_set_fingerprint, prepare_test_set
+
+    grids = tmp_path / "grids"
+    grids.mkdir()  # the grid file's folder (the split path is relative to it)
+    (tmp_path / "splits").mkdir()
+    shipped = tmp_path / "splits" / "hard.yaml"
+    shipped.write_text(
+        "scenarios:\n- {scene_id: procedural-straight-s9-i0, start_step: 20, type: high_magnitude_speed}\n"
+    )
+    spec = {**SPEC, "test_set": {"generate": {"n": 1, "seed": 9, "duration": 3}, "split": "../splits/hard.yaml"}}
+    grid = expand_grid(spec, str(grids / "g.yaml"))
+    out = tmp_path / "run"
+    out.mkdir()
+    settings = prepare_test_set(grid, out)
+    assert settings["test_split"] == str(out / HARD_SPLIT)
+    assert (out / HARD_SPLIT).read_bytes() == shipped.read_bytes()
+    assert len(list((out / "test_scenes").glob("*.scene.npz"))) == 1
+    (out / "grid.yaml").write_text(yaml.safe_dump(spec))
+    before = folder_test_set_fingerprint(out)
+    (out / HARD_SPLIT).write_text("scenarios: []\n")  # another split under the same recipe: another test set
+    assert folder_test_set_fingerprint(out) != before
+    missing = expand_grid({**spec, "test_set": {**spec["test_set"], "split": "nope.yaml"}}, str(grids / "g.yaml"))
+    with pytest.raises(FileNotFoundError, match="test_set.split nope.yaml is not there"):
+        prepare_test_set(missing, out)
 
 
 def _fake_test_set(folder: Path, split: str) -> None:

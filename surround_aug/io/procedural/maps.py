@@ -331,8 +331,9 @@ def _straight_draft(n: int, road_length: float, speed: float) -> _Draft:
     rng = np.random.default_rng([n, int(road_length)])
     for x in rng.uniform(15.0, road_length - 70.0) + 7.5 * np.arange(8):
         d.parking.append((x, n * w + 2.1, np.pi))
-    for x in rng.uniform(merge_x + 20.0, road_length - 60.0) + 7.5 * np.arange(5):
-        d.parking.append((x, -(n * w + 2.1), 0.0))
+    if road_length - 60.0 > merge_x + 20.0:  # a short road (a scene of a few seconds) has no room for them
+        for x in rng.uniform(merge_x + 20.0, road_length - 60.0) + 7.5 * np.arange(5):
+            d.parking.append((x, -(n * w + 2.1), 0.0))
     for x in rng.uniform(10.0, road_length - 10.0, size=3):
         d.statics.append((x, n * w + 0.9, 0.0, 0.4, 0.4, StaticObjectType.TRAFFIC_CONE))
     d.statics.append((merge_x - 5.0, -(n - 0.5) * w - 4.0, 0.0, 3.0, 0.5, StaticObjectType.BARRIER))  # the gore
