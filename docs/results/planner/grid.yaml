@@ -1,7 +1,8 @@
 # A planner that drives (issue: PLUTO's training and inference): the baseline (no surrounding-vehicle
 # augmentation) with PLUTO's setup at 1K / 3K / 10K, 3 seeds, against the old setup, and one ablation per change
 # at 1K, each switching one change off. Closed loop on the Table I hard split with post-processing (the default);
-# the pure-learning planner is the `pure_learning` variant. Open loop reports top-1 ADE / FDE beside minADE.
+# every post-processing cell also drives its checkpoint with pure learning (report rows `<variant> (pure
+# learning)`: the same training runs, so no variant of its own). Open loop reports top-1 ADE / FDE beside minADE.
 # The primary comparison (declared before running): `baseline` CLS-NR at 1K < 3K < 10K (seed means); every
 # other variant is exploratory. Resumable across sessions: finished cells are archived in docs/results/planner/
 # (the first attempt, before the zero-initialised heads, in docs/results/planner_v1/; not reusable here)
@@ -25,7 +26,6 @@ variants:
 - {name: old_setup, contrastive: false, state_dropout: 0.0, collision_weight: 0.0, cost_map_size: 0,
    zero_init_heads: false, post_processing: false, ref_line_mode: successors, mask_red_light_future: false, only: {size: [1000, 3000, 10000]}}
 # one change off at a time, at 1K
-- {name: pure_learning, post_processing: false, only: {size: [1000]}}
 - {name: no_cil, contrastive: false, only: {size: [1000]}}
 - {name: in_batch_negatives, contrastive_negatives: in_batch, only: {size: [1000]}}
 - {name: no_state_dropout, state_dropout: 0.0, only: {size: [1000]}}
