@@ -7,7 +7,13 @@ from collections import Counter
 
 import numpy as np
 
-from planners.scenarios.hard_split import curate_hard, enumerate_candidates, pdm_closed_scorer, write_split
+from planners.scenarios.hard_split import (
+    curate_hard,
+    enumerate_candidates,
+    log_replay_scorer,
+    pdm_closed_scorer,
+    write_split,
+)
 from surround_aug.io.load import load_scenes
 
 SIM_DT = 0.1  # s
@@ -21,6 +27,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--horizon", type=float, default=15.0, help="scenario length, s")
     parser.add_argument("--stride", type=float, default=1.0, help="s between candidate start steps of a scene")
     parser.add_argument("--seed", type=int, default=0, help="seed of the per-type subset draw")
+    parser.add_argument(
+        "--pick",
+        choices=("lowest", "random"),
+        default="lowest",
+        help="keep the lowest-scoring scenarios per type (a hard split, default) or random ones (a random split)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,18 +53,51 @@ def run(args: argparse.Namespace) -> int:
         keep=args.keep,
         horizon_s=args.horizon,
         rng=np.random.default_rng(args.seed),
+        pick=args.pick,
     )
+    kept = list(dict.fromkeys(e.scenario_id for e in entries))  # a window kept for two types is one scenario
+    by_id = {c.scenario_id: c for cands in rep.by_type.values() for c in cands}
+    replay = log_replay_scorer([by_id[k] for k in kept], args.horizon) if kept else np.zeros(0)
     meta = {
-        "built_with": "PDM-Closed, lowest CLS-NR per type",
+        "built_with": "PDM-Closed, " + ("lowest CLS-NR per type" if args.pick == "lowest" else "random per type"),
+        "pick": args.pick,
         "per_type_max": args.per_type_max,
         "keep": args.keep,
         "horizon_s": args.horizon,
         "seed": args.seed,
         "scored": len(scores),
         "mean_score_kept": float(np.mean([scores[e.scenario_id] for e in entries])) if entries else float("nan"),
+        "pdm_closed_cls_nr": 100 * float(np.mean([scores[k] for k in kept])) if kept else float("nan"),
+        "log_replay_cls_nr": 100 * float(np.mean(replay)) if kept else float("nan"),
+        "scenarios": len(kept),
+        "types": dict(sorted(Counter(e.type for e in entries).items())),
+        "scenes": scene_provenance(scenes),
     }
     write_split(entries, args.out, meta)
     for t, n in sorted(Counter(e.type for e in entries).items()):
         print(f"  {t}: {n}")
-    print(f"wrote {len(entries)} scenarios to {args.out}")
+    print(
+        f"wrote {len(entries)} entries ({len(kept)} scenarios) to {args.out}: PDM-Closed CLS-NR "
+        f"{meta['pdm_closed_cls_nr']:.2f}, log replay {meta['log_replay_cls_nr']:.2f}"
+    )
     return 0
+
+
+def scene_provenance(scenes) -> dict:
+    """What regenerates the scenes: their count, and for procedural ones the stream seeds (from the scene ids),
+    the scene durations (s) and how many were built for each situation."""
+    seeds: Counter[int] = Counter()
+    situations: Counter[str] = Counter()
+    durations = set()
+    for scene in scenes:
+        parts = scene.scene_id.split("-")
+        if scene.source == "procedural" and len(parts) >= 4 and parts[-2].startswith("s"):
+            seeds[int(parts[-2][1:])] += 1
+        situations.update(t.removeprefix("situation:") for t in scene.tags if t.startswith("situation:"))
+        durations.add(round(float(scene.timestamps[-1] - scene.timestamps[0]), 3))
+    out: dict = {"count": len(scenes), "duration_s": sorted(durations)}
+    if seeds:
+        out["procedural_seeds"] = dict(sorted(seeds.items()))
+    if situations:
+        out["situations"] = dict(sorted(situations.items()))
+    return out

@@ -106,14 +106,18 @@ def curate_hard(
     keep: int,
     horizon_s: float,
     rng: np.random.Generator,
+    pick: str = "lowest",
 ) -> tuple[list[SplitEntry], dict[str, float]]:
     """Score up to ``per_type_max`` candidates per type (a random subset drawn with ``rng``) and keep the
-    ``keep`` lowest per type. Each window is scored once even when it has several types.
+    ``keep`` lowest per type (``pick="lowest"``, a hard split), or ``keep`` of them at random (``pick="random"``,
+    a random split, scored for its record). Each window is scored once even when it has several types.
 
     Returns the entries (type order, then ascending score) and the score of every scored scenario id.
     """
     if per_type_max < 1 or keep < 1:
         raise ValueError(f"per_type_max ({per_type_max}) and keep ({keep}) must be >= 1")
+    if pick not in ("lowest", "random"):
+        raise ValueError(f"pick must be 'lowest' or 'random', got {pick!r}")
     chosen: dict[str, list[Candidate]] = {}
     for t, cands in by_type.items():
         idx = np.sort(rng.permutation(len(cands))[:per_type_max])
@@ -130,7 +134,8 @@ def curate_hard(
     entries = []
     for t, cands in chosen.items():
         s = np.array([by_id[c.scenario_id] for c in cands])
-        for i in np.argsort(s, kind="stable")[:keep]:
+        kept = np.arange(len(cands)) if pick == "lowest" else np.sort(rng.permutation(len(cands))[:keep])
+        for i in kept[np.argsort(s[kept], kind="stable")][:keep]:
             entries.append(SplitEntry(cands[i].scene.scene_id, cands[i].start_step, t))
     return entries, by_id
 
@@ -144,6 +149,18 @@ def pdm_closed_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.n
 
     specs = [ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates]
     episodes = rollout(PDMClosedPolicy(), specs, horizon_s=horizon_s)
+    return np.array([score_episode(e)["score"] for e in episodes])
+
+
+def log_replay_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
+    """CLS-NR of log replay (the expert's own log, tracked by the LQR) on each candidate (one batched rollout)."""
+    from planners.metrics.functional import score_episode
+    from planners.rule_based.log_replay import LogReplayPolicy
+    from planners.sim.rollout import rollout
+    from planners.sim.scenarios import ClosedLoopScenario
+
+    specs = [ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates]
+    episodes = rollout(LogReplayPolicy(), specs, horizon_s=horizon_s)
     return np.array([score_episode(e)["score"] for e in episodes])
 
 

@@ -67,3 +67,44 @@ def test_split_round_trip_and_errors(tmp_path):
     bad.write_text("scenarios:\n  - {scene_id: x, type: y}\n")
     with pytest.raises(ValueError, match=r"bad.yaml: scenarios\[0\]"):
         load_split(bad)
+
+
+def test_a_random_split_keeps_random_candidates_per_type_and_scores_them():
+    scene = _scene("s", 12.0)
+    cands = {"a": [Candidate(scene, k, 0, "a") for k in range(20, 120, 10)]}
+    score = {k: k / 1000.0 for k in range(20, 120, 10)}  # the lowest are the earliest windows
+
+    def scorer(batch, horizon_s):
+        return np.array([score[c.start_step] for c in batch])
+
+    lowest, _ = curate_hard(cands, scorer, per_type_max=10, keep=3, horizon_s=5.0, rng=np.random.default_rng(0))
+    assert [e.start_step for e in lowest] == [20, 30, 40]
+    picks = set()
+    for seed in range(8):
+        random, scores = curate_hard(
+            cands, scorer, per_type_max=10, keep=3, horizon_s=5.0, rng=np.random.default_rng(seed), pick="random"
+        )
+        assert len(random) == 3 and len(scores) == 10  # every candidate scored, for the split's record
+        steps = [e.start_step for e in random]
+        assert steps == sorted(steps, key=lambda k: score[k])  # kept in ascending score, as the hard split
+        picks.add(tuple(steps))
+    assert len(picks) > 1 and any(p != (20, 30, 40) for p in picks)
+    with pytest.raises(ValueError, match="pick must be"):
+        curate_hard(cands, scorer, per_type_max=1, keep=1, horizon_s=5.0, rng=np.random.default_rng(0), pick="best")
+
+
+def test_curate_hard_command_records_both_planners_and_the_scenes(tmp_path, capsys):
+    import yaml
+
+    from surround_aug.cli import main
+    from surround_aug.io.scene_cache import write_scenes
+
+    folder = tmp_path / "scenes"
+    write_scenes([_scene("fast", 12.0, steps=200), _scene("slow", 0.8, steps=200)], folder)
+    out = tmp_path / "split.yaml"
+    assert main(["curate-hard", "--data", str(folder), "--out", str(out), "--keep", "1", "--horizon", "15"]) == 0
+    meta = yaml.safe_load(out.read_text())["meta"]
+    assert meta["pick"] == "lowest" and meta["scenes"] == {"count": 2, "duration_s": [19.9]}
+    assert meta["types"] == {"high_magnitude_speed": 1, "low_magnitude_speed": 1} and meta["scenarios"] == 2
+    assert 0.0 <= meta["pdm_closed_cls_nr"] <= 100.0 and 0.0 <= meta["log_replay_cls_nr"] <= 100.0
+    assert "log replay" in capsys.readouterr().out
