@@ -3,8 +3,6 @@ without one generates exactly the scenes of before."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -48,12 +46,31 @@ def test_situation_scenes_are_deterministic_per_seed_and_index():
     assert len(tags) >= 8  # drawn per scene, not one for the stream
 
 
-def test_a_config_without_situations_draws_nothing_for_them():
+#: sha256 of a default scene's tracks (rounded to 0.1 mm / 0.1 mrad), lights and route, as generated before
+#: situations existed (commit 139d705): the embedded default data must not move.
+DEFAULT_SCENES = {
+    12.0: "b543e435435920d2f93f047f23ff28fab13c569f3a05d5264e0a7bc46cd24869",
+    17.5: "c8590d53cbd93e87148b8300c9fe5e4c54d0e26143462833c679b5b8214c1779",
+}
+
+
+@pytest.mark.parametrize("duration", sorted(DEFAULT_SCENES))
+def test_a_config_without_situations_gives_the_scenes_of_before(duration):
     """The situation draws come from their own generator ([seed, index, 1]): the default scenes do not move."""
-    plain = generate_scene(5, 2, ProceduralConfig())
-    assert not any(t.startswith("situation:") for t in plain.tags)
-    again = generate_scene(5, 2, dataclasses.replace(ProceduralConfig(), situations=()))
-    np.testing.assert_array_equal(plain.tracks.position, again.tracks.position)
+    import hashlib
+
+    scene = generate_scene(5, 2, ProceduralConfig(duration_s=duration))
+    assert not any(t.startswith("situation:") for t in scene.tags)
+    digest = hashlib.sha256()
+    for array in (
+        np.round(scene.tracks.position, 4),
+        np.round(scene.tracks.heading, 4),
+        scene.tracks.valid,
+        scene.traffic_lights,
+        scene.route_lanes,
+    ):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    assert digest.hexdigest() == DEFAULT_SCENES[duration]
 
 
 def test_a_queue_is_stopped_without_overlap_and_the_expert_inside_it():
