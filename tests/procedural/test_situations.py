@@ -18,7 +18,7 @@ from surround_aug.io.scene_cache import read_scene
 SCENES = 8
 #: The tagger's hits of 8 scenes built for each type, at least (seed 7: deterministic, so this cannot flake;
 #: measured 5-8 of 8, near_multiple_vehicles 2, docs/procedural.md).
-AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2}
+AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2, "cut_in": 0}  # cut_in: not a type
 
 
 def _scenes(name: str, n: int = SCENES, seed: int = 7):
@@ -86,6 +86,20 @@ def test_a_queue_is_stopped_without_overlap_and_the_expert_inside_it():
         corners = box_corners(tr.position[rows, 0], tr.heading[rows, 0], *tr.size[rows, 0].T)
         i, j = np.triu_indices(len(rows), 1)
         assert not boxes_overlap(corners[i], corners[j]).any()
+
+
+def test_a_cut_in_changes_into_the_experts_lane_ahead_of_it():
+    entered = 0
+    for scene in _scenes("cut_in"):
+        tr = scene.tracks
+        h = tr.heading[0]
+        rel = tr.position[1] - tr.position[0]
+        lat = -rel[:, 0] * np.sin(h) + rel[:, 1] * np.cos(h)
+        lon = rel[:, 0] * np.cos(h) + rel[:, 1] * np.sin(h)
+        assert abs(abs(lat[0]) - 3.5) < 0.1 and lon[0] > 0  # starts ahead in a neighbour lane
+        inside = np.flatnonzero((np.abs(lat) < 1.0) & (lon > 0))
+        entered += bool(len(inside)) and inside[0] * scene.dt < 8.0
+    assert entered >= 4, f"the cut-in vehicle entered the expert's lane within 8 s in {entered} of {SCENES} scenes"
 
 
 def test_a_lead_starts_in_the_gap_and_length_it_was_drawn_with():

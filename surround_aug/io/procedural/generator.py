@@ -388,7 +388,8 @@ def _place_vehicles(
     lc_left = rng.random(n) < 0.5
     if drawn is not None:
         k = len(drawn.placed.route)
-        lc_time[1 : 1 + k] = np.inf  # a situation's lead or queue stays in its lane
+        lc_time[1 : 1 + k] = drawn.placed.lc_time  # a lead or a queue stays in its lane; a cut-in changes
+        lc_left[1 : 1 + k] = drawn.placed.lc_left
         lc_time[0] = np.inf
         if drawn.situation.expert_lane_change:
             lc_time[0] = drawn.rng.uniform(2.0, 5.0)  # inside the scenario window (from 2 s)

@@ -3,9 +3,10 @@
 
 A :class:`Situation` fixes the expert's route and where it starts (:func:`plan_expert`), the signal timing it
 meets (:func:`signal_offset`), and the vehicles placed around it (:func:`situation_vehicles`): a lead, a truck,
-queues at a red light, dense traffic. The rest of the scene (other lanes, arrivals, pedestrians, parked cars) is
-generated as without one. Each situation is named after the nuPlan type it is built for; the tagger decides which
-types a scene shows (a scene built for one type often shows others too: a queue is also low speed).
+queues at a red light, dense traffic, a cut-in. The rest of the scene (other lanes, arrivals, pedestrians, parked
+cars) is generated as without one. Each situation is named after the nuPlan type it is built for (``cut_in``: after
+the event it stages); the tagger decides which types a scene shows (a scene built for one type often shows others
+too: a queue is also low speed).
 
 Not generated: ``on_pickup_dropoff`` (nuPlan tags it from map pickup / drop-off zones, which the procedural maps do
 not have); see docs/procedural.md. ``high_lateral_acceleration`` uses the ``curve`` map kind (an S-bend), which only
@@ -79,6 +80,9 @@ class Situation:
         walk: (start, end) s, the pedestrian walk phase is on over this interval (None: as drawn).
         pedestrian_rate: mean pedestrians per crosswalk and walk phase (None: the config's).
         lead: a vehicle ahead of the expert (:class:`Lead`), or None.
+        cut_in: a vehicle in a neighbour lane, ahead of the expert (``gap``: its rear bumper to the expert's front,
+            m; ``speed``: its speed / the expert's), that changes into the expert's lane ``cut_in_time`` s after the
+            start (when the gap passes the lane-change safety test), or None.
         queue: queues at a red light on the expert's approach (:class:`Queue`), or None (implies ``light="red"``).
         vehicle_gap_m: m, mean free gap of the vehicles placed at the start (None: the config's).
         headway: (min, max) s, the IDM time headway of every vehicle (None: as drawn).
@@ -99,6 +103,8 @@ class Situation:
     walk: tuple[float, float] | None = None
     pedestrian_rate: float | None = None
     lead: Lead | None = None
+    cut_in: Lead | None = None
+    cut_in_time: tuple[float, float] = (0.5, 2.0)
     queue: Queue | None = None
     vehicle_gap_m: float | None = None
     headway: tuple[float, float] | None = None
@@ -164,6 +170,13 @@ SITUATIONS: dict[str, Situation] = {
         ),
         Situation("high_lateral_acceleration", ("curve",), enter_curve=(3.5, 4.5), clear_ahead=200.0),
         Situation("changing_lane", ("straight",), expert_lane_change=True),
+        # not a nuPlan type: an event that makes following hard (tagged as the types the scene shows)
+        Situation(
+            "cut_in",
+            ("straight",),
+            cut_in=Lead(gap=(10.0, 16.0), speed=(0.9, 1.0)),
+            speed_factor=(0.6, 0.8),
+        ),
         Situation("high_magnitude_speed", ("straight",), speed_factor=(0.95, 1.1), clear_ahead=100.0),
     )
 }
@@ -190,7 +203,7 @@ def situation_routes(net: RoadNetwork, situation: Situation) -> np.ndarray:
     if situation.arrive is not None or situation.queue is not None:
         ok &= np.isfinite(net.stop_s) & (net.signal_lane >= 0)
     first = np.asarray([r[0] for r in net.routes])
-    if situation.expert_lane_change:
+    if situation.expert_lane_change or situation.cut_in is not None:
         ok &= (net.left_lane[first] >= 0) | (net.right_lane[first] >= 0)
     if situation.queue is not None and situation.queue.expert_position is not None:
         ok &= (net.left_lane[first] >= 0) & (net.right_lane[first] >= 0)  # queued on both sides
@@ -226,6 +239,8 @@ def plan_expert(
         return ExpertPlan(route, max(s, expert_length), v, None)
     s = rng.uniform(0.1, 0.3) * min(float(net.lane_length[first]), 120.0)
     v = rng.uniform(*situation.lead.speed) if situation.lead is not None else None
+    if situation.cut_in is not None:
+        v = limit * rng.uniform(0.6, 0.8)
     return ExpertPlan(route, s, v, None)
 
 
@@ -262,8 +277,9 @@ def signal_offset(
 @dataclass(frozen=True)
 class PlacedVehicles:
     """Vehicles a situation puts on the map: ``(K,)`` arrays of route, arc length ``s`` (m, box centre), speed
-    ``v`` (m/s), length (m), desired speed ``speed_cap`` (m/s; inf: the limit's), kind (0 car, 1 truck), and the
-    ``clear`` arcs ``(lane, lo, hi)`` (m along the lane) where no other vehicle is placed at the start."""
+    ``v`` (m/s), length (m), desired speed ``speed_cap`` (m/s; inf: the limit's), kind (0 car, 1 truck), when each
+    wants a lane change ``lc_time`` (s; inf: never) and to which side ``lc_left``, and the ``clear`` arcs
+    ``(lane, lo, hi)`` (m along the lane) where no other vehicle is placed at the start."""
 
     route: np.ndarray
     s: np.ndarray
@@ -271,6 +287,8 @@ class PlacedVehicles:
     length: np.ndarray
     speed_cap: np.ndarray
     kind: np.ndarray
+    lc_time: np.ndarray
+    lc_left: np.ndarray
     clear: tuple[tuple[int, float, float], ...]
 
 
@@ -289,6 +307,7 @@ def situation_vehicles(
     first = net.routes[plan.route][0]
     rows: list[tuple[int, float, float, float, float, int]] = []
     clear: list[tuple[int, float, float]] = []
+    lc: list[tuple[int, float, bool]] = []  # (row, when it wants to change lane (s), toward the left)
     start = float(net.lane_start[plan.route, first])
     u = plan.s - start  # the expert's place along its first lane, m
     if situation.clear_ahead > 0:
@@ -337,10 +356,36 @@ def situation_vehicles(
                 s = tail - expert_length / 2 - 2.5 - v**2 / (2.0 * 1.5)
                 plan = ExpertPlan(plan.route, max(s, expert_length), v, None)
                 clear.append((first, plan.s - start - 30.0, float(net.lane_length[first])))
+    if situation.cut_in is not None:
+        cut = situation.cut_in
+        sides = [(int(side[first]), left) for side, left in ((net.left_lane, False), (net.right_lane, True))]
+        sides = [(lane, toward_left) for lane, toward_left in sides if lane >= 0]
+        lane, toward_left = sides[int(rng.integers(len(sides)))]
+        routes = _lane_routes(net, lane)
+        r = int(rng.choice(routes))
+        length = rng.uniform(*cut.length)
+        centre = u + expert_length / 2 + rng.uniform(*cut.gap) + length / 2  # along the expert's lane (parallel)
+        speed = float(plan.v) * rng.uniform(*cut.speed)
+        rows.append((r, float(net.lane_start[r, lane]) + centre, speed, length, speed, 0))
+        lc.append((len(rows) - 1, rng.uniform(*situation.cut_in_time), toward_left))
+        clear.append((lane, u - 20.0, centre + length / 2 + 30.0))
+        clear.append((first, u - 10.0, u + 60.0))
+    lc_time = np.full(len(rows), np.inf)
+    lc_left = np.zeros(len(rows), bool)
+    for row, when, left in lc:
+        lc_time[row], lc_left[row] = when, left
     if not rows:
         empty = np.zeros(0)
         placed = PlacedVehicles(
-            empty.astype(np.int64), empty, empty, empty, empty, empty.astype(np.int64), tuple(clear)
+            empty.astype(np.int64),
+            empty,
+            empty,
+            empty,
+            empty,
+            empty.astype(np.int64),
+            empty,
+            empty.astype(bool),
+            tuple(clear),
         )
         return plan, placed
     route, s, v, length, cap, kind = (np.asarray(x) for x in zip(*rows, strict=True))
@@ -351,6 +396,8 @@ def situation_vehicles(
         length.astype(float),
         cap.astype(float),
         kind.astype(np.int64),
+        lc_time,
+        lc_left,
         tuple(clear),
     )
     return plan, placed
