@@ -261,15 +261,14 @@ def signal_offset(
     cycle += timing["walk"] + timing["clearance"]
     phase = int(net.lane_phase[net.signal_lane[route]])
     offsets = np.arange(num) * (cycle / num)
-    times = np.linspace(at[0], at[1], 9)
-    walk_times = np.linspace(walk[0], walk[1], 9) if walk is not None else np.zeros(0)
-    ok = np.ones(num, bool)
-    for i, offset in enumerate(offsets):
-        states, _ = light_states(times, net.num_phases, float(offset), **timing)
-        ok[i] = bool((states[phase] == state).all())
-        if walk is not None:
-            _, walking = light_states(walk_times, net.num_phases, float(offset), **timing)
-            ok[i] &= bool(walking.all())
+    # every offset at once: the cycle shifted by an offset is the unshifted one at shifted times
+    times = (offsets[:, None] + np.linspace(at[0], at[1], 9)[None]).ravel()
+    states, _ = light_states(times, net.num_phases, 0.0, **timing)
+    ok = (states[phase].reshape(num, -1) == state).all(1)
+    if walk is not None:
+        walk_times = (offsets[:, None] + np.linspace(walk[0], walk[1], 9)[None]).ravel()
+        _, walking = light_states(walk_times, net.num_phases, 0.0, **timing)
+        ok &= walking.reshape(num, -1).all(1)
     good = np.flatnonzero(ok)
     return float(offsets[rng.choice(good)]) if len(good) else None
 
