@@ -34,7 +34,8 @@ OPEN_LOOP_KEYS = {
     "val_min_fde": "val minFDE (m)",
     "val_miss_rate": "val miss rate",
 }
-#: Top-1 = the argmax candidate (what pure-learning inference drives); cells logged before it have no such key.
+# (Top-1 = the argmax candidate, what pure-learning inference drives; cells logged before it have no such key.)
+
 #: Suffix of the variant name of a post-processing cell's second, pure-learning, closed-loop test.
 PURE_LEARNING = " (pure learning)"
 
