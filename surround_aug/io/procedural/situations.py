@@ -228,6 +228,12 @@ def plan_expert(
         v = limit * rng.uniform(0.8, 1.0)
         arrival = rng.uniform(*situation.arrive)
         s = float(net.stop_s[route]) - expert_length / 2 - v * arrival
+        # no faster than the route's curve speed there (it already slows for the turn ahead at CURVE_DECEL): a
+        # turn entered at the limit is left at braking the sim cannot follow smoothly, nor a tracker
+        for _ in range(2):
+            index = int(np.clip(max(s, expert_length) / SPACING, 0, net.points.shape[1] - 1))
+            v = min(v, float(net.curve_speed[route, index]))
+            s = float(net.stop_s[route]) - expert_length / 2 - v * arrival
         return ExpertPlan(route, max(s, expert_length), v, arrival)
     if situation.enter_curve is not None:
         curvature = np.abs(np.gradient(np.unwrap(net.heading[route]), SPACING))
