@@ -47,7 +47,7 @@ def main() -> None:
     for name, row in rows.items():
         own = row["types"].get(name, 0)
         others = ", ".join(f"{t} {c}" for t, c in sorted(row["types"].items()) if t != name)
-X
+        print(f"| {name} | {own if name in SCENARIO_TYPES else '-'} of {row['scenes']} | {others} |")
     missing = [t for t in SCENARIO_TYPES if not any(t in r["types"] for r in rows.values())]
     print("types no situation produces:", ", ".join(missing) or "none")
     args.out.parent.mkdir(parents=True, exist_ok=True)
