@@ -28,7 +28,6 @@ from planners.closed_loop.loop import learned_policy
 from planners.datamodule import DrivingDataModule
 from planners.experiments.cell import route_params
 from planners.metrics.functional import COMFORT_BOUNDS, comfort_signals, score_episode
-from planners.pluto.losses import assign_labels
 from planners.pluto.module import PlutoModule
 from planners.sim.learned import PostProcessConfig
 from planners.sim.rollout import rollout
@@ -113,15 +112,7 @@ def main() -> None:
     batch = next(iter(val.val_dataloader()))
     with torch.no_grad():
         out = module.net(batch)
-    cfg = module.net.config
-    line, mode, _ = assign_labels(
-        batch.reference_future_projection,
-        batch.reference_mask,
-        batch.ego_target_valid,
-        cfg.num_modes,
-        cfg.mode_bin_width,
-        module.steps_per_second,
-    )
+    line, mode, _ = module.labels(batch)
     wta = out.trajectory[torch.arange(len(line)), line, mode]
     np.set_printoptions(precision=2, suppress=True)
     print(

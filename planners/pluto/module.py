@@ -239,9 +239,11 @@ class PlutoModule(L.LightningModule):
             batch.agent_mask & batch.agent_valid,
         )
 
-    def _supervised_losses(self, batch: PlutoBatch, out: PlutoOutput) -> dict[str, torch.Tensor]:
+    def labels(self, batch: PlutoBatch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The ground-truth (reference line, longitudinal mode) of each sample and its validity
+        (:func:`~planners.pluto.losses.assign_labels` with this model's modes and step rate)."""
         config = self.net.config
-        line, mode, valid = assign_labels(
+        return assign_labels(
             batch.reference_future_projection,
             batch.reference_mask,
             batch.ego_target_valid,
@@ -249,6 +251,9 @@ class PlutoModule(L.LightningModule):
             config.mode_bin_width,
             self.steps_per_second,
         )
+
+    def _supervised_losses(self, batch: PlutoBatch, out: PlutoOutput) -> dict[str, torch.Tensor]:
+        line, mode, valid = self.labels(batch)
         reg, cls = planning_losses(
             out.trajectory, out.score, batch.ego_target, batch.ego_target_valid, line, mode, valid
         )

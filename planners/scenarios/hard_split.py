@@ -140,28 +140,29 @@ def curate_hard(
     return entries, by_id
 
 
-def pdm_closed_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
-    """CLS-NR of the rule-based PDM-Closed planner on each candidate (one batched rollout)."""
+def rollout_scores(policy, candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
+    """CLS-NR of ``policy`` on each candidate (one batched rollout)."""
     from planners.metrics.functional import score_episode
-    from planners.rule_based.pdm_closed import PDMClosedPolicy  # lazy: the planner is heavy and optional here
     from planners.sim.rollout import rollout
     from planners.sim.scenarios import ClosedLoopScenario
 
     specs = [ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates]
-    episodes = rollout(PDMClosedPolicy(), specs, horizon_s=horizon_s)
+    episodes = rollout(policy, specs, horizon_s=horizon_s)
     return np.array([score_episode(e)["score"] for e in episodes])
+
+
+def pdm_closed_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
+    """CLS-NR of the rule-based PDM-Closed planner on each candidate (one batched rollout)."""
+    from planners.rule_based.pdm_closed import PDMClosedPolicy  # lazy: the planner is heavy and optional here
+
+    return rollout_scores(PDMClosedPolicy(), candidates, horizon_s)
 
 
 def log_replay_scorer(candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
     """CLS-NR of log replay (the expert's own log, tracked by the LQR) on each candidate (one batched rollout)."""
-    from planners.metrics.functional import score_episode
     from planners.rule_based.log_replay import LogReplayPolicy
-    from planners.sim.rollout import rollout
-    from planners.sim.scenarios import ClosedLoopScenario
 
-    specs = [ClosedLoopScenario(c.scene, c.start_step, c.expert_row, horizon_s, c.scenario_type) for c in candidates]
-    episodes = rollout(LogReplayPolicy(), specs, horizon_s=horizon_s)
-    return np.array([score_episode(e)["score"] for e in episodes])
+    return rollout_scores(LogReplayPolicy(), candidates, horizon_s)
 
 
 def write_split(entries: Sequence[SplitEntry], path: str | Path, meta: dict | None = None) -> Path:
