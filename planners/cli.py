@@ -26,6 +26,7 @@ from lightning.pytorch.cli import LightningArgumentParser, LightningCLI
 from planners.closed_loop.planners import REFERENCE_PLANNERS, ReferencePlannerModule
 from planners.datamodule import DrivingDataModule
 from planners.pluto.module import PlutoModule
+from planners.resume import RandomStateCheckpoint
 
 TRAINER_DEFAULTS = {
     "gradient_clip_val": 5.0,
@@ -49,8 +50,10 @@ TEST_TIME_OPTIONS = (
 
 
 def default_callbacks() -> list:
-    """Checkpoints (best 3 on ``val/loss`` and the last) and the learning-rate monitor, added to every run."""
+    """Checkpoints (best 3 on ``val/loss`` and the last), torch's random state in each checkpoint (so
+    ``fit --ckpt_path`` resumes exactly, ``planners.resume``) and the learning-rate monitor, added to every run."""
     return [
+        RandomStateCheckpoint(),
         ModelCheckpoint(
             monitor="val/loss",
             mode="min",

@@ -9,11 +9,12 @@ the module as ``{stage}/skipped``).
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterator
 from typing import Any, Literal
 
 import lightning as L
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import DataLoader, Dataset, Sampler
 
 from planners.closed_loop.data import ScenarioSet, scenario_loader, scenarios_from_scenes, scenarios_from_split
 from planners.collate import collate, collate_contrastive
@@ -344,13 +345,15 @@ class DrivingDataModule(L.LightningDataModule):
         return DataLoader(
             dataset,
             batch_size=self.hparams.batch_size,
-            shuffle=shuffle,
+            sampler=EpochShuffle(dataset, self.hparams.seed) if shuffle else None,
             num_workers=self.hparams.num_workers,
             collate_fn=collate_contrastive if contrastive else collate,
             generator=_loader_generator(self.hparams.seed),
         )
 
     def train_dataloader(self) -> DataLoader:
+        """The training loader, shuffled by :class:`EpochShuffle` (an epoch's order depends on (seed, epoch) only,
+        so a fit resumed at epoch ``E`` sees the order that a fit which ran through saw there)."""
         return self._loader("train", shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
@@ -362,5 +365,31 @@ class DrivingDataModule(L.LightningDataModule):
 
 
 def _loader_generator(seed: int) -> torch.Generator:
-    """The DataLoader's shuffling generator, seeded from ``seed`` (it advances every epoch)."""
+    """The DataLoader's generator (it draws the workers' base seed), seeded from ``seed``."""
     return torch.Generator().manual_seed(int(generator_for(seed, 0, DATASET_DRAW - 1).integers(0, 2**62)))
+
+
+#: ``generator_for`` index of the training shuffle (apart from every item's and the dataset-level draws).
+SHUFFLE_DRAW = DATASET_DRAW - 2
+
+
+class EpochShuffle(Sampler[int]):
+    """A random permutation of a dataset's items per epoch, from ``generator_for(seed, epoch, SHUFFLE_DRAW)``.
+
+    The order depends on (seed, epoch) only, never on how far earlier epochs were iterated, so a fit resumed at
+    epoch ``E`` sees epoch ``E``'s order. Lightning calls :meth:`set_epoch` at every epoch start (and wraps the
+    sampler for distributed training), as it does for ``DistributedSampler``.
+    """
+
+    def __init__(self, dataset: Dataset, seed: int) -> None:
+        self.dataset, self.seed, self.epoch = dataset, int(seed), 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = int(epoch)
+
+    def __len__(self) -> int:
+        return len(self.dataset)
+
+    def __iter__(self) -> Iterator[int]:
+        rng = generator_for(self.seed, self.epoch, SHUFFLE_DRAW)
+        return iter(rng.permutation(len(self.dataset)).tolist())

@@ -4,7 +4,10 @@
 routes each key to the DataModule, the LightningModule or the Trainer by their typed
 signatures (an unknown key is an error, never ignored), fits with the best-validation
 checkpoint, runs ``trainer.test`` (the batched closed-loop simulator) from it, and writes
-``result.json`` last, so a cell without it is unfinished and runs again on resume.
+``result.json`` last, so a cell without it is unfinished and runs again on resume. An interrupted fit resumes from
+its ``checkpoints/last.ckpt`` (written every epoch) and ends with the weights of a fit that ran through: the
+checkpoint carries the global random state and the loader's shuffle is replayed (``planners.resume``); the
+result's ``timing.resumed_at_epochs`` lists the epochs it resumed at, and ``fit_s`` counts the training it kept.
 
 A cell that drives with PLUTO's post-processing also drives the same checkpoint with pure learning (the argmax
 candidate): ``closed_loop_pure_learning`` in ``result.json``, its per-scenario scores in
@@ -26,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from planners.experiments.validation import best_validation
+from planners.resume import FitClock, RandomStateCheckpoint
 
 #: Cell keys that are not constructor arguments.
 META_KEYS = {"variant"}
@@ -99,6 +103,16 @@ def hardware() -> dict[str, Any]:
     }
 
 
+#: The checkpoint an interrupted cell resumes its fit from (Lightning's ``save_last``, written every epoch).
+LAST_CHECKPOINT = Path("checkpoints") / "last.ckpt"
+
+
+def resume_checkpoint(cell_dir: Path) -> Path | None:
+    """``CELL_DIR/checkpoints/last.ckpt`` when an interrupted fit left one, else None."""
+    path = Path(cell_dir) / LAST_CHECKPOINT
+    return path if path.is_file() else None
+
+
 def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     """Fit + closed-loop test of one cell; returns (and writes) its result."""
     import lightning as L
@@ -121,18 +135,21 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     datamodule = DrivingDataModule(**data_kw)
     module = PlutoModule(**model_kw)
     checkpoint = ModelCheckpoint(dirpath=cell_dir / "checkpoints", monitor="val/loss", mode="min", save_last=True)
+    clock = FitClock()
     trainer = L.Trainer(
         default_root_dir=cell_dir,
         logger=CSVLogger(cell_dir, name="logs"),
-        callbacks=[checkpoint],
+        callbacks=[checkpoint, RandomStateCheckpoint(), clock],
         gradient_clip_val=5.0,
         enable_progress_bar=False,
         enable_model_summary=False,
         **{"accelerator": "auto", "devices": 1, **trainer_kw},
     )
-    t0 = time.perf_counter()
-    trainer.fit(module, datamodule=datamodule)
-    fit_s = time.perf_counter() - t0
+    resume = resume_checkpoint(cell_dir)
+    if resume is not None:
+        print(f"resuming the fit from {resume}", flush=True)
+    trainer.fit(module, datamodule=datamodule, ckpt_path=str(resume) if resume is not None else None)
+    fit_s = clock.fit_s
     best = checkpoint.best_model_path or checkpoint.last_model_path
     t1 = time.perf_counter()
     trainer.test(module, datamodule=datamodule, ckpt_path=best or None)
@@ -153,7 +170,12 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         "checkpoint": best,
         "data": datamodule.summary(),
         "open_loop": best_validation(cell_dir),
-        "timing": {"fit_s": fit_s, "test_s": test_s, "total_s": fit_s + test_s},
+        "timing": {
+            "fit_s": fit_s,
+            "test_s": test_s,
+            "total_s": fit_s + test_s,
+            "resumed_at_epochs": clock.resumed_at_epochs,
+        },
         "hardware": hardware(),
         "code": code,
     }

@@ -9,9 +9,11 @@ Layout of an experiment folder::
     DIR/cells/<cell_id>/scenarios.csv per-scenario closed-loop metrics
     DIR/cells/<cell_id>/log.txt   the cell process's output
 
-An unfinished cell (no ``result.json``) is rerun from an empty folder: whatever an interrupted run
-left there is removed first. So is a finished cell whose ``cell.json`` holds other training settings than the grid
-now gives that cell id (the grid changed): it is never reported as finished.
+An unfinished cell (no ``result.json``) whose ``cell.json`` holds the grid's settings and whose fit left a
+``checkpoints/last.ckpt`` resumes that fit from it (the weights come out as a fit that ran through would give,
+``planners.resume``), so a long cell can span sessions. Any other unfinished cell is rerun from an empty folder:
+whatever an interrupted run left there is removed first. So is a finished cell whose ``cell.json`` holds other
+training settings than the grid now gives that cell id (the grid changed): it is never reported as finished.
 
 A cell that another experiment folder already ran with the same training settings and the same
 test set (``reuse=``) is copied instead of rerun; its ``result.json`` names the source in
@@ -33,6 +35,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from planners.experiments.cell import LAST_CHECKPOINT
 from planners.experiments.grid import Cell, Grid
 
 RESULT_FILE = "result.json"
@@ -196,6 +199,16 @@ def has_other_settings(cell_dir: Path, cell: Cell) -> bool:
     return training_settings(stored) != training_settings(cell.params)
 
 
+def has_same_settings(cell_dir: Path, cell: Cell) -> bool:
+    """Whether ``cell_dir`` holds a ``cell.json`` with the training settings of ``cell`` (an unreadable or missing
+    one does not: an interrupted fit resumes only under the settings it started with)."""
+    try:
+        stored = json.loads((Path(cell_dir) / "cell.json").read_text())["params"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+    return training_settings(stored) == training_settings(cell.params)
+
+
 def default_command(cell_json: Path, cell_dir: Path) -> list[str]:
     return [sys.executable, "-m", "planners.experiments.cell", str(cell_json), str(cell_dir)]
 
@@ -251,13 +264,16 @@ def run_grid(
         while pending and len(running) < jobs:
             cell = pending.pop(0)
             cell_dir = out / "cells" / cell.cell_id
-            # An unfinished cell starts from scratch: checkpoints and logs an interrupted run left behind would
-            # otherwise sit beside this run's (Lightning versions the names, a reader could take the wrong one).
-            shutil.rmtree(cell_dir, ignore_errors=True)
-            cell_dir.mkdir(parents=True)
+            # An unfinished cell with the same settings and an end-of-epoch checkpoint resumes its fit from it
+            # (planners.experiments.cell). Any other unfinished cell starts from scratch: checkpoints and logs of
+            # other settings would otherwise sit beside this run's.
+            resumable = (cell_dir / LAST_CHECKPOINT).is_file() and has_same_settings(cell_dir, cell)
+            if not resumable:
+                shutil.rmtree(cell_dir, ignore_errors=True)
+            cell_dir.mkdir(parents=True, exist_ok=True)
             cell_json = cell_dir / "cell.json"
             cell_json.write_text(cell.to_json())
-            log = open(cell_dir / "log.txt", "w")  # noqa: SIM115 - closed when the process ends
+            log = open(cell_dir / "log.txt", "a" if resumable else "w")  # noqa: SIM115 - closed when the process ends
             proc = subprocess.Popen(command(cell_json, cell_dir), stdout=log, stderr=subprocess.STDOUT, env=env)
             running.append((cell, proc, time.time(), log))
         time.sleep(0.2)

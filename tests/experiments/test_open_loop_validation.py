@@ -31,10 +31,13 @@ def test_the_row_of_least_validation_loss_is_kept(tmp_path: Path):
     )
 
 
-def test_the_newest_log_version_wins_and_no_log_is_none(tmp_path: Path):
+def test_a_resumed_fit_reads_every_log_version_and_no_log_is_none(tmp_path: Path):
     assert best_validation(tmp_path) is None
-    _write_log(tmp_path, 2, ["0,10,,2.0,0.9,1.8,0.1,"])
-    _write_log(tmp_path, 10, ["0,10,,3.0,1.1,2.2,0.3,"])  # version 10 is newer than 2 (not string order)
-    assert best_validation(tmp_path)["val_min_ade"] == pytest.approx(1.1)
+    # A fit interrupted after epoch 1 and resumed at epoch 2 logs its epochs in two versions.
+    _write_log(tmp_path, 0, ["0,10,,3.0,1.1,2.2,0.3,", "1,20,,2.0,0.9,1.8,0.1,"])
+    _write_log(tmp_path, 1, ["2,30,,2.5,0.8,1.6,0.1,"])
+    assert best_validation(tmp_path)["epoch"] == 1.0  # the least loss, in the first version
+    _write_log(tmp_path, 10, ["3,40,,1.5,0.7,1.4,0.1,"])  # a later resume
+    assert best_validation(tmp_path)["epoch"] == 3.0
     _write_log(tmp_path / "train_only", 0, ["0,10,5.0,,,,,"])
     assert best_validation(tmp_path / "train_only") is None

@@ -83,6 +83,28 @@ def test_an_unfinished_cell_reruns_from_an_empty_folder(tmp_path: Path):
     assert (finished / "keep.txt").read_text() == "mine"  # a finished cell is never touched
 
 
+def test_an_interrupted_fit_with_the_grids_settings_keeps_its_checkpoint(tmp_path: Path):
+    grid = expand_grid(SPEC)
+    run_grid(grid, tmp_path, jobs=1, command=_fake_command(set()), only=["aug__size10__seed0", "aug__size20__seed0"])
+    for cell_id, params in (("aug__size10__seed0", None), ("aug__size20__seed0", {"size": 99})):
+        folder = tmp_path / "cells" / cell_id
+        (folder / "result.json").unlink()  # interrupted: no result, but an end-of-epoch checkpoint
+        (folder / "checkpoints").mkdir()
+        (folder / "checkpoints/last.ckpt").write_text("epoch 3")
+        (folder / "log.txt").write_text("first session\n")
+        if params is not None:  # the grid changed under this cell id since the fit started
+            cell = json.loads((folder / "cell.json").read_text())
+            (folder / "cell.json").write_text(json.dumps({**cell, "params": {**cell["params"], **params}}))
+    status = run_grid(
+        grid, tmp_path, jobs=1, command=_fake_command(set()), only=["aug__size10__seed0", "aug__size20__seed0"]
+    )
+    assert status == {"aug__size10__seed0": "done", "aug__size20__seed0": "done"}
+    kept, emptied = tmp_path / "cells/aug__size10__seed0", tmp_path / "cells/aug__size20__seed0"
+    assert (kept / "checkpoints/last.ckpt").read_text() == "epoch 3"  # the resume starts from it
+    assert (kept / "log.txt").read_text().startswith("first session")  # the log goes on
+    assert not (emptied / "checkpoints").exists()  # other settings: from scratch
+
+
 def test_cli_args_follow_argparse_conventions():
     from planners.experiments.runner import _cli_args
 
