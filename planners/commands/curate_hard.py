@@ -8,6 +8,7 @@ from collections import Counter
 import numpy as np
 
 from planners.scenarios.hard_split import (
+    ParallelScorer,
     curate_hard,
     enumerate_candidates,
     log_replay_scorer,
@@ -28,6 +29,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stride", type=float, default=1.0, help="s between candidate start steps of a scene")
     parser.add_argument("--seed", type=int, default=0, help="seed of the per-type subset draw")
     parser.add_argument(
+        "--min-log-replay",
+        type=float,
+        default=0.0,
+        help="drop drawn candidates on which log replay (the expert's own log, LQR-tracked) scores below this CLS-NR "
+        "fraction, before PDM-Closed scores the rest (default 0: every candidate, as Test14-hard was built)",
+    )
+    parser.add_argument("--workers", type=int, default=1, help="scoring processes (default 1)")
+    parser.add_argument(
         "--pick",
         choices=("lowest", "random"),
         default="lowest",
@@ -46,18 +55,19 @@ def run(args: argparse.Namespace) -> int:
         f"{len(scenes)} scenes at {SIM_DT} s, {rep.windows} windows: {rep.skipped_short_scene} scenes shorter than "
         f"2 s + {args.horizon} s, {rep.skipped_no_expert} windows without an expert, {rep.untagged} untagged"
     )
-    entries, scores = curate_hard(
+    cur = curate_hard(
         rep.by_type,
-        pdm_closed_scorer,
+        ParallelScorer(pdm_closed_scorer, args.workers, desc="PDM-Closed"),
         per_type_max=args.per_type_max,
         keep=args.keep,
         horizon_s=args.horizon,
         rng=np.random.default_rng(args.seed),
         pick=args.pick,
+        admit=ParallelScorer(log_replay_scorer, args.workers, desc="log replay"),
+        admit_min=args.min_log_replay,
     )
+    entries, scores = cur.entries, cur.scores
     kept = list(dict.fromkeys(e.scenario_id for e in entries))  # a window kept for two types is one scenario
-    by_id = {c.scenario_id: c for cands in rep.by_type.values() for c in cands}
-    replay = log_replay_scorer([by_id[k] for k in kept], args.horizon) if kept else np.zeros(0)
     meta = {
         "built_with": "PDM-Closed, " + ("lowest CLS-NR per type" if args.pick == "lowest" else "random per type"),
         "pick": args.pick,
@@ -65,14 +75,21 @@ def run(args: argparse.Namespace) -> int:
         "keep": args.keep,
         "horizon_s": args.horizon,
         "seed": args.seed,
+        "min_log_replay": args.min_log_replay,
+        "rejected_by_log_replay": {t: n for t, n in sorted(cur.rejected.items()) if n},
         "scored": len(scores),
         "mean_score_kept": float(np.mean([scores[e.scenario_id] for e in entries])) if entries else float("nan"),
         "pdm_closed_cls_nr": 100 * float(np.mean([scores[k] for k in kept])) if kept else float("nan"),
-        "log_replay_cls_nr": 100 * float(np.mean(replay)) if kept else float("nan"),
+        "log_replay_cls_nr": 100 * float(np.mean([cur.admit_scores[k] for k in kept])) if kept else float("nan"),
         "scenarios": len(kept),
         "types": dict(sorted(Counter(e.type for e in entries).items())),
         "scenes": scene_provenance(scenes),
     }
+    rejected = sum(cur.rejected.values())
+    if rejected:
+        print(
+            f"dropped {rejected} drawn candidates where log replay scored below {args.min_log_replay:g}: {meta['rejected_by_log_replay']}"
+        )
     write_split(entries, args.out, meta)
     for t, n in sorted(Counter(e.type for e in entries).items()):
         print(f"  {t}: {n}")
@@ -85,19 +102,25 @@ def run(args: argparse.Namespace) -> int:
 
 def scene_provenance(scenes) -> dict:
     """What regenerates the scenes: their count, and for procedural ones the stream seeds (from the scene ids),
-    the scene durations (s) and how many were built for each situation."""
+    the scene durations (s), how many were built for each situation and with each shoulder width (m)."""
     seeds: Counter[int] = Counter()
     situations: Counter[str] = Counter()
+    shoulders: Counter[float] = Counter()
     durations = set()
     for scene in scenes:
         parts = scene.scene_id.split("-")
         if scene.source == "procedural" and len(parts) >= 4 and parts[-2].startswith("s"):
             seeds[int(parts[-2][1:])] += 1
         situations.update(t.removeprefix("situation:") for t in scene.tags if t.startswith("situation:"))
+        if scene.source == "procedural":
+            shoulder = [float(t.removeprefix("shoulder:")) for t in scene.tags if t.startswith("shoulder:")]
+            shoulders[shoulder[0] if shoulder else 0.0] += 1
         durations.add(round(float(scene.timestamps[-1] - scene.timestamps[0]), 3))
     out: dict = {"count": len(scenes), "duration_s": sorted(durations)}
     if seeds:
         out["procedural_seeds"] = dict(sorted(seeds.items()))
     if situations:
         out["situations"] = dict(sorted(situations.items()))
+    if shoulders:
+        out["shoulder_width_m"] = dict(sorted(shoulders.items()))
     return out

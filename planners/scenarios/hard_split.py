@@ -98,6 +98,23 @@ def enumerate_candidates(
     return rep
 
 
+@dataclass(frozen=True)
+class Curation:
+    """What :func:`curate_hard` kept and measured.
+
+    Attributes:
+        entries: the split, in type order, then ascending planner score.
+        scores: the planner's CLS-NR (fraction) of every scored scenario id.
+        admit_scores: the admission scorer's CLS-NR of every drawn scenario id (empty without ``admit``).
+        rejected: per type, drawn candidates dropped because their admission score was below ``admit_min``.
+    """
+
+    entries: list[SplitEntry]
+    scores: dict[str, float]
+    admit_scores: dict[str, float] = field(default_factory=dict)
+    rejected: dict[str, int] = field(default_factory=dict)
+
+
 def curate_hard(
     by_type: dict[str, list[Candidate]],
     scorer: Scorer,
@@ -107,17 +124,24 @@ def curate_hard(
     horizon_s: float,
     rng: np.random.Generator,
     pick: str = "lowest",
-) -> tuple[list[SplitEntry], dict[str, float]]:
-    """Score up to ``per_type_max`` candidates per type (a random subset drawn with ``rng``) and keep the
-    ``keep`` lowest per type (``pick="lowest"``, a hard split), or ``keep`` of them at random (``pick="random"``,
-    a random split, scored for its record). Each window is scored once even when it has several types.
+    admit: Scorer | None = None,
+    admit_min: float = 0.0,
+) -> Curation:
+    """Draw up to ``per_type_max`` candidates per type (a random subset drawn with ``rng``), score them and keep
+    the ``keep`` lowest per type (``pick="lowest"``, a hard split), or ``keep`` of them at random
+    (``pick="random"``, a random split, scored for its record). Each window is scored once even when it has
+    several types.
 
-    Returns the entries (type order, then ascending score) and the score of every scored scenario id.
+    ``admit`` (log replay, say) scores the drawn candidates first; those below ``admit_min`` are dropped and
+    counted (``Curation.rejected``) before the planner scores the rest: a scenario that the expert's own log
+    fails is broken, not hard.
     """
     if per_type_max < 1 or keep < 1:
         raise ValueError(f"per_type_max ({per_type_max}) and keep ({keep}) must be >= 1")
     if pick not in ("lowest", "random"):
         raise ValueError(f"pick must be 'lowest' or 'random', got {pick!r}")
+    if not 0.0 <= admit_min <= 1.0:
+        raise ValueError(f"admit_min must be a CLS-NR fraction in [0, 1], got {admit_min}")
     chosen: dict[str, list[Candidate]] = {}
     for t, cands in by_type.items():
         idx = np.sort(rng.permutation(len(cands))[:per_type_max])
@@ -127,17 +151,67 @@ def curate_hard(
         for c in cands:
             unique.setdefault(c.scenario_id, c)
     todo = list(unique.values())
-    scores = np.asarray(scorer(todo, horizon_s), float) if todo else np.zeros(0)
-    if scores.shape != (len(todo),):
-        raise ValueError(f"scorer returned shape {scores.shape} for {len(todo)} candidates")
-    by_id = dict(zip([c.scenario_id for c in todo], scores.tolist(), strict=True))
-    entries = []
-    for t, cands in chosen.items():
+    admitted: dict[str, float] = {}
+    if admit is not None and todo:
+        admitted = dict(zip([c.scenario_id for c in todo], _scored(admit, todo, horizon_s), strict=True))
+        todo = [c for c in todo if admitted[c.scenario_id] >= admit_min]
+    by_id = dict(zip([c.scenario_id for c in todo], _scored(scorer, todo, horizon_s), strict=True)) if todo else {}
+    entries, rejected = [], {}
+    for t, drawn in chosen.items():
+        cands = [c for c in drawn if c.scenario_id in by_id]
+        rejected[t] = len(drawn) - len(cands)
         s = np.array([by_id[c.scenario_id] for c in cands])
         kept = np.arange(len(cands)) if pick == "lowest" else np.sort(rng.permutation(len(cands))[:keep])
         for i in kept[np.argsort(s[kept], kind="stable")][:keep]:
             entries.append(SplitEntry(cands[i].scene.scene_id, cands[i].start_step, t))
-    return entries, by_id
+    return Curation(entries, by_id, admitted, rejected if admit is not None else {})
+
+
+def _scored(scorer: Scorer, candidates: Sequence[Candidate], horizon_s: float) -> list[float]:
+    scores = np.asarray(scorer(candidates, horizon_s), float)
+    if scores.shape != (len(candidates),):
+        raise ValueError(f"scorer returned shape {scores.shape} for {len(candidates)} candidates")
+    return scores.tolist()
+
+
+class ParallelScorer:
+    """A :data:`Scorer` that splits the candidates into chunks of ``chunk`` and scores them with ``scorer`` in
+    ``workers`` processes (one torch thread each), with a progress bar; the scores come back in input order.
+    ``workers=1`` scores in this process, chunk by chunk."""
+
+    def __init__(self, scorer: Scorer, workers: int = 1, chunk: int = 8, desc: str = "scoring") -> None:
+        if workers < 1 or chunk < 1:
+            raise ValueError(f"workers ({workers}) and chunk ({chunk}) must be >= 1")
+        self.scorer, self.workers, self.chunk, self.desc = scorer, workers, chunk, desc
+
+    def __call__(self, candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:
+        from tqdm import tqdm
+
+        chunks = [list(candidates[i : i + self.chunk]) for i in range(0, len(candidates), self.chunk)]
+        out: list[np.ndarray | None] = [None] * len(chunks)
+        with tqdm(total=len(candidates), desc=self.desc, unit="scenario") as bar:
+            if self.workers == 1:
+                for k, part in enumerate(chunks):
+                    out[k] = np.asarray(self.scorer(part, horizon_s), float)
+                    bar.update(len(part))
+            else:
+                import multiprocessing
+                from concurrent.futures import ProcessPoolExecutor, as_completed
+
+                context = multiprocessing.get_context("spawn")  # no fork of a process that holds torch threads
+                with ProcessPoolExecutor(self.workers, mp_context=context, initializer=_one_thread) as pool:
+                    futures = {pool.submit(self.scorer, part, horizon_s): k for k, part in enumerate(chunks)}
+                    for future in as_completed(futures):
+                        k = futures[future]
+                        out[k] = np.asarray(future.result(), float)
+                        bar.update(len(chunks[k]))
+        return np.concatenate([o for o in out if o is not None]) if chunks else np.zeros(0)
+
+
+def _one_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)
 
 
 def rollout_scores(policy, candidates: Sequence[Candidate], horizon_s: float) -> np.ndarray:

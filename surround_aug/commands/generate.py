@@ -30,6 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="comma-separated situations to build scenes for (one per scene, equally often), or 'all' "
         "(surround_aug.io.procedural.situations.SITUATIONS: one per nuPlan scenario type; default: none)",
     )
+    parser.add_argument(
+        "--shoulder-width",
+        type=float,
+        default=0.0,
+        help="m of paved shoulder in the drivable area beyond the outer lanes and on the outside of connectors "
+        "(default 0; the shipped closed-loop splits use 1.0)",
+    )
     parser.add_argument("--noise", action="store_true", help="sensor-like noise on the non-expert agents")
     parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
 
@@ -53,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
             duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig()
         )
         config = config.with_kinds(kinds)
-        config = dataclasses.replace(config, situations=situations)
+        config = dataclasses.replace(config, situations=situations, shoulder_width=args.shoulder_width)
     except ValueError as err:
         raise SystemExit(f"surround-aug generate: {err}") from err
     start = time.perf_counter()
@@ -74,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     )
     print(
         f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {args.seed}, "
-        f"noise {'on' if config.noise.enabled else 'off'}"
+        f"noise {'on' if config.noise.enabled else 'off'}, shoulder {config.shoulder_width:g} m"
     )
     print("  kinds: " + ", ".join(f"{k} {c}" for k, c in sorted(kinds_seen.items())))
     if situations_seen:

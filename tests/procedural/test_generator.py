@@ -150,3 +150,16 @@ def test_cache_scenes_round_trip(tmp_path):
         np.array_equal(read_scene(a).tracks.position, read_scene(b).tracks.position)
         for a, b in zip(paths, two, strict=True)
     )
+
+
+def test_a_shoulder_is_tagged_and_widens_only_the_drivable_area():
+    from dataclasses import replace
+
+    from surround_aug.io.procedural import ProceduralConfig
+    from surround_aug.io.procedural.generator import generate_scene
+
+    plain = generate_scene(5, 3, ProceduralConfig())
+    paved = generate_scene(5, 3, replace(ProceduralConfig(), shoulder_width=1.0))
+    assert not any(t.startswith("shoulder:") for t in plain.tags) and "shoulder:1" in paved.tags
+    np.testing.assert_array_equal(plain.tracks.position, paved.tracks.position)  # the same traffic
+    assert len(paved.map.drivable_areas) > len(plain.map.drivable_areas)

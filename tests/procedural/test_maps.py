@@ -180,3 +180,46 @@ def test_the_curve_road_is_an_s_bend_of_two_arcs(lanes):
         in_arc = curvature > 0.5 / CURVE_RADIUS
         lateral = net.curve_speed[r, : valid.sum()][in_arc] ** 2 * curvature[in_arc]
         assert lateral.max() < LATERAL_ACCEL * 1.3
+
+
+def _outside(net, lanes, distance: float) -> np.ndarray:
+    """Points ``distance`` m right of the right edge of ``lanes`` (their centre lines offset, the end points left
+    out: they lie on a strip's end edge), ``(P, 2)``."""
+    from surround_aug.geometry.polylines import polyline_headings
+
+    pts = []
+    for lane in lanes:
+        line = net.map.centerlines[lane]
+        heading = polyline_headings(line)
+        pts.append((line - (LANE_WIDTH / 2 + distance) * np.stack([-np.sin(heading), np.cos(heading)], -1))[1:-1])
+    return np.concatenate(pts)
+
+
+@pytest.mark.parametrize("kind,lanes", VARIANTS)
+def test_a_shoulder_widens_the_drivable_area_beyond_the_outer_lanes_only(kind, lanes):
+    length = 320.0 if kind in ("straight", "curve") else 140.0
+    plain, paved = build_network(kind, lanes, 13.9, length), build_network(kind, lanes, 13.9, length, 1.0)
+    has_right = set(paved.map.right_neighbors[:, 0].tolist())
+    outer = [i for i in range(paved.map.num_lanes) if i not in has_right]
+    assert paved.map.drivable_mask(_outside(paved, outer, 0.7)).all()  # on the 1 m shoulder
+    assert not paved.map.drivable_mask(_outside(paved, outer, 1.6)).all()  # the shoulder ends
+    if kind == "curve":  # nothing else lies beside a curved road's outer lanes
+        assert not plain.map.drivable_mask(_outside(plain, outer, 0.7)).any()
+        assert not paved.map.drivable_mask(_outside(paved, outer, 1.6)).any()
+    if kind == "intersection":  # a right turn's curb return is paved too
+        right_turns = [rt[1] for rt, turn in zip(paved.routes, paved.route_turn, strict=True) if turn == TURN_RIGHT]
+        assert right_turns and paved.map.drivable_mask(_outside(paved, right_turns, 0.7)).all()
+        assert not plain.map.drivable_mask(_outside(plain, right_turns, 0.7)).all()
+    assert not paved.map.drivable_mask(paved.parking[:, :2], 0.5).any()  # parked cars stay off it
+    assert len(paved.map.drivable_areas) > len(plain.map.drivable_areas)
+    assert plain.map.num_lanes == paved.map.num_lanes  # the lanes themselves are the same
+
+
+@pytest.mark.parametrize("width", [-0.5, float("nan")])
+def test_a_shoulder_width_must_be_a_non_negative_number(width):
+    from surround_aug.io.procedural import ProceduralConfig
+
+    with pytest.raises(ValueError, match="shoulder_width"):
+        build_network("straight", 2, 13.9, 320.0, width)
+    with pytest.raises(ValueError, match="shoulder_width"):
+        ProceduralConfig(shoulder_width=width)

@@ -124,6 +124,10 @@ class ProceduralConfig:
             drawn per scene by ``situation_weights`` (empty: none, every scene as drawn from the settings above;
             the default, and the embedded default data).
         situation_weights: relative frequency of each situation (empty: equal).
+        shoulder_width: m of paved shoulder in the drivable area beyond each carriageway's outer lane and on the
+            outside of every intersection connector (a right turn's curb return). 0 (the default) keeps the maps
+            every archived result was generated on; the shipped closed-loop splits use 1.0, where the LQR-tracked
+            log of a tight right turn runs up to 0.9 m outside the lanes (docs/procedural.md).
     """
 
     kinds: tuple[str, ...] = KINDS
@@ -147,6 +151,7 @@ class ProceduralConfig:
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     situations: tuple[str, ...] = ()
     situation_weights: tuple[float, ...] = ()
+    shoulder_width: float = 0.0
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS + EXTRA_KINDS)
@@ -165,6 +170,8 @@ class ProceduralConfig:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
             raise ValueError("vehicle_gap_m must be positive; rates and turn weights non-negative")
+        if not (math.isfinite(self.shoulder_width) and self.shoulder_width >= 0.0):
+            raise ValueError(f"shoulder_width must be a finite number of m >= 0, got {self.shoulder_width}")
         unknown = [name for name in self.situations if name not in SITUATIONS]
         if unknown:
             raise ValueError(f"unknown situations {unknown}; known: {sorted(SITUATIONS)}")
@@ -513,7 +520,7 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         limits = sorted({limit for _, limit in variants})
         variants = tuple((n, limit) for n in situation.lanes for limit in limits)
     lanes_n, limit = variants[int(rng.integers(len(variants)))]
-    net = build_network(kind, lanes_n, limit, arm_length(kind, limit, config.duration_s))
+    net = build_network(kind, lanes_n, limit, arm_length(kind, limit, config.duration_s), config.shoulder_width)
     drawn = _draw_situation(net, situation, srng) if situation is not None else None
     t_num, dt = config.num_steps, config.dt
     times = np.arange(t_num) * dt
@@ -587,7 +594,9 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         traffic_lights=lights,
         expert_index=0,
         route_lanes=_expert_route(net, sim.route[0], sim.s[0]),
-        tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}") + ((f"situation:{situation.name}",) if situation else ()),
+        tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}")
+        + ((f"situation:{situation.name}",) if situation else ())
+        + ((f"shoulder:{config.shoulder_width:g}",) if config.shoulder_width > 0 else ()),
     )
 
 

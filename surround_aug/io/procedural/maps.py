@@ -425,8 +425,26 @@ def _conflicts(map_data: MapData, lanes: list[_Lane]) -> np.ndarray:
     return out
 
 
-def _finish(kind: str, d: _Draft) -> RoadNetwork:
+def _shoulders(lanes: list[_Lane], width: float) -> list[np.ndarray]:
+    """Drivable strips ``width`` m wide on the right of every lane without a right neighbour (each carriageway's
+    outer edge, and at an intersection every connector's right side: a right turn's is its curb return).
+
+    Each strip is the polygon between the lane's right boundary and that boundary offset ``width`` m further right.
+    """
+    strips = []
+    for lane in lanes:
+        if lane.right >= 0:
+            continue
+        inner = _offset(lane.centerline, -LANE_WIDTH / 2)
+        outer = _offset(lane.centerline, -LANE_WIDTH / 2 - width)
+        strips.append(np.concatenate([inner, outer[::-1]]))
+    return strips
+
+
+def _finish(kind: str, d: _Draft, shoulder_width: float = 0.0) -> RoadNetwork:
     lanes = d.lanes
+    if shoulder_width > 0.0:
+        d.drivable.extend(_shoulders(lanes, shoulder_width))
     nl = len(lanes)
     ids = [ln.lane_id for ln in lanes]
     succ = sorted({(rt[k], rt[k + 1]) for rt, _ in d.routes for k in range(len(rt) - 1)})
@@ -564,7 +582,9 @@ def _finish(kind: str, d: _Draft) -> RoadNetwork:
 
 
 @lru_cache(maxsize=64)
-def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) -> RoadNetwork:
+def build_network(
+    kind: str, lanes: int, speed_limit: float, arm_length: float, shoulder_width: float = 0.0
+) -> RoadNetwork:
     """The (cached) network of one map variant.
 
     Args:
@@ -573,7 +593,11 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
         lanes: incoming lanes per arm (2 or 3; exits have 2) or lanes per direction on a straight road.
         speed_limit: m/s.
         arm_length: m, length of each intersection arm, or of the whole straight road.
+        shoulder_width: m of paved shoulder in the drivable area beyond each carriageway's outer lane edge and on
+            the outside of every connector (:func:`_shoulders`); 0 = lanes and the intersection box only.
     """
+    if not (np.isfinite(shoulder_width) and shoulder_width >= 0.0):
+        raise ValueError(f"shoulder_width must be a finite number of m >= 0, got {shoulder_width}")
     if kind == "intersection":
         # arms E, N, W, S; phases: E-W through+right, E-W left, N-S through+right, N-S left
         phases = {
@@ -597,4 +621,4 @@ def build_network(kind: str, lanes: int, speed_limit: float, arm_length: float) 
         draft = _curve_draft(lanes, arm_length, speed_limit)
     else:
         raise ValueError(f"unknown procedural map kind '{kind}'; expected one of {KINDS + EXTRA_KINDS}")
-    return _finish(kind, draft)
+    return _finish(kind, draft, shoulder_width)
