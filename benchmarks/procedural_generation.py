@@ -1,8 +1,9 @@
 """Procedural generation speed: scenes/s of ``generate_scene`` on one core, median of several runs.
 
-Wall-clock and CPU time (CPU time is the robust number on a shared machine). Default config
-and the same with sensor-like noise, side by side in one run (map variants are
-cached after the warm-up, so a run measures placement, simulation and assembly).
+Wall-clock and CPU time (CPU time is the robust number on a shared machine). Default config, the same with
+sensor-like noise, and the held-out closed-loop split's config (every situation, 17.5 s scenes, 1 m shoulders:
+``docs/procedural.md``), side by side in one run (map variants are cached after the warm-up, so a run measures
+placement, simulation and assembly).
 Run: ``python benchmarks/procedural_generation.py [--scenes 200] [--runs 5] [--duration 12] [--out PATH]``.
 """
 
@@ -18,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, generate_scene
+from surround_aug.io.procedural.situations import SITUATIONS
 
 
 def time_run(n: int, seed: int, config: ProceduralConfig) -> tuple[float, float]:
@@ -40,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, config in (
         ("default", ProceduralConfig(duration_s=args.duration)),
         ("noise", ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like())),
+        ("split", ProceduralConfig(duration_s=17.5, situations=tuple(SITUATIONS), shoulder_width=1.0)),
     ):
         time_run(20, 1000, config)  # warm the map cache
         runs = [time_run(args.scenes, run, config) for run in range(args.runs)]
@@ -54,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{label:8s} {args.scenes / wall:7.1f} scenes/s wall, {args.scenes / cpu:7.1f} scenes/s CPU "
             f"(median of {args.runs} runs x {args.scenes} scenes, {1e3 * wall / args.scenes:.2f} ms/scene, "
-            f"{args.duration:g} s scenes)"
+            f"{config.duration_s:g} s scenes)"
         )
     ratio = results["default"]["scenes_per_s_median"] / results["noise"]["scenes_per_s_median"]
     print(f"default / noise speed ratio: {ratio:.2f}")

@@ -88,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     rejected = sum(cur.rejected.values())
     if rejected:
         print(
-            f"dropped {rejected} drawn candidates where log replay scored below {args.min_log_replay:g}: {meta['rejected_by_log_replay']}"
+            f"dropped {rejected} drawn candidates where log replay scored below {args.min_log_replay:g}: "
+            f"{meta['rejected_by_log_replay']}"
         )
     write_split(entries, args.out, meta)
     for t, n in sorted(Counter(e.type for e in entries).items()):
