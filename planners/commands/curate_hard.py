@@ -85,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
         "types": dict(sorted(Counter(e.type for e in entries).items())),
         "scenes": scene_provenance(scenes),
     }
+    generator = folder_manifest(args.data)
+    if generator is not None:
+        meta["generator"] = generator  # what `surround-aug generate --for-split` rebuilds the scenes with
     rejected = sum(cur.rejected.values())
     if rejected:
         print(
@@ -125,3 +128,15 @@ def scene_provenance(scenes) -> dict:
     if shoulders:
         out["shoulder_width_m"] = dict(sorted(shoulders.items()))
     return out
+
+
+def folder_manifest(paths) -> dict | None:
+    """The generator manifest (``generator.json``) of the one scene folder in ``paths`` that has one, or None
+    (no folder has one, or several do: then the split records only its meta.scenes)."""
+    from pathlib import Path
+
+    from surround_aug.io.procedural.manifest import read_manifest
+    from surround_aug.io.scene_cache import MANIFEST
+
+    found = [Path(p) / MANIFEST for p in paths if (Path(p) / MANIFEST).is_file()]
+    return read_manifest(found[0]) if len(found) == 1 else None

@@ -15,6 +15,7 @@ A grid file::
       curate: {per_type_max: 30, keep: 20, horizon: 15}     # `surround-aug curate-hard` arguments
       # or, instead of curate, a shipped split of those scenes (a path relative to the grid file):
       # split: ../splits/procedural_hard.yaml
+      # and a shipped split alone, without generate, builds just its own scenes from its meta.generator
 
 Every cell is ``defaults | axis values | variant``; its id names the variant and
 the axis values, so a rerun finds finished cells by id.
@@ -103,6 +104,8 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
         raise ValueError(f"grid '{path}': test_set takes 'generate' and 'curate' or 'split', got {sorted(test_set)}")
     if test_set is not None and {"curate", "split"} <= set(test_set):
         raise ValueError(f"grid '{path}': test_set takes 'curate' (build a split) or 'split' (a shipped one), not both")
+    if test_set is not None and "generate" not in test_set and "split" not in test_set:
+        raise ValueError(f"grid '{path}': test_set needs 'generate' (scenes to build) or 'split' (a shipped split)")
     return Grid(name=str(spec["name"]), cells=tuple(cells), baseline=baseline, path=path, test_set=test_set)
 
 

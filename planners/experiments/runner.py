@@ -96,8 +96,11 @@ def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[
     if not done.is_file():
         _copy_test_set(grid, out, reuse)
     if not done.is_file():
-        gen = dict(grid.test_set.get("generate") or {})
-        subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
+        if "generate" in grid.test_set:
+            gen = dict(grid.test_set["generate"] or {})
+            subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
+        else:  # a shipped split alone: just its scenes, from the generator settings in its meta
+            subprocess.run([*cli, "generate", "--out", str(scenes), "--for-split", str(shipped_split(grid))], check=True)
         done.write_text("ok\n")
     settings: dict[str, Any] = {"test_source": "cache", "test_paths": [str(scenes)]}
     if "curate" in grid.test_set:

@@ -1,4 +1,8 @@
-"""``surround-aug generate``: write procedural scenes to a scene cache and print a summary."""
+"""``surround-aug generate``: write procedural scenes to a scene cache and print a summary.
+
+``--for-split SPLIT`` writes just the scenes a split file names, with the generator settings in its
+``meta.generator`` (the manifest ``curate-hard`` copied from the folder it was built from).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,7 @@ import argparse
 import dataclasses
 import time
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
@@ -16,7 +21,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from surround_aug.io.procedural import KINDS
 
     parser.add_argument("--out", required=True, help="folder for the <scene_id>.scene.npz files (created)")
-    parser.add_argument("-n", type=int, required=True, help="number of scenes (indices 0 .. n-1)")
+    parser.add_argument("-n", type=int, help="number of scenes (indices 0 .. n-1)")
+    parser.add_argument(
+        "--for-split",
+        metavar="SPLIT",
+        help="write only the scenes of this split file, with the seed and settings of its meta.generator "
+        "(instead of -n and the settings below)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="stream seed (default 0)")
     parser.add_argument(
         "--duration", type=float, default=12.0, help="scene length in s (default 12; 17+ for closed loop)"
@@ -43,8 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, cache_scenes
-    from surround_aug.io.scene_cache import read_scene
 
+    if (args.n is None) == (args.for_split is None):
+        raise SystemExit("surround-aug generate: give -n N or --for-split SPLIT")
+    if args.for_split is not None:
+        return _for_split(args)
     if args.n < 0:
         raise SystemExit("surround-aug generate: -n must be >= 0")
     from surround_aug.io.procedural.situations import SITUATIONS
@@ -65,7 +79,37 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit(f"surround-aug generate: {err}") from err
     start = time.perf_counter()
     paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers)
-    elapsed = time.perf_counter() - start
+    _summary(paths, time.perf_counter() - start, args.out, args.seed, config)
+    return 0
+
+
+def _for_split(args: argparse.Namespace) -> int:
+    import yaml
+
+    from surround_aug.io.procedural import cache_scenes
+    from surround_aug.io.procedural.manifest import check_manifest, config_from_dict, split_indices
+
+    try:
+        data = yaml.safe_load(Path(args.for_split).read_text())
+        record = (data.get("meta") or {}).get("generator") if isinstance(data, dict) else None
+        if record is None:
+            raise ValueError("no meta.generator: the split was curated from scenes without a generator.json")
+        check_manifest(record, f"{args.for_split}: meta.generator")
+        seed, indices = split_indices([e["scene_id"] for e in data["scenarios"]], args.for_split)
+        if seed != record["seed"]:
+            raise ValueError(f"its scenes come from seed {seed}, its meta.generator from seed {record['seed']}")
+        config = config_from_dict(record["config"], f"{args.for_split}: meta.generator.config")
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise SystemExit(f"surround-aug generate --for-split {args.for_split}: {err}") from err
+    start = time.perf_counter()
+    paths = cache_scenes(args.out, len(indices), seed, config, workers=args.workers, indices=indices)
+    _summary(paths, time.perf_counter() - start, args.out, seed, config)
+    return 0
+
+
+def _summary(paths, elapsed: float, out: str, seed: int, config) -> None:
+    from surround_aug.io.scene_cache import read_scene
+
     kinds_seen: Counter[str] = Counter()
     situations_seen: Counter[str] = Counter()
     agents: Counter[str] = Counter()
@@ -76,11 +120,9 @@ def run(args: argparse.Namespace) -> int:
         types = scene.tracks.agent_type
         for t in AgentType:
             agents[t.name.lower()] += int(np.sum(types == t))
+    print(f"wrote {len(paths)} scenes to {out} in {elapsed:.2f} s ({len(paths) / max(elapsed, 1e-9):.0f} scenes/s)")
     print(
-        f"wrote {len(paths)} scenes to {args.out} in {elapsed:.2f} s ({len(paths) / max(elapsed, 1e-9):.0f} scenes/s)"
-    )
-    print(
-        f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {args.seed}, "
+        f"  duration {config.duration_s:g} s ({config.num_steps} steps of {config.dt:g} s), seed {seed}, "
         f"noise {'on' if config.noise.enabled else 'off'}, shoulder {config.shoulder_width:g} m"
     )
     print("  kinds: " + ", ".join(f"{k} {c}" for k, c in sorted(kinds_seen.items())))
@@ -88,4 +130,3 @@ def run(args: argparse.Namespace) -> int:
         print("  situations: " + ", ".join(f"{k} {c}" for k, c in sorted(situations_seen.items())))
     n = max(len(paths), 1)
     print("  agents per scene: " + ", ".join(f"{k} {agents[k] / n:.1f}" for k in ("vehicle", "pedestrian", "bicycle")))
-    return 0

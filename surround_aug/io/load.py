@@ -54,7 +54,9 @@ def _is_commonroad(path: Path) -> bool:
 
 #: Format name -> loader, tried in this order.
 LOADERS: dict[str, Loader] = {
-    "scene_cache": Loader("scene_cache", _is_cache, lambda p: [scene_cache.read_scene(p)]),
+    "scene_cache": Loader(
+        "scene_cache", _is_cache, lambda p: [scene_cache.read_scene(p)], lambda p: p.name == scene_cache.MANIFEST
+    ),
     "commonroad": Loader("commonroad", _is_commonroad, lambda p: [commonroad.load_commonroad(p)]),
     "argoverse2": Loader(
         "argoverse2", argoverse2.is_argoverse2, lambda p: [argoverse2.load_argoverse2(p)], argoverse2.is_argoverse2_map
@@ -87,7 +89,8 @@ class FileScan:
     Attributes:
         files: ``(path, format name)`` in a stable (sorted per folder) order.
         unknown: files inside the given folders that no loader recognised.
-        companions: files read as part of another file's scene (AV2 map JSON).
+        companions: files read as part of another file's scene (AV2 map JSON) or describing a folder of them
+            (a scene cache's ``generator.json``).
     """
 
     files: list[tuple[Path, str]] = field(default_factory=list)

@@ -32,6 +32,8 @@ from surround_aug.errors import DataFormatError, SceneValidationError
 
 #: File suffix of a cached scene.
 SUFFIX = ".scene.npz"
+#: A scene folder's generator manifest (``surround_aug.io.procedural.manifest``): a companion, not a scene.
+MANIFEST = "generator.json"
 #: Bumped when the layout changes incompatibly.
 FORMAT_VERSION = 1
 _HEADER = "__header__"

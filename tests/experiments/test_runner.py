@@ -145,6 +145,29 @@ def test_a_shipped_split_is_copied_beside_the_scenes_and_fingerprinted(tmp_path:
         prepare_test_set(missing, out)
 
 
+def test_a_shipped_split_alone_builds_just_its_scenes_from_its_generator_record(tmp_path: Path):
+    from planners.experiments.runner import prepare_test_set
+    from surround_aug.io.procedural import ProceduralConfig, generate_scene
+    from surround_aug.io.procedural.manifest import manifest
+
+    grids, splits = tmp_path / "grids", tmp_path / "splits"
+    grids.mkdir()
+    splits.mkdir()
+    config = ProceduralConfig(duration_s=3.0, shoulder_width=1.0)
+    record = manifest(9, range(3), config)
+    scene_id = generate_scene(9, 2, config).scene_id
+    scenarios = [{"scene_id": scene_id, "start_step": 20, "type": "high_magnitude_speed"}]
+    (splits / "hard.yaml").write_text(yaml.safe_dump({"scenarios": scenarios, "meta": {"generator": record}}))
+    grid = expand_grid({**SPEC, "test_set": {"split": "../splits/hard.yaml"}}, str(grids / "g.yaml"))
+    out = tmp_path / "run"
+    out.mkdir()
+    prepare_test_set(grid, out)
+    written = sorted(p.name for p in (out / "test_scenes").glob("*.scene.npz"))
+    assert written == [f"{scene_id}.scene.npz"]  # scene 2 only
+    with pytest.raises(ValueError, match="test_set needs 'generate'"):
+        expand_grid({**SPEC, "test_set": {"curate": {"keep": 1}}}, str(grids / "g.yaml"))
+
+
 def _fake_test_set(folder: Path, split: str) -> None:
     """A finished experiment folder's test-set identity: its grid's recipe and curated split."""
     folder.mkdir(parents=True, exist_ok=True)

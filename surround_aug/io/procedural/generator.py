@@ -10,7 +10,7 @@ entry arm and is observed for the whole scene.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -651,23 +651,36 @@ def _cache_chunk(args) -> list[Path]:
 
 
 def cache_scenes(
-    folder: str | Path, n: int, seed: int, config: ProceduralConfig | None = None, workers: int = 1
+    folder: str | Path,
+    n: int,
+    seed: int,
+    config: ProceduralConfig | None = None,
+    workers: int = 1,
+    indices: Sequence[int] | None = None,
 ) -> list[Path]:
-    """Generate scenes ``0 .. n - 1`` of ``seed`` and write them to ``folder/<scene_id>.scene.npz``.
+    """Generate scenes ``0 .. n - 1`` of ``seed`` (or just ``indices``, when given) and write them to
+    ``folder/<scene_id>.scene.npz``, with the folder's ``generator.json`` (:mod:`surround_aug.io.procedural.manifest`:
+    what regenerates it).
 
     ``workers > 1`` splits the indices over processes; the files are the same either way.
     Returns the paths in index order."""
-    from surround_aug.io.scene_cache import write_scenes
+    from surround_aug.io.procedural.manifest import manifest, write_manifest
 
     folder = Path(folder)
     config = config or ProceduralConfig()
-    if workers <= 1:
-        return write_scenes(generate_scenes(n, seed, config), folder)
+    order = [int(i) for i in (range(n) if indices is None else indices)]
+    if len(set(order)) != len(order) or min(order, default=0) < 0:
+        raise ValueError(f"scene indices must be distinct and >= 0, got {order[:10]}{'...' if len(order) > 10 else ''}")
     folder.mkdir(parents=True, exist_ok=True)
-    chunks = [(folder, seed, list(range(i, n, workers)), config) for i in range(workers)]
-    with ProcessPoolExecutor(workers) as pool:
-        parts = list(pool.map(_cache_chunk, chunks))
-    by_index = {}
-    for (_, _, indices, _), paths in zip(chunks, parts, strict=True):
-        by_index.update(zip(indices, paths, strict=True))
-    return [by_index[i] for i in range(n)]
+    if workers <= 1:
+        paths = _cache_chunk((folder, seed, order, config))
+    else:
+        chunks = [(folder, seed, order[i::workers], config) for i in range(workers)]
+        with ProcessPoolExecutor(workers) as pool:
+            parts = list(pool.map(_cache_chunk, chunks))
+        by_index = {}
+        for (_, _, part, _), written in zip(chunks, parts, strict=True):
+            by_index.update(zip(part, written, strict=True))
+        paths = [by_index[i] for i in order]
+    write_manifest(folder, manifest(seed, order, config))
+    return paths

@@ -1,0 +1,74 @@
+"""A scene folder's generator manifest: written by ``generate``, copied into a split's meta by ``curate-hard``, and
+``generate --for-split`` rebuilds exactly the split's scenes from it."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import yaml
+
+from surround_aug.cli import main
+from surround_aug.io.load import scan
+from surround_aug.io.procedural import NoiseConfig, ProceduralConfig
+from surround_aug.io.procedural.manifest import config_from_dict, config_to_dict, read_manifest, split_indices
+from surround_aug.io.scene_cache import MANIFEST, read_scene
+
+
+def test_a_config_survives_the_round_trip_through_json():
+    config = replace(
+        ProceduralConfig(duration_s=17.5, situations=("cut_in", "changing_lane"), shoulder_width=1.0),
+        noise=NoiseConfig.sensor_like(),
+    )
+    assert config_from_dict(json.loads(json.dumps(config_to_dict(config)))) == config
+    with pytest.raises(ValueError, match=r"m.json: unknown ProceduralConfig field\(s\) \['lanes'\]"):
+        config_from_dict({**config_to_dict(config), "lanes": 3}, "m.json")
+    with pytest.raises(ValueError, match="m.json: shoulder_width"):
+        config_from_dict({**config_to_dict(config), "shoulder_width": -1.0}, "m.json")
+
+
+def test_split_indices_read_the_seed_and_indices_of_procedural_ids():
+    ids = ["procedural-curve-s300000-i12", "procedural-intersection-s300000-i3", "procedural-curve-s300000-i12"]
+    assert split_indices(ids) == (300000, [3, 12])
+    with pytest.raises(ValueError, match="'USA_Lanker-1' is not a procedural one"):
+        split_indices(["USA_Lanker-1"], "s.yaml")
+    with pytest.raises(ValueError, match="2 seeds"):
+        split_indices(["procedural-curve-s1-i0", "procedural-curve-s2-i0"])
+
+
+def test_generate_for_split_rebuilds_just_the_splits_scenes(tmp_path, capsys):
+    full = tmp_path / "full"
+    args = ["generate", "--out", str(full), "-n", "5", "--seed", "7", "--duration", "12", "--shoulder-width", "1"]
+    assert main([*args, "--situations", "cut_in,changing_lane"]) == 0
+    record = read_manifest(full)
+    assert record["seed"] == 7 and record["n"] == 5 and record["config"]["shoulder_width"] == 1.0
+    scan_full = scan([full])
+    assert (full / MANIFEST) in scan_full.companions and not scan_full.unknown  # not reported as a stray file
+    names = sorted(p.name for p in full.glob("*.scene.npz"))
+    picked = [names[1], names[3]]
+    split = tmp_path / "split.yaml"
+    scenarios = [{"scene_id": n.removesuffix(".scene.npz"), "start_step": 20, "type": "changing_lane"} for n in picked]
+    split.write_text(yaml.safe_dump({"scenarios": scenarios, "meta": {"generator": record}}))
+    again = tmp_path / "again"
+    assert main(["generate", "--out", str(again), "--for-split", str(split)]) == 0
+    assert sorted(p.name for p in again.glob("*.scene.npz")) == picked
+    for name in picked:
+        a, b = read_scene(full / name), read_scene(again / name)
+        assert a.scene_id == b.scene_id and a.tags == b.tags
+        np.testing.assert_array_equal(a.tracks.position, b.tracks.position)
+        assert len(a.map.drivable_areas) == len(b.map.drivable_areas)
+    indices = sorted(int(n.removesuffix(".scene.npz").rsplit("-i", 1)[1]) for n in picked)
+    assert read_manifest(again)["indices"] == indices
+
+
+def test_generate_for_split_names_what_is_missing(tmp_path):
+    split = tmp_path / "split.yaml"
+    split.write_text(
+        yaml.safe_dump({"scenarios": [{"scene_id": "procedural-curve-s1-i0", "start_step": 20, "type": "x"}]})
+    )
+    with pytest.raises(SystemExit, match="split.yaml: no meta.generator"):
+        main(["generate", "--out", str(tmp_path / "o"), "--for-split", str(split)])
+    with pytest.raises(SystemExit, match="give -n N or --for-split SPLIT"):
+        main(["generate", "--out", str(tmp_path / "o")])
