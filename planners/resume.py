@@ -58,8 +58,14 @@ class FitClock(L.Callback):
     def fit_s(self) -> float:
         return self.carried_s + (time.perf_counter() - self._start if self._start is not None else 0.0)
 
-    def on_fit_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+    def start(self) -> None:
+        """Start the clock now (before ``trainer.fit``, so that the data set-up counts, as it did before resumes
+        existed); otherwise it starts at ``on_fit_start``."""
         self._start = time.perf_counter()
+
+    def on_fit_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        if self._start is None:
+            self._start = time.perf_counter()
 
     def on_train_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
         if self._restored:  # the epoch counter is restored by now

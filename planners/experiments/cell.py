@@ -148,6 +148,7 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     resume = resume_checkpoint(cell_dir)
     if resume is not None:
         print(f"resuming the fit from {resume}", flush=True)
+    clock.start()
     trainer.fit(module, datamodule=datamodule, ckpt_path=str(resume) if resume is not None else None)
     fit_s = clock.fit_s
     best = checkpoint.best_model_path or checkpoint.last_model_path

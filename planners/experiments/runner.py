@@ -100,7 +100,8 @@ def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[
             gen = dict(grid.test_set["generate"] or {})
             subprocess.run([*cli, "generate", "--out", str(scenes), *_cli_args(gen)], check=True)
         else:  # a shipped split alone: just its scenes, from the generator settings in its meta
-            subprocess.run([*cli, "generate", "--out", str(scenes), "--for-split", str(shipped_split(grid))], check=True)
+            split_file = str(shipped_split(grid))
+            subprocess.run([*cli, "generate", "--out", str(scenes), "--for-split", split_file], check=True)
         done.write_text("ok\n")
     settings: dict[str, Any] = {"test_source": "cache", "test_paths": [str(scenes)]}
     if "curate" in grid.test_set:

@@ -130,7 +130,8 @@ def curate_hard(
     """Draw up to ``per_type_max`` candidates per type (a random subset drawn with ``rng``), score them and keep
     the ``keep`` lowest per type (``pick="lowest"``, a hard split), or ``keep`` of them at random
     (``pick="random"``, a random split, scored for its record). Each window is scored once even when it has
-    several types.
+    several types, and kept for one type only: types are filled in ``by_type`` order, and a window an earlier type
+    kept is not a candidate of a later one (each scenario counts once in the split's mean, as in Test14-hard).
 
     ``admit`` (log replay, say) scores the drawn candidates first; those below ``admit_min`` are dropped and
     counted (``Curation.rejected``) before the planner scores the rest: a scenario that the expert's own log
@@ -156,14 +157,16 @@ def curate_hard(
         admitted = dict(zip([c.scenario_id for c in todo], _scored(admit, todo, horizon_s), strict=True))
         todo = [c for c in todo if admitted[c.scenario_id] >= admit_min]
     by_id = dict(zip([c.scenario_id for c in todo], _scored(scorer, todo, horizon_s), strict=True)) if todo else {}
-    entries, rejected = [], {}
+    entries, rejected, taken = [], {}, set()
     for t, drawn in chosen.items():
-        cands = [c for c in drawn if c.scenario_id in by_id]
-        rejected[t] = len(drawn) - len(cands)
+        scored = [c for c in drawn if c.scenario_id in by_id]
+        rejected[t] = len(drawn) - len(scored)
+        cands = [c for c in scored if c.scenario_id not in taken]  # one type per scenario, as in Test14-hard
         s = np.array([by_id[c.scenario_id] for c in cands])
         kept = np.arange(len(cands)) if pick == "lowest" else np.sort(rng.permutation(len(cands))[:keep])
         for i in kept[np.argsort(s[kept], kind="stable")][:keep]:
             entries.append(SplitEntry(cands[i].scene.scene_id, cands[i].start_step, t))
+            taken.add(cands[i].scenario_id)
     return Curation(entries, by_id, admitted, rejected if admit is not None else {})
 
 
@@ -177,9 +180,10 @@ def _scored(scorer: Scorer, candidates: Sequence[Candidate], horizon_s: float) -
 class ParallelScorer:
     """A :data:`Scorer` that splits the candidates into chunks of ``chunk`` and scores them with ``scorer`` in
     ``workers`` processes (one torch thread each), with a progress bar; the scores come back in input order.
-    ``workers=1`` scores in this process, chunk by chunk."""
+    ``workers=1`` scores in this process, chunk by chunk. The rollouts are batched per chunk: PDM-Closed took
+    2.27 s per scenario in chunks of 8 and 1.32 s in chunks of 32 (one thread, idle 2-core machine)."""
 
-    def __init__(self, scorer: Scorer, workers: int = 1, chunk: int = 8, desc: str = "scoring") -> None:
+    def __init__(self, scorer: Scorer, workers: int = 1, chunk: int = 32, desc: str = "scoring") -> None:
         if workers < 1 or chunk < 1:
             raise ValueError(f"workers ({workers}) and chunk ({chunk}) must be >= 1")
         self.scorer, self.workers, self.chunk, self.desc = scorer, workers, chunk, desc

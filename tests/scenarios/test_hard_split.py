@@ -50,7 +50,8 @@ def test_curate_keeps_lowest_per_type_and_scores_each_window_once():
     entries, scores = cur.entries, cur.scores
     assert cur.rejected == {} and cur.admit_scores == {}  # no admission scorer
     assert sorted(calls[0]) == [20, 30, 40, 50, 60]  # window 30 scored once for two types
-    assert [(e.type, e.start_step) for e in entries] == [("a", 30), ("a", 50), ("b", 30), ("b", 60)]
+    # window 30 is the lowest of both types; "a" (first) keeps it, so "b" keeps its next one: one type per scenario
+    assert [(e.type, e.start_step) for e in entries] == [("a", 30), ("a", 50), ("b", 60)]
     assert scores["s@40"] == 0.5
     # per_type_max caps how many are scored per type
     cur = curate_hard(cands, scorer, per_type_max=1, keep=5, horizon_s=5.0, rng=np.random.default_rng(1))
@@ -90,7 +91,7 @@ def test_candidates_the_expert_fails_are_dropped_and_counted_before_the_planner_
         admit_min=0.5,
     )
     assert sorted(planned) == [30, 50, 60]  # the planner never scores a dropped window
-    assert [(e.type, e.start_step) for e in cur.entries] == [("a", 30), ("a", 50), ("b", 30), ("b", 60)]
+    assert [(e.type, e.start_step) for e in cur.entries] == [("a", 30), ("a", 50), ("b", 60)]
     assert cur.rejected == {"a": 2, "b": 0}
     assert cur.admit_scores == {f"s@{k}": v for k, v in expert.items()}
     with pytest.raises(ValueError, match="admit_min"):
