@@ -120,8 +120,9 @@ class DrivingDataModule(L.LightningDataModule):
             PLUTO crops to, at 1/5 of its 0.2 m resolution (``benchmarks/featurizer.py``: 1.8 ms per procedural
             sample at 100 px, 43.5 ms at PLUTO's 600 px / 0.2 m).
         test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
-            (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training) or files under
-            ``test_paths``.
+            (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training), ``split`` (just
+            the scenes ``test_split`` names, generated from its ``meta.generator``: a shipped split of
+            ``examples/splits/``) or files under ``test_paths``.
         test_split: a ``curate-hard`` split YAML; its scenarios are looked up among the ``test_source`` scenes
             (all scenes of ``source`` when ``test_source`` is None). Without it: one scenario per test scene.
         test_batch_size: scenarios simulated together per test batch (one planner call per step for all).
@@ -166,7 +167,7 @@ class DrivingDataModule(L.LightningDataModule):
         mask_red_light_future: bool = True,
         cost_map_size: int = 100,
         cost_map_resolution: float = 1.0,
-        test_source: Literal["procedural", "commonroad", "argoverse2", "cache"] | None = None,
+        test_source: Literal["procedural", "commonroad", "argoverse2", "cache", "split"] | None = None,
         test_paths: list[str] | None = None,
         test_num_scenes: int = 20,
         test_seed: int = 1,
@@ -178,8 +179,10 @@ class DrivingDataModule(L.LightningDataModule):
             raise ValueError(f"source '{source}' needs paths")
         if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
-        if test_source not in (None, "procedural") and not test_paths:
+        if test_source not in (None, "procedural", "split") and not test_paths:
             raise ValueError(f"test_source '{test_source}' needs test_paths")
+        if test_source == "split" and not test_split:
+            raise ValueError("test_source 'split' needs test_split (the split file whose meta.generator rebuilds it)")
         self.save_hyperparameters()
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
@@ -250,6 +253,10 @@ class DrivingDataModule(L.LightningDataModule):
             from surround_aug.io.procedural.generator import generate_scenes
 
             return list(generate_scenes(hp.test_num_scenes, hp.test_seed))
+        if hp.test_source == "split":
+            from surround_aug.io.procedural.manifest import split_scenes
+
+            return split_scenes(hp.test_split)
         if hp.test_source is not None:
             from surround_aug.io.load import load_scenes
 

@@ -9,9 +9,9 @@
 #     --reuse runs/ablation_filters runs/beyond_paper
 #   surround-aug report runs/table1
 name: table1
-test_set:
-  generate: {n: 300, seed: 100000, duration: 17.5}
-  curate: {per_type_max: 30, keep: 20, horizon: 15}
+# The closed-loop test set: the shipped Test14-hard-like split (docs/procedural.md; its own 260 scenes are
+# generated from its meta.generator). Timings above were measured on the earlier 38-scenario split.
+test_set: {split: ../splits/procedural_hard.yaml}
 defaults: {contrastive: true, cost_map_size: 100, post_processing: true, source: procedural, preset: cpu, max_epochs: 12, warmup_epochs: 1, stride: 100, val_fraction: 0.1, test_fraction: 0.0,
   batch_size: 32, num_workers: 1, max_agents: 16, max_polygons: 32, points_per_polyline: 11, ref_line_spacing: 2.0, max_ref_points: 60,
   max_ref_lines: 4, closed_loop_horizon_s: 15.0, test_batch_size: 16}

@@ -10,7 +10,6 @@ import argparse
 import dataclasses
 import time
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 
@@ -84,23 +83,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _for_split(args: argparse.Namespace) -> int:
-    import yaml
-
     from surround_aug.io.procedural import cache_scenes
-    from surround_aug.io.procedural.manifest import check_manifest, config_from_dict, split_indices
+    from surround_aug.io.procedural.manifest import split_generator
 
     try:
-        data = yaml.safe_load(Path(args.for_split).read_text())
-        record = (data.get("meta") or {}).get("generator") if isinstance(data, dict) else None
-        if record is None:
-            raise ValueError("no meta.generator: the split was curated from scenes without a generator.json")
-        check_manifest(record, f"{args.for_split}: meta.generator")
-        seed, indices = split_indices([e["scene_id"] for e in data["scenarios"]], args.for_split)
-        if seed != record["seed"]:
-            raise ValueError(f"its scenes come from seed {seed}, its meta.generator from seed {record['seed']}")
-        config = config_from_dict(record["config"], f"{args.for_split}: meta.generator.config")
-    except (OSError, ValueError, KeyError, TypeError) as err:
-        raise SystemExit(f"surround-aug generate --for-split {args.for_split}: {err}") from err
+        seed, indices, config = split_generator(args.for_split)
+    except ValueError as err:
+        raise SystemExit(f"surround-aug generate --for-split: {err}") from err
     start = time.perf_counter()
     paths = cache_scenes(args.out, len(indices), seed, config, workers=args.workers, indices=indices)
     _summary(paths, time.perf_counter() - start, args.out, seed, config)

@@ -72,3 +72,20 @@ def test_generate_for_split_names_what_is_missing(tmp_path):
         main(["generate", "--out", str(tmp_path / "o"), "--for-split", str(split)])
     with pytest.raises(SystemExit, match="give -n N or --for-split SPLIT"):
         main(["generate", "--out", str(tmp_path / "o")])
+
+
+def test_a_datamodule_tests_on_a_split_built_from_its_generator_record(tmp_path):
+    from planners.datamodule import DrivingDataModule
+    from surround_aug.io.procedural import generate_scene
+    from surround_aug.io.procedural.manifest import manifest, split_scenes
+
+    config = ProceduralConfig(duration_s=17.5, shoulder_width=1.0)
+    ids = [generate_scene(11, i, config).scene_id for i in (4, 1)]
+    split = tmp_path / "split.yaml"
+    scenarios = [{"scene_id": i, "start_step": 20, "type": "high_magnitude_speed"} for i in ids]
+    split.write_text(yaml.safe_dump({"scenarios": scenarios, "meta": {"generator": manifest(11, range(6), config)}}))
+    assert [s.scene_id for s in split_scenes(split)] == sorted(ids, key=lambda i: int(i.rsplit("-i", 1)[1]))
+    data = DrivingDataModule(num_scenes=4, test_source="split", test_split=str(split))
+    assert sorted(s.scene.scene_id for s in data.test_scenarios().scenarios) == sorted(ids)
+    with pytest.raises(ValueError, match="test_source 'split' needs test_split"):
+        DrivingDataModule(num_scenes=4, test_source="split")

@@ -102,3 +102,35 @@ def split_indices(scene_ids: Sequence[str], where: str = "<split>") -> tuple[int
     if len(seeds) != 1:
         raise ValueError(f"{where}: the scenes come from {len(seeds)} seeds {sorted(seeds)}; expected one")
     return seeds.pop(), sorted(indices)
+
+
+def split_generator(path: str | Path) -> tuple[int, list[int], ProceduralConfig]:
+    """``(seed, indices, config)`` that rebuild the scenes a split file names, from its ``meta.generator``; an error
+    names the file and what is missing or inconsistent."""
+    import yaml
+
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"{path}: not a readable split file ({err})") from err
+    record = (data.get("meta") or {}).get("generator") if isinstance(data, dict) else None
+    if record is None:
+        raise ValueError(f"{path}: no meta.generator (the split was curated from scenes without a {MANIFEST})")
+    check_manifest(record, f"{path}: meta.generator")
+    try:
+        scene_ids = [entry["scene_id"] for entry in data["scenarios"]]
+    except (KeyError, TypeError) as err:
+        raise ValueError(f"{path}: 'scenarios' must be a list of entries with a scene_id") from err
+    seed, indices = split_indices(scene_ids, str(path))
+    if seed != record["seed"]:
+        raise ValueError(f"{path}: its scenes come from seed {seed}, its meta.generator from seed {record['seed']}")
+    return seed, indices, config_from_dict(record["config"], f"{path}: meta.generator.config")
+
+
+def split_scenes(path: str | Path) -> list:
+    """The scenes a split file names, generated in memory from its ``meta.generator`` (index order)."""
+    from surround_aug.io.procedural.generator import generate_scene
+
+    seed, indices, config = split_generator(path)
+    return [generate_scene(seed, index, config) for index in indices]
