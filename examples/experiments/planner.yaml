@@ -28,7 +28,8 @@ variants:
 # one change off at a time, at 1K
 - {name: no_cil, contrastive: false, only: {size: [1000]}}
 - {name: in_batch_negatives, contrastive_negatives: in_batch, only: {size: [1000]}}
-- {name: no_state_dropout, state_dropout: 0.0, only: {size: [1000]}}
+# (at 1K it drove better on every seed, +21.7 CLS-NR: measured at 3K and 10K too before any preset changes)
+- {name: no_state_dropout, state_dropout: 0.0, only: {size: [1000, 3000, 10000]}}
 - {name: no_collision_loss, collision_weight: 0.0, cost_map_size: 0, only: {size: [1000]}}
 - {name: successor_ref_lines, ref_line_mode: successors, only: {size: [1000]}}
 - {name: no_red_light_cut, mask_red_light_future: false, only: {size: [1000]}}
