@@ -33,12 +33,17 @@ def test_enumerate_counts_windows_and_skips():
     assert {c.scene.scene_id for c in rep.by_type["low_magnitude_speed"]} == {"slow"}
 
 
-def test_curate_keeps_lowest_per_type_and_scores_each_window_once():
+def _two_types() -> dict[str, list[Candidate]]:
+    """Windows 20-50 of type "a" and 30, 60 of type "b" of one scene (window 30 has both types)."""
     scene = _scene("s", 12.0)
-    cands = {
+    return {
         "a": [Candidate(scene, k, 0, "a") for k in (20, 30, 40, 50)],
         "b": [Candidate(scene, k, 0, "b") for k in (30, 60)],
     }
+
+
+def test_curate_keeps_lowest_per_type_and_scores_each_window_once():
+    cands = _two_types()
     true_score = {20: 0.9, 30: 0.1, 40: 0.5, 50: 0.3, 60: 0.7}
     calls = []
 
@@ -64,11 +69,7 @@ def test_curate_keeps_lowest_per_type_and_scores_each_window_once():
 
 
 def test_candidates_the_expert_fails_are_dropped_and_counted_before_the_planner_scores():
-    scene = _scene("s", 12.0)
-    cands = {
-        "a": [Candidate(scene, k, 0, "a") for k in (20, 30, 40, 50)],
-        "b": [Candidate(scene, k, 0, "b") for k in (30, 60)],
-    }
+    cands = _two_types()
     planner = {20: 0.1, 30: 0.2, 40: 0.3, 50: 0.4, 60: 0.5}
     expert = {20: 0.0, 30: 1.0, 40: 0.49, 50: 0.5, 60: 0.9}  # the expert's log fails windows 20 and 40
     planned = []
