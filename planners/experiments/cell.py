@@ -6,7 +6,7 @@ signatures (an unknown key is an error, never ignored), fits with the best-valid
 checkpoint, runs ``trainer.test`` (the batched closed-loop simulator) from it, and writes
 ``result.json`` last, so a cell without it is unfinished and runs again on resume. An interrupted fit resumes from
 its ``checkpoints/last.ckpt`` (written every epoch) and ends with the weights of a fit that ran through: the
-checkpoint carries the global random state and the loader's shuffle is replayed (``planners.resume``); the
+checkpoint carries torch's random state and the training shuffle is seeded by (seed, epoch) (``planners.resume``); the
 result's ``timing.resumed_at_epochs`` lists the epochs it resumed at, and ``fit_s`` counts the training it kept.
 
 A cell that drives with PLUTO's post-processing also drives the same checkpoint with pure learning (the argmax
