@@ -93,12 +93,15 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
     grid = load_grid(next(p for p in GRIDS if p.stem == "planner"))
     base = {c.axes["size"] for c in grid.cells if c.variant == "baseline"}
     assert base == {1000, 3000, 10000} and sum(c.variant == "baseline" for c in grid.cells) == 9
-    reference = _resolved(next(c for c in grid.cells if c.variant == "baseline" and c.axes["size"] == 1000).params)
-    off = {}
+    references = {
+        c.axes["size"]: _resolved(c.params) for c in grid.cells if c.variant == "baseline" and c.axes["seed"] == 0
+    }
+    off, sizes = {}, {}
     for cell in grid.cells:
         if cell.variant in ("baseline", "old_setup"):
             continue
-        assert cell.axes["size"] == 1000, cell.cell_id
+        sizes.setdefault(cell.variant, set()).add(cell.axes["size"])
+        reference = references[cell.axes["size"]]  # each ablation against the baseline at its size
         data, model, dropout = _resolved(cell.params)
         changed = {k for k in data if data[k] != reference[0][k]} | {k for k in model if model[k] != reference[1][k]}
         if dropout != reference[2]:
@@ -115,6 +118,8 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
         "spline_knots": {"trajectory_knots"},
         "speed_prior": {"speed_prior"},
     }
+    # the ablations at 1K; no state dropout also at 3K and 10K (its 1K effect is measured across sizes)
+    assert sizes == {v: ({1000, 3000, 10000} if v == "no_state_dropout" else {1000}) for v in off}
 
 
 def test_only_restricts_a_variant_and_names_a_bad_axis():
