@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, generate_scene
-from surround_aug.io.procedural.situations import SITUATIONS
+from surround_aug.io.procedural.manifest import split_generator
+
+SPLIT = Path(__file__).resolve().parents[1] / "examples" / "splits" / "procedural_hard.yaml"
 
 
 def time_run(n: int, seed: int, config: ProceduralConfig) -> tuple[float, float]:
@@ -42,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, config in (
         ("default", ProceduralConfig(duration_s=args.duration)),
         ("noise", ProceduralConfig(duration_s=args.duration, noise=NoiseConfig.sensor_like())),
-        ("split", ProceduralConfig(duration_s=17.5, situations=tuple(SITUATIONS), shoulder_width=1.0)),
+        ("split", split_generator(SPLIT)[2]),  # the config in the shipped hard split's meta.generator
     ):
         time_run(20, 1000, config)  # warm the map cache
         runs = [time_run(args.scenes, run, config) for run in range(args.runs)]

@@ -16,6 +16,7 @@ from planners.scenarios.hard_split import (
     write_split,
 )
 from surround_aug.io.load import load_scenes
+from surround_aug.io.procedural.manifest import SCENE_ID
 
 SIM_DT = 0.1  # s
 
@@ -112,9 +113,9 @@ def scene_provenance(scenes) -> dict:
     shoulders: Counter[float] = Counter()
     durations = set()
     for scene in scenes:
-        parts = scene.scene_id.split("-")
-        if scene.source == "procedural" and len(parts) >= 4 and parts[-2].startswith("s"):
-            seeds[int(parts[-2][1:])] += 1
+        match = SCENE_ID.match(scene.scene_id)
+        if scene.source == "procedural" and match is not None:
+            seeds[int(match["seed"])] += 1
         situations.update(t.removeprefix("situation:") for t in scene.tags if t.startswith("situation:"))
         if scene.source == "procedural":
             shoulder = [float(t.removeprefix("shoulder:")) for t in scene.tags if t.startswith("shoulder:")]

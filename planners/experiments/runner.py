@@ -192,25 +192,26 @@ def copy_reused(source: Path, cell: Cell, cell_dir: Path) -> None:
     (cell_dir / RESULT_FILE).write_text(json.dumps(result, indent=1))  # last: marks the cell finished
 
 
+def _stored_settings(cell_dir: Path) -> str | None:
+    """:func:`training_settings` of the ``cell.json`` in ``cell_dir``; None when it is missing or unreadable."""
+    try:
+        return training_settings(json.loads((Path(cell_dir) / "cell.json").read_text())["params"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
 def has_other_settings(cell_dir: Path, cell: Cell) -> bool:
     """Whether a finished cell in ``cell_dir`` ran with other training settings than ``cell`` (its ``cell.json``
     differs: the grid changed under the same cell id), so it must run again; a cell without ``cell.json`` counts
     as matching."""
-    try:
-        stored = json.loads((Path(cell_dir) / "cell.json").read_text())["params"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return False
-    return training_settings(stored) != training_settings(cell.params)
+    stored = _stored_settings(cell_dir)
+    return stored is not None and stored != training_settings(cell.params)
 
 
 def has_same_settings(cell_dir: Path, cell: Cell) -> bool:
     """Whether ``cell_dir`` holds a ``cell.json`` with the training settings of ``cell`` (an unreadable or missing
     one does not: an interrupted fit resumes only under the settings it started with)."""
-    try:
-        stored = json.loads((Path(cell_dir) / "cell.json").read_text())["params"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return False
-    return training_settings(stored) == training_settings(cell.params)
+    return _stored_settings(cell_dir) == training_settings(cell.params)
 
 
 def default_command(cell_json: Path, cell_dir: Path) -> list[str]:

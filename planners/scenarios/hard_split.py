@@ -180,8 +180,8 @@ def _scored(scorer: Scorer, candidates: Sequence[Candidate], horizon_s: float) -
 class ParallelScorer:
     """A :data:`Scorer` that splits the candidates into chunks of ``chunk`` and scores them with ``scorer`` in
     ``workers`` processes (one torch thread each), with a progress bar; the scores come back in input order.
-    ``workers=1`` scores in this process, chunk by chunk. The rollouts are batched per chunk: PDM-Closed took
-    2.27 s per scenario in chunks of 8 and 1.32 s in chunks of 32 (one thread, idle 2-core machine)."""
+    ``workers=1`` scores in this process, chunk by chunk. The rollouts are batched per chunk, and larger chunks
+    cost less per scenario (``python benchmarks/pdm_batching.py``: chunks of 8 against 32)."""
 
     def __init__(self, scorer: Scorer, workers: int = 1, chunk: int = 32, desc: str = "scoring") -> None:
         if workers < 1 or chunk < 1:

@@ -1,5 +1,5 @@
 """A fit interrupted after an epoch and resumed from its last checkpoint ends with the weights of a fit that ran
-through (the cell's resume path: random state in the checkpoint, the loader's shuffle replayed)."""
+through (the cell's resume path: torch's random state in the checkpoint, a shuffle seeded per epoch)."""
 
 from __future__ import annotations
 

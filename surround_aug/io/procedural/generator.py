@@ -28,6 +28,7 @@ from surround_aug.io.procedural.maps import (
     TURN_STRAIGHT,
     RoadNetwork,
     build_network,
+    check_shoulder_width,
 )
 from surround_aug.io.procedural.situations import (
     SITUATIONS,
@@ -127,7 +128,7 @@ class ProceduralConfig:
         shoulder_width: m of paved shoulder in the drivable area beyond each carriageway's outer lane and on the
             outside of every intersection connector (a right turn's curb return). 0 (the default) keeps the maps
             every archived result was generated on; the shipped closed-loop splits use 1.0, where the LQR-tracked
-            log of a tight right turn runs up to 0.9 m outside the lanes (docs/procedural.md).
+            log of a tight right turn otherwise leaves the lanes (``benchmarks/shoulder_effect.py``).
     """
 
     kinds: tuple[str, ...] = KINDS
@@ -170,8 +171,7 @@ class ProceduralConfig:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
             raise ValueError("vehicle_gap_m must be positive; rates and turn weights non-negative")
-        if not (math.isfinite(self.shoulder_width) and self.shoulder_width >= 0.0):
-            raise ValueError(f"shoulder_width must be a finite number of m >= 0, got {self.shoulder_width}")
+        check_shoulder_width(self.shoulder_width)
         unknown = [name for name in self.situations if name not in SITUATIONS]
         if unknown:
             raise ValueError(f"unknown situations {unknown}; known: {sorted(SITUATIONS)}")

@@ -425,6 +425,12 @@ def _conflicts(map_data: MapData, lanes: list[_Lane]) -> np.ndarray:
     return out
 
 
+def check_shoulder_width(width: float) -> None:
+    """Raise unless ``width`` (m) is a finite number >= 0 (``build_network``'s and ``ProceduralConfig``'s check)."""
+    if not (np.isfinite(width) and width >= 0.0):
+        raise ValueError(f"shoulder_width must be a finite number of m >= 0, got {width}")
+
+
 def _shoulders(lanes: list[_Lane], width: float) -> list[np.ndarray]:
     """Drivable strips ``width`` m wide on the right of every lane without a right neighbour (each carriageway's
     outer edge, and at an intersection every connector's right side: a right turn's is its curb return).
@@ -596,8 +602,7 @@ def build_network(
         shoulder_width: m of paved shoulder in the drivable area beyond each carriageway's outer lane edge and on
             the outside of every connector (:func:`_shoulders`); 0 = lanes and the intersection box only.
     """
-    if not (np.isfinite(shoulder_width) and shoulder_width >= 0.0):
-        raise ValueError(f"shoulder_width must be a finite number of m >= 0, got {shoulder_width}")
+    check_shoulder_width(shoulder_width)
     if kind == "intersection":
         # arms E, N, W, S; phases: E-W through+right, E-W left, N-S through+right, N-S left
         phases = {
