@@ -69,6 +69,21 @@ def _copy_test_set(grid: Grid, out: Path, sources: Sequence[Path]) -> None:
         return
 
 
+def _copy_archived_split(grid: Grid, out: Path, sources: Sequence[Path]) -> None:
+    """Copy the curated split of an archive (a ``reuse`` folder with this recipe and a ``hard_split.yaml``, but no
+    scenes, as ``docs/results/*`` keeps them): the scenes regenerate bit for bit from the seed, but curation
+    depends on the code that scored it, so a split curated again may differ, and the archive's cells would not match
+    (their test set's fingerprint holds the split)."""
+    from planners.experiments.grid import load_grid
+
+    for source in map(Path, sources):
+        if not (source / HARD_SPLIT).is_file() or not (source / "grid.yaml").is_file():
+            continue
+        if load_grid(source / "grid.yaml").test_set == grid.test_set:
+            shutil.copyfile(source / HARD_SPLIT, out / HARD_SPLIT)
+            return
+
+
 def _has_split(recipe: dict[str, Any] | None) -> bool:
     """Whether a test-set recipe ends in a split file (curated here, or shipped)."""
     return bool(recipe) and ("curate" in recipe or "split" in recipe)
@@ -105,6 +120,8 @@ def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[
         done.write_text("ok\n")
     settings: dict[str, Any] = {"test_source": "cache", "test_paths": [str(scenes)]}
     if "curate" in grid.test_set:
+        if not split.is_file():
+            _copy_archived_split(grid, out, reuse)
         if not split.is_file():
             cur = dict(grid.test_set["curate"] or {})
             tmp = split.with_suffix(".tmp.yaml")

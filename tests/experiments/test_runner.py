@@ -275,6 +275,34 @@ def test_a_finished_test_set_with_the_same_recipe_is_copied(tmp_path: Path):
     assert (out / "test_scenes.done").read_text() == f"copied from {source}\n"
 
 
+def test_an_archive_without_scenes_lends_its_curated_split(tmp_path: Path, monkeypatch):
+    """docs/results/* keep a grid's split but not its scenes: the scenes are generated again, the split is the
+    archive's (not curated again), so the archived cells' test-set fingerprint still matches."""
+    import subprocess
+
+    from planners.experiments.grid import load_grid
+    from planners.experiments.runner import folder_test_set_fingerprint, prepare_test_set
+
+    archive = tmp_path / "archive"
+    _fake_test_set(archive, "scenarios: [archived]\n")
+    grid = load_grid(archive / "grid.yaml")
+    calls: list[list[str]] = []
+
+    def fake_run(cmd, check):  # generate writes the scenes; curate-hard must not run
+        calls.append(cmd)
+        assert "curate-hard" not in cmd
+        Path(cmd[cmd.index("--out") + 1]).mkdir(parents=True)
+
+    monkeypatch.setattr(subprocess, "run", fake_run)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "grid.yaml").write_text((archive / "grid.yaml").read_text())
+    prepare_test_set(grid, out, [archive])
+    assert [c[3] for c in calls] == ["generate"]
+    assert (out / "hard_split.yaml").read_text() == "scenarios: [archived]\n"
+    assert folder_test_set_fingerprint(out) == folder_test_set_fingerprint(archive)
+
+
 def test_a_corrupt_cell_file_in_a_reuse_folder_is_named(tmp_path: Path):
     from planners.experiments.runner import folder_test_set_fingerprint, reusable_cells
 
