@@ -7,6 +7,8 @@ are measured along it.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -169,27 +171,33 @@ def project_on_path(
     path: torch.Tensor,
     spacing: float,
     start: torch.Tensor | None = None,
-    window: int | None = None,
+    window: int | torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Arc length and signed lateral offset (m, left positive) of points ``(B, N, 2)`` on paths ``(B, P, 2)``.
 
     The nearest path vertex (one batched matmul), then the exact projection on its two adjacent segments: on paths
     resampled every ``spacing`` m this is the nearest point of the polyline. ``start (B,)`` (m) and ``window``
-    (segments) restrict the search to ``[start, start + window * spacing]`` (no jumps to a far part of a path
-    that passes near itself). Points beyond the ends project on the end points.
+    (segments; an int, or ``(B,)`` long for a window per row) restrict the search to ``[start, start + window *
+    spacing]`` (no jumps to a far part of a path that passes near itself). Points beyond the ends project on the end
+    points. A row's answer depends on its own inputs only, never on the other rows of the batch.
     """
     p = path.shape[1]
     offset = torch.zeros(path.shape[0], 1, dtype=torch.long, device=path.device)
+    segments = torch.full((path.shape[0], 1), p - 1, dtype=torch.long, device=path.device)  # per row, in the search
     if start is not None:
-        if window is None or window < 1:
+        rows = torch.as_tensor(window if window is not None else 0, device=path.device).long().expand(path.shape[0])
+        if window is None or bool((rows < 1).any()):
             raise ValueError("project_on_path: a start needs a window of >= 1 segments")
         offset = (start / spacing).floor().long().clamp(0, p - 2)[:, None]
-        idx = (offset + torch.arange(window + 1, device=path.device)).clamp(max=p - 1)
+        segments = (offset + rows[:, None]).clamp(max=p - 1) - offset
+        idx = (offset + torch.arange(int(rows.max()) + 1, device=path.device)).clamp(max=p - 1)
         path = torch.gather(path, 1, idx[..., None].expand(*idx.shape, 2))
-        p = path.shape[1]
+    # Vertices past a row's own window (the padding of a shorter window, or copies of the last vertex) are never
+    # nearest: a row's answer does not depend on the other rows, and s never runs past the path's end.
+    outside = torch.arange(path.shape[1], device=path.device) > segments  # (B, W + 1)
     d2v = (points**2).sum(-1)[..., None] - 2.0 * points @ path.transpose(1, 2) + (path**2).sum(-1)[:, None]
-    nearest = d2v.argmin(-1)  # (B, N)
-    seg = torch.stack([nearest - 1, nearest], 0).clamp(0, p - 2)  # (2, B, N)
+    nearest = d2v.masked_fill(outside[:, None], math.inf).argmin(-1)  # (B, N)
+    seg = torch.minimum(torch.stack([nearest - 1, nearest], 0).clamp(min=0), segments[None] - 1)  # (2, B, N)
     flat = seg.permute(1, 0, 2).reshape(path.shape[0], -1)  # (B, 2N)
     a = torch.gather(path, 1, flat[..., None].expand(*flat.shape, 2)).reshape(path.shape[0], 2, -1, 2)
     b = torch.gather(path, 1, (flat + 1)[..., None].expand(*flat.shape, 2)).reshape(path.shape[0], 2, -1, 2)

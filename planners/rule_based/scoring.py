@@ -373,10 +373,11 @@ def score_rollouts(
     w_p, w_t, w_s, w_c = config.weights
 
     # Progress along the route path: projection of the final centre, searched ahead of the start.
-    reach = float((v.abs().sum(-1) * dt).amax()) + 10.0
-    s_end, _ = project_on_path(
-        centre[:, :, -1], paths.points, paths.spacing, s_start - 5.0, int(math.ceil(reach / paths.spacing)) + 6
-    )
+    # The window is each scenario's own (a batch-wide one let a long window find a far part of a path that passes
+    # near itself, so a scenario's progress changed with the batch it was scored in: benchmarks/pdm_batching.py).
+    reach = (v.abs().sum(-1) * dt).amax(-1) + 10.0  # (B,) m
+    window = torch.ceil(reach / paths.spacing).long() + 6
+    s_end, _ = project_on_path(centre[:, :, -1], paths.points, paths.spacing, s_start - 5.0, window)
     progress = (s_end - s_start[:, None]).clamp(min=0.0) * multiplicative
     best = progress.amax(-1, keepdim=True)
     progress = torch.where(

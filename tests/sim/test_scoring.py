@@ -78,6 +78,30 @@ def test_projection_matches_brute_force_and_window_avoids_far_loops():
     assert len(pts) == 64
 
 
+def test_projection_past_the_end_of_a_window_and_rows_independent_of_the_batch():
+    """A window that runs past the path's end stops at the end (s = 10 m, the distance to the end point), and a
+    row gives the same answer alone as beside a row with a longer window (PDM-Closed's scores moved with the
+    batch when the padding of a batch-wide window was searched: ``benchmarks/pdm_batching.py``)."""
+    x = torch.arange(11, dtype=torch.float64)
+    straight = torch.stack([x, torch.zeros_like(x)], -1)  # 10 m along +x, a vertex every 1 m
+    pt = torch.tensor([[[12.0, 1.0]]], dtype=torch.float64)  # 2 m past the end, 1 m to the left
+    s, lat = project_on_path(pt, straight[None], 1.0, torch.tensor([8.0], dtype=torch.float64), 40)
+    assert s.item() == pytest.approx(10.0, abs=1e-12)
+    assert lat.item() == pytest.approx(math.sqrt(5.0), abs=1e-12)
+    # The same row beside one whose window is 80 segments: its answer must not move (per-row windows).
+    loop = torch.as_tensor(np.stack([40 * np.sin(np.arange(200) / 40), 40 - 40 * np.cos(np.arange(200) / 40)], -1))
+    rng = np.random.default_rng(1)
+    pts = torch.as_tensor(loop.numpy()[rng.integers(0, 190, 16)] + rng.normal(0, 2.0, (16, 2)))
+    starts = torch.tensor([5.0, 0.0], dtype=torch.float64)
+    alone = project_on_path(pts[None], loop[None], 1.0, starts[:1], 6)
+    both = project_on_path(torch.stack([pts, pts]), torch.stack([loop, loop]), 1.0, starts, torch.tensor([6, 80]))
+    for got, want in zip(both, alone):
+        torch.testing.assert_close(got[:1], want, rtol=0, atol=0)
+    assert 5.0 <= float(both[0][0].min()) and float(both[0][0].max()) <= 11.0 + 1e-12  # inside [5, 5 + 6] m
+    with pytest.raises(ValueError, match="window"):
+        project_on_path(pts[None], loop[None], 1.0, starts[:1], torch.tensor([0]))
+
+
 def _brute_collisions(centre, heading, speed, rear, obs: Obstacles, dt: float):
     """Every step, every obstacle, corner-based SAT (surround_aug.geometry.boxes): first fault time, TTC flags."""
     b, q, n = heading.shape
