@@ -3,7 +3,7 @@
 Scores the first ``--n`` candidates of held-out situation scenes (seed 424242, every situation, 17.5 s, 1 m
 shoulders) once in batches of ``--small`` and once as batches of ``--large``, on one torch thread, side by side in
 one run. ``curate-hard``'s scoring chunk (``ParallelScorer(chunk=32)``) rests on the time ratio; the largest score
-difference is the batch dependence the README notes (0 would be exact batch invariance).
+difference is the batch dependence (0: each scenario scores the same in any batch, as PDM-Closed should).
 Run: ``python benchmarks/pdm_batching.py [--n 32] [--small 8] [--large 32] [--out PATH]``.
 """
 

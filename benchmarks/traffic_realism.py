@@ -2,6 +2,7 @@
 US-101 against straight-road scenes (README "Procedural traffic", docs/procedural.md).
 
     python benchmarks/traffic_realism.py [--data ../shared/data/commonroad_ngsim] [--scenes 60] [--seed 0]
+        [--driver-types cautious,normal,aggressive --out benchmarks/results/traffic_realism_driver_types.json]
 
 Statistics (``surround_aug.traffic_statistics``, the same estimators on both): speed, longitudinal acceleration and
 jerk (per vehicle-step), time headway, lane changes per vehicle-minute and the accepted gap at a lane change. For
@@ -99,8 +100,12 @@ def main() -> int:
     parser.add_argument("--scenes", type=int, default=60, help="procedural scenes per pair")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--duration", type=float, default=17.5, help="s per procedural scene")
+    parser.add_argument(
+        "--driver-types", default="", help="comma-separated driver types of the procedural cars (default: none)"
+    )
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "traffic_realism.json")
     args = parser.parse_args()
+    drivers = tuple(name.strip() for name in args.driver_types.split(",") if name.strip())
     if not args.data.is_dir():
         print(f"skipped: no NGSIM data at {args.data} (see ../shared/data/README.md)")
         return 0
@@ -109,7 +114,7 @@ def main() -> int:
         folder = args.data / place
         recorded_scenes = list(load_scenes([folder]))
         recorded = TrafficStatistics.pool([traffic_statistics(s) for s in recorded_scenes])
-        config = ProceduralConfig(duration_s=args.duration).with_kinds(kinds)
+        config = ProceduralConfig(duration_s=args.duration, driver_types=drivers).with_kinds(kinds)
         generated = TrafficStatistics.pool(
             [traffic_statistics(generate_scene(args.seed, i, config)) for i in range(args.scenes)]
         )

@@ -47,6 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="m of paved shoulder in the drivable area beyond the outer lanes and on the outside of connectors "
         "(default 0; the shipped closed-loop splits use 1.0)",
     )
+    parser.add_argument(
+        "--driver-types",
+        default="",
+        help="comma-separated driver types that cars are drawn from by their default shares, or 'all' "
+        "(surround_aug.io.procedural.drivers.DRIVER_TYPES: cautious, normal, aggressive; default: none, one set "
+        "of IDM ranges for every car)",
+    )
     parser.add_argument("--noise", action="store_true", help="sensor-like noise on the non-expert agents")
     parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
 
@@ -68,12 +75,19 @@ def run(args: argparse.Namespace) -> int:
         from surround_aug.io.procedural.maps import EXTRA_KINDS
 
         situations = tuple(name for name in SITUATIONS if set(SITUATIONS[name].kinds) & set(kinds + EXTRA_KINDS))
+    drivers = tuple(k.strip() for k in args.driver_types.split(",") if k.strip())
+    if drivers == ("all",):
+        from surround_aug.io.procedural.drivers import DRIVER_TYPES
+
+        drivers = tuple(DRIVER_TYPES)
     try:
         config = ProceduralConfig(
             duration_s=args.duration, noise=NoiseConfig.sensor_like() if args.noise else NoiseConfig()
         )
         config = config.with_kinds(kinds)
-        config = dataclasses.replace(config, situations=situations, shoulder_width=args.shoulder_width)
+        config = dataclasses.replace(
+            config, situations=situations, shoulder_width=args.shoulder_width, driver_types=drivers
+        )
     except ValueError as err:
         raise SystemExit(f"surround-aug generate: {err}") from err
     start = time.perf_counter()

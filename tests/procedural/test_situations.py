@@ -18,7 +18,8 @@ from surround_aug.io.scene_cache import read_scene
 SCENES = 8
 #: The tagger's hits of 8 scenes built for each type, at least (seed 7: deterministic, so this cannot flake;
 #: measured 5-8 of 8, near_multiple_vehicles 2, docs/procedural.md).
-AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2, "cut_in": 0}  # cut_in: not a type
+#: cut_in and blocked_lane are events, not types.
+AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2, "cut_in": 0, "blocked_lane": 0}
 
 
 def _scenes(name: str, n: int = SCENES, seed: int = 7):
@@ -100,6 +101,32 @@ def test_a_cut_in_changes_into_the_experts_lane_ahead_of_it():
         inside = np.flatnonzero((np.abs(lat) < 1.0) & (lon > 0))
         entered += bool(len(inside)) and inside[0] * scene.dt < 8.0
     assert entered >= 4, f"the cut-in vehicle entered the expert's lane within 8 s in {entered} of {SCENES} scenes"
+
+
+def test_a_blocker_stays_stopped_partly_in_the_lane_and_the_expert_changes_lane_past_it():
+    """The blocker (row 1) never moves; what it leaves of the lane (3.5 m less the 1.6-2.1 m it covers) is narrower
+    than the expert; the expert ends a lane to the left, past it and moving, in every one of the 8 scenes (seed 7;
+    31 of the first 32: where the gap test fails until the expert is too slow to change, it waits behind it); no two
+    boxes overlap."""
+    from tests.procedural.realism import overlapping_pairs
+
+    spec = SITUATIONS["blocked_lane"].blocker
+    passed = 0
+    for scene in _scenes("blocked_lane"):
+        tr = scene.tracks
+        assert tr.valid[1].all() and np.abs(tr.position[1] - tr.position[1, :1]).max() == 0.0
+        h = tr.heading[0, 0]
+        rel = tr.position[1, 0] - tr.position[0, 0]
+        lat0 = -rel[0] * np.sin(h) + rel[1] * np.cos(h)  # + left of the expert's start
+        covered = 3.5 / 2 + lat0 + tr.size[1, 0, 1] / 2  # from the lane's right edge to the blocker's left side
+        assert spec.into_lane[0] - 1e-6 <= covered <= spec.into_lane[1] + 1e-6
+        assert 3.5 - covered < tr.size[0, 0, 1]
+        end = tr.position[0, -1] - tr.position[0, 0]
+        lat_end = -end[0] * np.sin(h) + end[1] * np.cos(h)
+        ahead = (tr.position[0, -1] - tr.position[1, -1]) @ np.array([np.cos(h), np.sin(h)])
+        passed += abs(lat_end - 3.5) < 0.2 and ahead > 0 and tr.speed[0, -1] > 3.0
+        assert overlapping_pairs(scene) == []
+    assert passed == SCENES
 
 
 def test_a_lead_starts_in_the_gap_and_length_it_was_drawn_with():

@@ -9,6 +9,9 @@ from surround_aug.datatypes import TrafficLight
 from surround_aug.io.procedural.generator import _poses_from_sim
 from surround_aug.io.procedural.maps import LANE_WIDTH, build_network
 from surround_aug.io.procedural.traffic import (
+    LC_GAP,
+    LC_HEADWAY,
+    LC_SAFE_DECEL,
     PedestrianPlans,
     Vehicles,
     _advance,
@@ -55,6 +58,8 @@ def vehicles(n: int, **fields) -> Vehicles:
         lc_left=np.zeros(n, bool),
         lc_pick=np.zeros(n),
         lc_duration=np.full(n, 4.0),
+        lc_headway=np.full(n, LC_HEADWAY),
+        lc_safe_decel=np.full(n, LC_SAFE_DECEL),
     )
     base.update({k: np.asarray(v) for k, v in fields.items()})
     return Vehicles(**base)
@@ -194,6 +199,52 @@ def test_no_lane_change_into_an_occupied_gap(road):
         speed_factor=[10.0 / 13.9, 10.0 / 13.9],
     )
     assert simulate(road, veh2, unknown_lights(road, t), no_peds(t), DT, t, 3).route[0, 1] == r1
+
+
+def test_lane_change_acceptance_is_the_changers_own_headway(road):
+    """A leader 11 m ahead (centres) in the target lane at the same speed leaves a 6.5 m bumper gap: a changer
+    needing LC_GAP + 0.6 s x 10 m/s = 8 m stays, one needing 2 + 0.3 x 10 = 5 m changes at the first check."""
+    t = 41
+    r0, r1 = route_of(road, "fwd0a", "fwd0b"), route_of(road, "fwd1a", "fwd1b")
+    assert LC_GAP == 2.0 and 11.0 - 4.5 < LC_GAP + 0.6 * 10.0 and 11.0 - 4.5 >= LC_GAP + 0.3 * 10.0
+    for lc_headway, changes in ((0.6, False), (0.3, True)):
+        veh = vehicles(
+            2,
+            route=[r0, r1],
+            s=[20.0, 31.0],
+            v=[10.0, 10.0],
+            lc_time=[0.0, np.inf],
+            speed_factor=[10.0 / 13.9, 10.0 / 13.9],
+            lc_headway=[lc_headway, 0.6],
+        )
+        sim = simulate(road, veh, unknown_lights(road, t), no_peds(t), DT, t, 3)
+        assert bool(sim.route[0, 1] == r1) is changes
+        assert bool((sim.route[0] == r1).any()) is changes
+
+
+def test_lane_change_acceptance_is_the_changers_own_safe_deceleration(road):
+    """A follower 13 m behind at the same speed (bumper gap 8.5 m, the gap test's 8 m passed) would have to brake at
+    2.9 m/s^2 by its IDM: a changer with MOBIL's b_safe = 2 m/s^2 stays, one accepting 8 m/s^2 changes."""
+    from surround_aug.io.procedural.traffic import idm_accel
+
+    t = 41
+    r0, r1 = route_of(road, "fwd0a", "fwd0b"), route_of(road, "fwd1a", "fwd1b")
+    s_changer, s_follower, v = 40.0, 27.0, 10.0
+    gap = s_changer - s_follower - 4.5
+    braking = -float(idm_accel(np.array(v), 15.0, np.array(gap), np.array(0.0), 1.5, 2.0, 2.0, 1.2))
+    assert gap >= LC_GAP + 0.6 * v and 2.0 < braking < 8.0  # the gap test passes; only the braking decides
+    for safe_decel, changes in ((2.0, False), (8.0, True)):
+        veh = vehicles(
+            2,
+            route=[r0, r1],
+            s=[s_changer, s_follower],
+            v=[v, v],
+            lc_time=[0.0, np.inf],
+            speed_factor=[v / 13.9, v / 13.9],
+            lc_safe_decel=[safe_decel, LC_SAFE_DECEL],
+        )
+        sim = simulate(road, veh, unknown_lights(road, t), no_peds(t), DT, t, 3)
+        assert bool(sim.route[0, 1] == r1) is changes
 
 
 def test_arrivals_enter_at_the_border_in_queue_order(road):

@@ -19,6 +19,7 @@ import numpy as np
 
 from surround_aug.datatypes import AgentTracks, AgentType, Scene, TrafficLight
 from surround_aug.geometry.se2 import wrap_angle
+from surround_aug.io.procedural.drivers import DRIVER_STREAM, check_driver_types, draw_driver_types
 from surround_aug.io.procedural.maps import (
     EXTRA_KINDS,
     KINDS,
@@ -40,6 +41,8 @@ from surround_aug.io.procedural.situations import (
     situation_vehicles,
 )
 from surround_aug.io.procedural.traffic import (
+    LC_HEADWAY,
+    LC_SAFE_DECEL,
     Vehicles,
     light_states,
     pedestrian_plans,
@@ -129,6 +132,10 @@ class ProceduralConfig:
             outside of every intersection connector (a right turn's curb return). 0 (the default) keeps the maps
             every archived result was generated on; the shipped closed-loop splits use 1.0, where the LQR-tracked
             log of a tight right turn otherwise leaves the lanes (``benchmarks/shoulder_effect.py``).
+        driver_types: names of :data:`~surround_aug.io.procedural.drivers.DRIVER_TYPES` (cautious, normal,
+            aggressive) that cars are drawn from (empty, the default: one set of ranges for every car, as every
+            archived result was generated).
+        driver_type_weights: relative frequency of each driver type (empty: each type's default share).
     """
 
     kinds: tuple[str, ...] = KINDS
@@ -153,6 +160,8 @@ class ProceduralConfig:
     situations: tuple[str, ...] = ()
     situation_weights: tuple[float, ...] = ()
     shoulder_width: float = 0.0
+    driver_types: tuple[str, ...] = ()
+    driver_type_weights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS + EXTRA_KINDS)
@@ -172,6 +181,7 @@ class ProceduralConfig:
         if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
             raise ValueError("vehicle_gap_m must be positive; rates and turn weights non-negative")
         check_shoulder_width(self.shoulder_width)
+        check_driver_types(self.driver_types, self.driver_type_weights)
         unknown = [name for name in self.situations if name not in SITUATIONS]
         if unknown:
             raise ValueError(f"unknown situations {unknown}; known: {sorted(SITUATIONS)}")
@@ -247,6 +257,8 @@ def _vehicle_params(kind: np.ndarray, rng: np.random.Generator) -> dict[str, np.
         "s0": rng.uniform(1.5, 2.5, n),
         "headway": rng.uniform(1.0, 1.8, n),
         "v_init_factor": rng.uniform(0.7, 1.0, n),
+        "lc_headway": np.full(n, LC_HEADWAY),
+        "lc_safe_decel": np.full(n, LC_SAFE_DECEL),
     }
 
 
@@ -268,11 +280,13 @@ def _place_vehicles(
     lights0: np.ndarray,
     rng: np.random.Generator,
     drawn: _SituationDraw | None = None,
+    driver_rng: np.random.Generator | None = None,
 ) -> tuple[Vehicles, np.ndarray]:
     """Initial vehicles on every travel lane plus the arrivals at the border. Row 0 is the expert; with a
     situation (``drawn``) the expert starts as planned and the situation's vehicles follow it (rows 1..K), the
-    lanes they need kept clear of the others. Returns the vehicles and their kind ``(A,)`` (0 car, 1 truck,
-    2 bicycle)."""
+    lanes they need kept clear of the others. With ``driver_rng`` (``config.driver_types`` on) every car's IDM
+    and lane-change parameters are drawn by driver type before the situation sets its own. Returns the vehicles
+    and their kind ``(A,)`` (0 car, 1 truck, 2 bicycle)."""
     lanes = net.map
     if drawn is None:
         weights = np.asarray(config.turn_weights, float)[net.route_turn]
@@ -364,6 +378,10 @@ def _place_vehicles(
     kind = np.asarray(kinds, np.int64)
     kind[0] = 0
     p = _vehicle_params(kind, rng)
+    if driver_rng is not None:  # cars re-drawn by driver type; trucks, buses and bicycles keep their draws
+        _, typed = draw_driver_types(kind == 0, config.driver_types, config.driver_type_weights, driver_rng)
+        for name, values in typed.items():
+            p[name] = np.where(kind == 0, values, p[name])
     s = np.asarray(ss, float)
     n = len(route)
     if drawn is not None:
@@ -399,7 +417,7 @@ def _place_vehicles(
         lc_left[1 : 1 + k] = drawn.placed.lc_left
         lc_time[0] = np.inf
         if drawn.situation.expert_lane_change:
-            lc_time[0] = drawn.rng.uniform(2.0, 5.0)  # inside the scenario window (from 2 s)
+            lc_time[0] = drawn.rng.uniform(*drawn.situation.lane_change_time)
             left, right = net.left_lane[first] >= 0, net.right_lane[first] >= 0
             lc_left[0] = bool(left and (not right or drawn.rng.random() < 0.5))
     veh = Vehicles(
@@ -421,6 +439,8 @@ def _place_vehicles(
         lc_left=lc_left,
         lc_pick=rng.random(n),
         lc_duration=rng.uniform(3.0, 5.0, n),
+        lc_headway=p["lc_headway"],
+        lc_safe_decel=p["lc_safe_decel"],
     )
     return veh, kind
 
@@ -435,6 +455,8 @@ def _situation_params(p: dict[str, np.ndarray], drawn: _SituationDraw, n: int) -
     rows = slice(1, 1 + k)
     p["length"][rows] = placed.length
     p["width"][rows] = np.where(placed.kind == 1, 2.5, p["width"][rows])
+    p["width"][rows] = np.where(np.isnan(placed.width), p["width"][rows], placed.width)
+    p["lateral_bias"][rows] = np.where(placed.lateral != 0.0, placed.lateral, p["lateral_bias"][rows])
     p["speed_cap"][rows] = placed.speed_cap
     if situation.headway is not None:
         p["headway"][:] = rng.uniform(*situation.headway, n)
@@ -552,7 +574,8 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         peds = pedestrian_plans(net, times, np.stack([begin, begin + config.walk_s], -1), rate, rng)
     else:
         peds = pedestrian_plans(net, times, np.zeros((0, 2)), 0.0, rng)
-    veh, vkind = _place_vehicles(net, config, lights[:, 0], rng, drawn)
+    driver_rng = np.random.default_rng([int(seed), int(index), DRIVER_STREAM]) if config.driver_types else None
+    veh, vkind = _place_vehicles(net, config, lights[:, 0], rng, drawn, driver_rng)
     sim = simulate(net, veh, lights, peds, dt, t_num, config.substeps)
     seen = sim.valid.any(1)
     seen[0] = True

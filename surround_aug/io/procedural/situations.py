@@ -22,6 +22,7 @@ import numpy as np
 from surround_aug.datatypes import TrafficLight
 from surround_aug.io.procedural.maps import (
     CURVE_RADIUS,
+    LANE_WIDTH,
     SPACING,
     TURN_LEFT,
     TURN_RIGHT,
@@ -65,6 +66,24 @@ class Queue:
 
 
 @dataclass(frozen=True)
+class Blocker:
+    """A stopped vehicle ahead of the expert at the curb side of its lane, partly in the lane (a double-parked car
+    or a delivery van): what is left of the lane is narrower than a car, so the expert changes lane past it, and
+    the traffic behind it in that lane queues until a lane change lets it by.
+
+    Attributes:
+        gap: (min, max) m, from the expert's front bumper to the blocker's rear at the start.
+        into_lane: (min, max) m of the lane's width the blocker covers, from the lane's right edge.
+        length: (min, max) m. width: m.
+    """
+
+    gap: tuple[float, float] = (60.0, 85.0)
+    into_lane: tuple[float, float] = (1.6, 2.1)
+    length: tuple[float, float] = (4.6, 6.5)
+    width: float = 2.0
+
+
+@dataclass(frozen=True)
 class Situation:
     """What one generated scene is built to show.
 
@@ -88,9 +107,12 @@ class Situation:
         headway: (min, max) s, the IDM time headway of every vehicle (None: as drawn).
         expert_headway: (min, max) s, the expert's (None: as the others').
         speed_factor: (min, max), every vehicle's desired speed / limit (None: as drawn).
-        expert_lane_change: the expert wants a lane change, 2-5 s after the start (both neighbour lanes are kept
-            clear from 20 m behind it to 30 m ahead at the start: a gap to change into).
+        expert_lane_change: the expert wants a lane change, ``lane_change_time`` s after the start (both neighbour
+            lanes are kept clear from 20 m behind it to 30 m ahead at the start: a gap to change into).
+        lane_change_time: (min, max) s; the default 2-5 s falls inside the scenario window (from 2 s).
         clear_ahead: m of the expert's lane kept clear ahead of it at the start.
+        blocker: a stopped vehicle partly blocking the expert's lane ahead (:class:`Blocker`; the expert starts in
+            a rightmost lane with a left neighbour), or None.
         lanes: lanes per direction the map has (None: any of the kind's variants; else these, at the kind's limits).
     """
 
@@ -111,8 +133,10 @@ class Situation:
     expert_headway: tuple[float, float] | None = None
     speed_factor: tuple[float, float] | None = None
     expert_lane_change: bool = False
+    lane_change_time: tuple[float, float] = (2.0, 5.0)
     clear_ahead: float = 0.0
     lanes: tuple[int, ...] | None = None
+    blocker: Blocker | None = None
 
 
 SIGNALISED = ("intersection", "tjunction")
@@ -178,6 +202,12 @@ SITUATIONS: dict[str, Situation] = {
             speed_factor=(0.6, 0.8),
         ),
         Situation("high_magnitude_speed", ("straight",), speed_factor=(0.95, 1.1), clear_ahead=100.0),
+        # not a nuPlan type: a hazard (a stopped vehicle partly in the lane) that the expert changes lane around
+        # (it decides early, 0.5-1 s: a lane change still follows its leader on the lane it leaves, so one decided
+        # late would stop behind the blocker half-way across)
+        Situation(
+            "blocked_lane", ("straight",), blocker=Blocker(), expert_lane_change=True, lane_change_time=(0.5, 1.0)
+        ),
     )
 }
 
@@ -205,6 +235,8 @@ def situation_routes(net: RoadNetwork, situation: Situation) -> np.ndarray:
     first = np.asarray([r[0] for r in net.routes])
     if situation.expert_lane_change or situation.cut_in is not None:
         ok &= (net.left_lane[first] >= 0) | (net.right_lane[first] >= 0)
+    if situation.blocker is not None:  # at the right curb, with a lane to pass in on the left
+        ok &= (net.left_lane[first] >= 0) & (net.right_lane[first] < 0)
     if situation.queue is not None and situation.queue.expert_position is not None:
         ok &= (net.left_lane[first] >= 0) & (net.right_lane[first] >= 0)  # queued on both sides
     if situation.lead is not None or situation.queue is not None:
@@ -245,7 +277,7 @@ def plan_expert(
         return ExpertPlan(route, max(s, expert_length), v, None)
     s = rng.uniform(0.1, 0.3) * min(float(net.lane_length[first]), 120.0)
     v = rng.uniform(*situation.lead.speed) if situation.lead is not None else None
-    if situation.cut_in is not None:
+    if situation.cut_in is not None or situation.blocker is not None:
         v = limit * rng.uniform(0.6, 0.8)
     return ExpertPlan(route, s, v, None)
 
@@ -282,9 +314,10 @@ def signal_offset(
 @dataclass(frozen=True)
 class PlacedVehicles:
     """Vehicles a situation puts on the map: ``(K,)`` arrays of route, arc length ``s`` (m, box centre), speed
-    ``v`` (m/s), length (m), desired speed ``speed_cap`` (m/s; inf: the limit's), kind (0 car, 1 truck), when each
-    wants a lane change ``lc_time`` (s; inf: never) and to which side ``lc_left``, and the ``clear`` arcs
-    ``(lane, lo, hi)`` (m along the lane) where no other vehicle is placed at the start."""
+    ``v`` (m/s), length (m), desired speed ``speed_cap`` (m/s; inf: the limit's; 0: it stays stopped), kind (0 car,
+    1 truck), when each wants a lane change ``lc_time`` (s; inf: never) and to which side ``lc_left``, its
+    ``lateral`` offset from the lane centre (m, positive left) and ``width`` (m; NaN: as drawn), and the ``clear``
+    arcs ``(lane, lo, hi)`` (m along the lane) where no other vehicle is placed at the start."""
 
     route: np.ndarray
     s: np.ndarray
@@ -294,6 +327,8 @@ class PlacedVehicles:
     kind: np.ndarray
     lc_time: np.ndarray
     lc_left: np.ndarray
+    lateral: np.ndarray
+    width: np.ndarray
     clear: tuple[tuple[int, float, float], ...]
 
 
@@ -313,6 +348,7 @@ def situation_vehicles(
     rows: list[tuple[int, float, float, float, float, int]] = []
     clear: list[tuple[int, float, float]] = []
     lc: list[tuple[int, float, bool]] = []  # (row, when it wants to change lane (s), toward the left)
+    side_of: dict[int, tuple[float, float]] = {}  # row -> (lateral offset m, width m) where not as drawn
     start = float(net.lane_start[plan.route, first])
     u = plan.s - start  # the expert's place along its first lane, m
     if situation.clear_ahead > 0:
@@ -375,10 +411,21 @@ def situation_vehicles(
         lc.append((len(rows) - 1, rng.uniform(*situation.cut_in_time), toward_left))
         clear.append((lane, u - 20.0, centre + length / 2 + 30.0))
         clear.append((first, u - 10.0, u + 60.0))
+    if situation.blocker is not None:
+        block = situation.blocker
+        length = rng.uniform(*block.length)
+        s = plan.s + expert_length / 2 + rng.uniform(*block.gap) + length / 2
+        rows.append((plan.route, s, 0.0, length, 0.0, 0))
+        # its right side at the lane's right edge less what it covers: -(W / 2) + into_lane - width / 2 from the centre
+        side_of[len(rows) - 1] = (-LANE_WIDTH / 2 + rng.uniform(*block.into_lane) - block.width / 2, block.width)
+        clear.append((first, u - 20.0, s - start + length / 2 + 10.0))
     lc_time = np.full(len(rows), np.inf)
     lc_left = np.zeros(len(rows), bool)
     for row, when, left in lc:
         lc_time[row], lc_left[row] = when, left
+    lateral, width = np.zeros(len(rows)), np.full(len(rows), np.nan)
+    for row, (offset, w) in side_of.items():
+        lateral[row], width[row] = offset, w
     if not rows:
         empty = np.zeros(0)
         placed = PlacedVehicles(
@@ -390,6 +437,8 @@ def situation_vehicles(
             empty.astype(np.int64),
             empty,
             empty.astype(bool),
+            empty,
+            empty,
             tuple(clear),
         )
         return plan, placed
@@ -403,6 +452,8 @@ def situation_vehicles(
         kind.astype(np.int64),
         lc_time,
         lc_left,
+        lateral,
+        width,
         tuple(clear),
     )
     return plan, placed

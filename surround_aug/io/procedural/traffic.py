@@ -6,7 +6,9 @@ Vehicles (and bicycles) move along routes: arc length ``s`` (m) with IDM speed c
 occupied by another approach, and before crosswalks with a pedestrian in their way), lane
 changes with a safe-gap test and a smooth lateral offset (a quintic over the distance covered in
 ``lc_duration`` s at the speed of the decision, so lateral motion stops when the vehicle does), and
-arrivals at the scene border when their entry is clear. Every decision step is a fixed set of
+arrivals at the scene border when their entry is clear. A vehicle with a desired speed of 0 is a blocker (a stopped
+car partly in its lane): it stays stopped, no lane change goes into the lane behind it, and one that leaves its
+lane passes it instead of following it. Every decision step is a fixed set of
 array operations over all vehicles and over the sparse list of interacting vehicle pairs; the loop
 over steps is the simulation.
 Pedestrians follow closed-form crossing plans (:func:`pedestrian_plans`) computed beforehand.
@@ -53,6 +55,10 @@ class Vehicles:
         lc_time: float64 s, when it starts wanting a lane change (inf: never).
         lc_left: bool, prefers the left neighbour. lc_pick: float64 in [0, 1), which target-lane route it takes.
         lc_duration: float64 s, duration of the lateral motion at the speed of the decision.
+        lc_headway: float64 s, the time headway a lane change needs to the new leader and follower (on top of
+            :data:`LC_GAP`); lc_safe_decel: float64 m/s^2, the most braking it may ask of the new follower. Both
+            are the changer's own (:data:`LC_HEADWAY` and :data:`LC_SAFE_DECEL` for every vehicle unless driver
+            types are drawn: :mod:`surround_aug.io.procedural.drivers`).
     """
 
     route: np.ndarray
@@ -73,6 +79,8 @@ class Vehicles:
     lc_left: np.ndarray
     lc_pick: np.ndarray
     lc_duration: np.ndarray
+    lc_headway: np.ndarray
+    lc_safe_decel: np.ndarray
 
     def __len__(self) -> int:
         return len(self.route)
@@ -292,6 +300,7 @@ def simulate(
     has_prev = veh.queue_prev >= 0
     prev = np.maximum(veh.queue_prev, 0)
     sqrt_ab2 = 2.0 * np.sqrt(veh.a_max * veh.b_comf)
+    blocker = veh.speed_cap <= 0.0  # stopped vehicles partly in a lane (a situation's; none by default)
     signals = net.num_phases > 0
     red, yellow = int(TrafficLight.RED), int(TrafficLight.YELLOW)
     crossing = net.connector_conflict.astype(np.float64)
@@ -344,9 +353,11 @@ def simulate(
                 f = occ[kf]
                 fv, vi = v[f], v[ci]
                 closing = np.maximum(vi - np.where(np.isfinite(lead_gap), v[occ[kl]], vi), 0.0)
-                ok_lead = lead_gap >= LC_GAP + LC_HEADWAY * vi + 1.5 * closing
+                lc_h = veh.lc_headway[ci]
+                ok_lead = lead_gap >= LC_GAP + lc_h * vi + 1.5 * closing
+                ok_lead &= ~(np.isfinite(lead_gap) & blocker[occ[kl]])  # never into the lane behind a blocker
                 f_acc = idm_accel(fv, 15.0, fol_gap, fv - vi, veh.a_max[f], veh.b_comf[f], veh.s0[f], veh.headway[f])
-                ok_fol = ~np.isfinite(fol_gap) | ((fol_gap >= LC_GAP + LC_HEADWAY * fv) & (f_acc >= -LC_SAFE_DECEL))
+                ok_fol = ~np.isfinite(fol_gap) | ((fol_gap >= LC_GAP + lc_h * fv) & (f_acc >= -veh.lc_safe_decel[ci]))
                 accept = np.flatnonzero(ok_lead & ok_fol)
                 if len(accept):
                     _, first = np.unique(tl[accept], return_index=True)  # one change into a lane per step
@@ -401,6 +412,7 @@ def simulate(
             ok_out &= (
                 (s[None] <= net.pair_hi[o_r[:, None], route[None]]) & active[None] & (np.arange(a)[None] != ch[:, None])
             )
+            ok_out &= ~blocker[None]  # a blocker at the curb is steered around, not followed
             b_out = np.where(ok_out, g_out - half_len[ch][:, None] - half_len[None], np.inf)
             kout = b_out.argmin(1)
             b_best = b_out[np.arange(len(ch)), kout]
@@ -434,6 +446,7 @@ def simulate(
             np.minimum(veh.speed_factor * net.speed_limit[route, idx], net.curve_speed[route, idx]), veh.speed_cap
         )
         free = np.maximum(1.0 - (v / np.maximum(v0, 0.1)) ** 4, -2.0)
+        free = np.where(v0 > 0.0, free, -2.0)  # a desired speed of 0 (a stopped blocker) stays stopped
         vt = v * veh.headway
         s_lead = veh.s0 + np.maximum(0.0, vt + v * (v - lead_v) / sqrt_ab2)
         inter = (s_lead / np.maximum(lead_gap, 0.1)) ** 2  # an infinite gap gives 0
