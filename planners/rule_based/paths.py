@@ -8,7 +8,6 @@ are measured along it.
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import numpy as np

@@ -95,7 +95,7 @@ def test_projection_past_the_end_of_a_window_and_rows_independent_of_the_batch()
     starts = torch.tensor([5.0, 0.0], dtype=torch.float64)
     alone = project_on_path(pts[None], loop[None], 1.0, starts[:1], 6)
     both = project_on_path(torch.stack([pts, pts]), torch.stack([loop, loop]), 1.0, starts, torch.tensor([6, 80]))
-    for got, want in zip(both, alone):
+    for got, want in zip(both, alone, strict=True):
         torch.testing.assert_close(got[:1], want, rtol=0, atol=0)
     assert 5.0 <= float(both[0][0].min()) and float(both[0][0].max()) <= 11.0 + 1e-12  # inside [5, 5 + 6] m
     with pytest.raises(ValueError, match="window"):
