@@ -97,6 +97,10 @@ class DrivingDataModule(L.LightningDataModule):
             :func:`surround_aug.io.load.load_scenes` reads; the name documents the intent, detection is per file).
         paths: files or folders for the file sources.
         num_scenes: procedural scenes to generate.
+        procedural: :class:`~surround_aug.io.procedural.ProceduralConfig` fields of the generated scenes (training,
+            and ``test_source: procedural``), e.g. ``{shoulder_width: 1.0}`` for the shoulders of the shipped
+            closed-loop splits, ``{driver_types: [cautious, normal, aggressive]}``; None: the defaults (the embedded
+            data). An unknown field or a bad value is an error naming it.
         seed: procedural generation, augmentation draws and contrastive draws.
         history_steps, future_steps, stride: the sample window (steps; stride between current steps).
         val_fraction, test_fraction: scene split (:func:`scene_split`).
@@ -133,6 +137,7 @@ class DrivingDataModule(L.LightningDataModule):
         source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache"] = "procedural",
         paths: list[str] | None = None,
         num_scenes: int = 40,
+        procedural: dict[str, Any] | None = None,
         seed: int = 0,
         history_steps: int = 21,
         future_steps: int = 80,
@@ -184,6 +189,7 @@ class DrivingDataModule(L.LightningDataModule):
         if test_source == "split" and not test_split:
             raise ValueError("test_source 'split' needs test_split (the split file whose meta.generator rebuilds it)")
         self.save_hyperparameters()
+        self.procedural_config = self._procedural_config()  # validated now, before any data is read
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
             max_agents=max_agents,
@@ -217,12 +223,20 @@ class DrivingDataModule(L.LightningDataModule):
 
     # ---- scenes -----------------------------------------------------------------------------------------------
 
+    def _procedural_config(self):
+        """The :class:`~surround_aug.io.procedural.ProceduralConfig` of ``procedural`` (defaults where unset)."""
+        from surround_aug.io.procedural import ProceduralConfig
+        from surround_aug.io.procedural.manifest import config_from_dict, config_to_dict
+
+        given = dict(self.hparams.procedural or {})
+        return config_from_dict({**config_to_dict(ProceduralConfig()), **given}, "data.procedural")
+
     def _load_scenes(self) -> list[Scene]:
         hp = self.hparams
         if hp.source == "procedural":
             from surround_aug.io.procedural.generator import generate_scenes
 
-            return list(generate_scenes(hp.num_scenes, hp.seed))
+            return list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
         from surround_aug.io.load import load_scenes
 
         return list(load_scenes(hp.paths))
@@ -252,7 +266,7 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.test_source == "procedural":
             from surround_aug.io.procedural.generator import generate_scenes
 
-            return list(generate_scenes(hp.test_num_scenes, hp.test_seed))
+            return list(generate_scenes(hp.test_num_scenes, hp.test_seed, self.procedural_config))
         if hp.test_source == "split":
             from surround_aug.io.procedural.manifest import split_scenes
 

@@ -89,3 +89,32 @@ def test_a_datamodule_tests_on_a_split_built_from_its_generator_record(tmp_path)
     assert sorted(s.scene.scene_id for s in data.test_scenarios().scenarios) == sorted(ids)
     with pytest.raises(ValueError, match="test_source 'split' needs test_split"):
         DrivingDataModule(num_scenes=4, test_source="split")
+
+
+def test_a_datamodule_generates_with_the_procedural_settings_it_is_given():
+    """``procedural`` reaches the generator for training and for ``test_source: procedural`` (the maps of the
+    shipped splits have 1 m shoulders: training on them too needs it); a bad field is named before any data."""
+    from planners.datamodule import DrivingDataModule
+    from surround_aug.io.procedural import generate_scene
+
+    data = DrivingDataModule(
+        num_scenes=3,
+        procedural={"shoulder_width": 1.0, "duration_s": 17.5},
+        test_source="procedural",
+        test_num_scenes=2,
+        val_fraction=0.0,
+        test_fraction=0.0,
+    )
+    want = ProceduralConfig(duration_s=17.5, shoulder_width=1.0)
+    scenes = [s for split in data.split_scenes().values() for s in split]
+    assert sorted(s.scene_id for s in scenes) == sorted(generate_scene(0, i, want).scene_id for i in range(3))
+    assert all("shoulder:1" in s.tags and s.tracks.num_steps == 176 for s in scenes)
+    first = next(s for s in scenes if s.scene_id.endswith("-i0"))
+    np.testing.assert_array_equal(first.tracks.position, generate_scene(0, 0, want).tracks.position)
+    assert all("shoulder:1" in s.tags for s in data.test_scenes())
+    plain = DrivingDataModule(num_scenes=2, val_fraction=0.0, test_fraction=0.0)
+    assert "shoulder:1" not in plain.split_scenes()["train"][0].tags
+    with pytest.raises(ValueError, match=r"data.procedural: unknown ProceduralConfig field\(s\) \['shoulders'\]"):
+        DrivingDataModule(procedural={"shoulders": 1.0})
+    with pytest.raises(ValueError, match="data.procedural: shoulder_width"):
+        DrivingDataModule(procedural={"shoulder_width": -2.0})
