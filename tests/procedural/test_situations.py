@@ -18,8 +18,9 @@ from surround_aug.io.scene_cache import read_scene
 SCENES = 8
 #: The tagger's hits of 8 scenes built for each type, at least (seed 7: deterministic, so this cannot flake;
 #: measured 5-8 of 8, near_multiple_vehicles 2, docs/procedural.md).
-#: cut_in and blocked_lane are events, not types.
+#: cut_in and blocked_lane are events, not types; an unprotected left turn is tagged starting_left_turn.
 AT_LEAST = {name: 4 for name in SITUATIONS} | {"near_multiple_vehicles": 2, "cut_in": 0, "blocked_lane": 0}
+TYPE_OF = {"unprotected_left_turn": "starting_left_turn"}
 
 
 def _scenes(name: str, n: int = SCENES, seed: int = 7):
@@ -32,7 +33,8 @@ def test_each_situation_is_generated_and_tagged_as_its_type(name):
     scenes = _scenes(name)
     assert all(f"situation:{name}" in s.tags for s in scenes)
     assert all(s.tags[0] in SITUATIONS[name].kinds for s in scenes)
-    hits = sum(name in tag_scenario(s, 20, 150, 0) for s in scenes)  # the Table I window: 2 s history + 15 s
+    built_for = TYPE_OF.get(name, name)
+    hits = sum(built_for in tag_scenario(s, 20, 150, 0) for s in scenes)  # the Table I window: 2 s history + 15 s
     assert hits >= AT_LEAST[name], f"{name}: tagged in {hits} of {SCENES} scenes built for it"
 
 
@@ -127,6 +129,23 @@ def test_a_blocker_stays_stopped_partly_in_the_lane_and_the_expert_changes_lane_
         passed += abs(lat_end - 3.5) < 0.2 and ahead > 0 and tr.speed[0, -1] > 3.0
         assert overlapping_pairs(scene) == []
     assert passed == SCENES
+
+
+def test_permissive_lefts_come_in_the_drawn_share_of_signalized_scenes():
+    """``permissive_left`` is the share of signalized scenes built on the permissive plan (tagged
+    ``lefts:permissive``; the plan itself: tests/procedural/test_traffic.py); 0 keeps the protected phases."""
+    config = ProceduralConfig(permissive_left=0.5)
+    scenes = [generate_scene(9, i, config) for i in range(60)]
+    signalized = [s for s in scenes if s.tags[0] in ("intersection", "tjunction")]
+    tagged = [s for s in signalized if "lefts:permissive" in s.tags]
+    assert not any("lefts:permissive" in s.tags for s in scenes if s not in signalized)
+    assert 0.3 * len(signalized) <= len(tagged) <= 0.7 * len(signalized) and len(signalized) >= 30
+    always = ProceduralConfig(permissive_left=1.0)
+    assert all("lefts:permissive" in generate_scene(9, i, always).tags for i in range(60) if scenes[i] in signalized)
+    assert not any("lefts:permissive" in generate_scene(9, i, ProceduralConfig()).tags for i in range(20))
+    assert all("lefts:permissive" in s.tags for s in _scenes("unprotected_left_turn", 4))
+    with pytest.raises(ValueError, match="permissive_left"):
+        ProceduralConfig(permissive_left=1.5)
 
 
 def test_a_lead_starts_in_the_gap_and_length_it_was_drawn_with():

@@ -283,3 +283,69 @@ def test_pedestrian_plans_cross_during_walk_windows(crossing):
         q = peds.q[p, peds.valid[p]]
         assert abs(q[0]) == pytest.approx(crossing.crosswalk_half_length[peds.crosswalk[p]])
         assert np.sign(q[-1]) == -np.sign(q[0]) and abs(q[-1]) >= crossing.crosswalk_half_length[peds.crosswalk[p]]
+
+
+@pytest.fixture(scope="module")
+def permissive():
+    return build_network("intersection", 2, 13.9, 140.0, permissive_left=True)
+
+
+def test_a_permissive_plan_lets_lefts_yield_only_to_oncoming_through_and_right_movements(crossing, permissive):
+    """The same lanes with 2 phases instead of 4; each yielding connector is a left turn, and what it yields to is a
+    conflicting non-left of another arm, green in the same phase. Protected phases yield nowhere."""
+    assert crossing.num_phases == 4 and permissive.num_phases == 2 and not crossing.connector_yield.any()
+    np.testing.assert_array_equal(crossing.map.lane_ids, permissive.map.lane_ids)
+    lefts = {int(c) for r, c in enumerate(permissive.route_connector) if permissive.route_turn[r] == 1}
+    turn_of = {int(c): int(permissive.route_turn[r]) for r, c in enumerate(permissive.route_connector) if c >= 0}
+    rows, cols = np.nonzero(permissive.connector_yield)
+    assert len(rows) and set(rows.tolist()) <= lefts and all(turn_of[c] != 1 for c in cols.tolist())
+    assert (permissive.lane_phase[rows] == permissive.lane_phase[cols]).all()
+    assert permissive.connector_conflict[rows, cols].all()
+    arm = np.array([str(i).split("_")[0] for i in permissive.map.lane_ids])  # conn<arm>_...
+    assert (arm[rows] != arm[cols]).all()
+    yielding = np.unique(rows)
+    assert np.isfinite(permissive.yield_s[yielding]).all() and np.isnan(np.delete(permissive.yield_s, yielding)).all()
+    assert (permissive.yield_s[yielding] < permissive.lane_length[yielding]).all()
+    with pytest.raises(ValueError, match="permissive_left needs a signalized kind"):
+        build_network("straight", 2, 13.9, 300.0, permissive_left=True)
+
+
+def _left_against_oncoming(net):
+    """A left-turn route and an oncoming through route whose connector it yields to."""
+    for r in np.flatnonzero(net.route_turn == 1):
+        c = net.route_connector[r]
+        for o in np.flatnonzero(
+            (net.route_turn == 0) & np.isin(net.route_connector, np.flatnonzero(net.connector_yield[c]))
+        ):
+            return int(r), int(o)
+    raise AssertionError("no yielding left")
+
+
+@pytest.mark.parametrize("oncoming_s_before_line, waits", [(80.0, True), (20.0, False), (130.0, False)])
+def test_a_permissive_left_waits_in_the_box_for_an_oncoming_gap(permissive, oncoming_s_before_line, waits):
+    """On green, a left turn 25 m before its stop line at 8 m/s (there in about 3 s), and an oncoming car at 12 m/s.
+    80 m out, the car is 4-5 s from its connector when the turner arrives: the turner pulls in to its yield point,
+    stops there, and turns once the car is through. 20 m out the car is through before the turner arrives, 130 m
+    out (10.8 s) it is beyond the gap: the turner never stops. The boxes never overlap."""
+    from surround_aug.geometry.boxes import box_corners, boxes_overlap
+
+    t = 151
+    left, through = _left_against_oncoming(permissive)
+    lights = unknown_lights(permissive, t, TrafficLight.GREEN)
+    s0 = [permissive.stop_s[left] - 2.25 - 25.0, permissive.stop_s[through] - 2.25 - oncoming_s_before_line]
+    veh = vehicles(2, route=[left, through], s=s0, v=[8.0, 12.0], speed_factor=[8.0 / 13.9, 12.0 / 13.9])
+    sim = simulate(permissive, veh, lights, no_peds(t), DT, t, 3)
+    conn = permissive.route_connector[left]
+    yield_point = permissive.connector_span[left, 0] + permissive.yield_s[conn]
+    stopped = sim.v[0] < 0.3
+    assert bool(stopped.any()) is waits
+    if waits:  # where it waited: inside the box, within its standstill gap s0 = 2 m of its yield point
+        front = sim.s[0, stopped] + 2.25
+        assert (front > permissive.stop_s[left]).all()
+        assert (front <= yield_point + 0.3).all() and (front > yield_point - 3.0).all()
+    assert sim.s[0, -1] > permissive.connector_span[left, 1]  # through the turn by the end
+    pos, heading, _ = _poses_from_sim(permissive, sim.route, sim.s, sim.lateral, sim.lateral_rate, sim.v)
+    for k in range(t):
+        if sim.valid[:, k].all():
+            a, b = (box_corners(pos[i, k], heading[i, k], 4.5, 1.9) for i in (0, 1))
+            assert not boxes_overlap(a, b), f"overlap at step {k}"

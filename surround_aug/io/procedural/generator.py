@@ -32,6 +32,7 @@ from surround_aug.io.procedural.maps import (
     check_shoulder_width,
 )
 from surround_aug.io.procedural.situations import (
+    SIGNALISED,
     SITUATIONS,
     ExpertPlan,
     PlacedVehicles,
@@ -66,6 +67,8 @@ MAX_SPEED_FACTOR = 1.1
 #: Third seed word of the generator of a scene's situation draws (``[seed, index, SITUATION_STREAM]``), so the
 #: scenes of a config without situations are exactly those of before situations existed.
 SITUATION_STREAM = 1
+#: ... and of whether a signalized scene's lefts are permissive (``ProceduralConfig.permissive_left``).
+PERMISSIVE_STREAM = 3
 #: The expert starts between these fractions of min(entry-lane length, EXPERT_SPAN) from the border.
 EXPERT_START = (0.1, 0.5)
 EXPERT_SPAN = 120.0
@@ -136,6 +139,9 @@ class ProceduralConfig:
             aggressive) that cars are drawn from (empty, the default: one set of ranges for every car, as every
             archived result was generated).
         driver_type_weights: relative frequency of each driver type (empty: each type's default share).
+        permissive_left: share of the intersection and T-junction scenes whose signal plan has no protected left
+            phase: left turns go on the oncoming traffic's green and yield to it (gap acceptance, ``traffic.py``).
+            0 (the default) keeps the protected phases of every archived result.
     """
 
     kinds: tuple[str, ...] = KINDS
@@ -162,6 +168,7 @@ class ProceduralConfig:
     shoulder_width: float = 0.0
     driver_types: tuple[str, ...] = ()
     driver_type_weights: tuple[float, ...] = ()
+    permissive_left: float = 0.0
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS + EXTRA_KINDS)
@@ -175,7 +182,7 @@ class ProceduralConfig:
             raise ValueError(f"need dt > 0 and duration_s >= dt, got dt={self.dt}, duration_s={self.duration_s}")
         if self.substeps < 1 or abs(self.substeps * self.dt - self.sim_dt) > 1e-9:
             raise ValueError(f"sim_dt={self.sim_dt} must be a positive integer multiple of dt={self.dt}")
-        for name in ("lane_change_prob", "truck_prob", "bicycle_prob", "parked_prob"):
+        for name in ("lane_change_prob", "truck_prob", "bicycle_prob", "parked_prob", "permissive_left"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.vehicle_gap_m <= 0 or self.arrival_rate < 0 or self.pedestrian_rate < 0 or min(self.turn_weights) < 0:
@@ -314,6 +321,7 @@ def _place_vehicles(
     # vehicles already inside the intersection, on green connectors: at most one per approach lane
     busy = set()
     green = np.flatnonzero((net.lane_phase >= 0) & (lights0 == TrafficLight.GREEN))
+    green = green[~net.connector_yield[green].any(1)]  # never a permissive left already across oncoming traffic
     for src in np.unique(net.approach_lane[green]).tolist():
         if rng.random() < 0.9 and src != first:
             conn = int(rng.choice(green[net.approach_lane[green] == src]))
@@ -357,10 +365,13 @@ def _place_vehicles(
                 kinds.extend([k] * int(sel.sum()))
                 arrivals.extend([0.0] * int(sel.sum()))
                 prev.extend([-1] * int(sel.sum()))
+    rate = config.arrival_rate
+    if drawn is not None and drawn.situation.arrival_rate is not None:
+        rate = drawn.situation.arrival_rate
     for lane in net.entry_lanes.tolist():
-        if config.arrival_rate <= 0:
+        if rate <= 0:
             break
-        times = np.cumsum(rng.exponential(1.0 / config.arrival_rate, 8))
+        times = np.cumsum(rng.exponential(1.0 / rate, 8))
         times = times[times < config.duration_s]
         if not len(times):
             continue
@@ -542,13 +553,22 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         limits = sorted({limit for _, limit in variants})
         variants = tuple((n, limit) for n in situation.lanes for limit in limits)
     lanes_n, limit = variants[int(rng.integers(len(variants)))]
-    net = build_network(kind, lanes_n, limit, arm_length(kind, limit, config.duration_s), config.shoulder_width)
+    permissive = kind in SIGNALISED and (
+        (situation is not None and situation.permissive_left)
+        or (
+            config.permissive_left > 0.0
+            and np.random.default_rng([int(seed), int(index), PERMISSIVE_STREAM]).random() < config.permissive_left
+        )
+    )
+    net = build_network(
+        kind, lanes_n, limit, arm_length(kind, limit, config.duration_s), config.shoulder_width, permissive
+    )
     drawn = _draw_situation(net, situation, srng) if situation is not None else None
     t_num, dt = config.num_steps, config.dt
     times = np.arange(t_num) * dt
     lights = np.full((net.map.num_lanes, t_num), TrafficLight.UNKNOWN, np.int8)
     timing = {
-        "green": config.green_s,
+        "green": situation.green_s if situation is not None and situation.green_s is not None else config.green_s,
         "yellow": config.yellow_s,
         "all_red": config.all_red_s,
         "walk": config.walk_s,
@@ -619,7 +639,8 @@ def generate_scene(seed: int, index: int, config: ProceduralConfig | None = None
         route_lanes=_expert_route(net, sim.route[0], sim.s[0]),
         tags=(kind, f"lanes{lanes_n}", f"limit{limit:g}")
         + ((f"situation:{situation.name}",) if situation else ())
-        + ((f"shoulder:{config.shoulder_width:g}",) if config.shoulder_width > 0 else ()),
+        + ((f"shoulder:{config.shoulder_width:g}",) if config.shoulder_width > 0 else ())
+        + (("lefts:permissive",) if permissive else ()),
     )
 
 

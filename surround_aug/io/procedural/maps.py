@@ -84,6 +84,12 @@ class RoadNetwork:
         approach_lane: ``(L,)`` int64, for each connector the approach lane it leaves from, -1 for other lanes.
         connector_conflict: ``(L, L)`` bool, connectors whose areas overlap (crossing or merging), not sharing
             their approach lane.
+        connector_yield: ``(L, L)`` bool, ``[c, c2]``: connector ``c`` (a left turn) yields to ``c2`` (a through
+            or right movement it conflicts with, green in the same phase): a permissive left. All False with the
+            default protected left phases.
+        yield_s: ``(L,)`` float64, m along a yielding connector where it waits for a gap: 1 m before its
+            centerline first comes within 3 m of a connector it yields to (two half widths and a margin); NaN for
+            connectors that do not yield.
         left_lane, right_lane: ``(L,)`` int64, same-direction neighbour lane, -1 if none.
         routes_with_lane: ``(L, M)`` int64, routes through each lane, -1 padded.
         entry_lanes: ``(E,)`` int64, lanes where routes start (the scene border).
@@ -119,6 +125,8 @@ class RoadNetwork:
     lane_phase: np.ndarray
     approach_lane: np.ndarray
     connector_conflict: np.ndarray
+    connector_yield: np.ndarray
+    yield_s: np.ndarray
     left_lane: np.ndarray
     right_lane: np.ndarray
     routes_with_lane: np.ndarray
@@ -138,6 +146,8 @@ class _Lane:
     speed: float
     connector: bool = False
     phase: int = -1
+    turn: int = -1
+    arm: int = -1
     source: int = -1
     left: int = -1
     right: int = -1
@@ -291,6 +301,8 @@ def _intersection_draft(
                         speed,
                         connector=True,
                         phase=phases[(a, turn)],
+                        turn=turn,
+                        arm=a,
                         source=lin,
                     ),
                 )
@@ -425,6 +437,28 @@ def _conflicts(map_data: MapData, lanes: list[_Lane]) -> np.ndarray:
     return out
 
 
+def _yields(lanes: list[_Lane], conflict: np.ndarray) -> np.ndarray:
+    """``(L, L)`` bool: a left-turn connector yields to each conflicting through or right connector of another arm
+    that is green in its phase (only under a permissive signal plan; a protected left has a phase of its own)."""
+    phase = np.asarray([ln.phase for ln in lanes])
+    turn = np.asarray([ln.turn for ln in lanes])
+    arm = np.asarray([ln.arm for ln in lanes])
+    same = (phase[:, None] == phase[None]) & (phase[:, None] >= 0) & (arm[:, None] != arm[None])
+    return conflict & same & (turn[:, None] == TURN_LEFT) & (turn[None] != TURN_LEFT) & (turn[None] >= 0)
+
+
+def _yield_points(map_data: MapData, gives_way: np.ndarray) -> np.ndarray:
+    """``(L,)`` m along each yielding connector where it waits (see :attr:`RoadNetwork.yield_s`)."""
+    out = np.full(len(gives_way), np.nan)
+    for c in np.flatnonzero(gives_way.any(1)):
+        line = map_data.centerlines[c]
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+        others = shapely.MultiLineString([map_data.centerlines[o] for o in np.flatnonzero(gives_way[c])])
+        near = shapely.distance(shapely.points(line), others) < 3.0
+        out[c] = max(float(arc[np.argmax(near)]) - 1.0, 0.0) if near.any() else np.nan
+    return out
+
+
 def check_shoulder_width(width: float) -> None:
     """Raise unless ``width`` (m) is a finite number >= 0 (``build_network``'s and ``ProceduralConfig``'s check)."""
     if not (np.isfinite(width) and width >= 0.0):
@@ -528,6 +562,8 @@ def _finish(kind: str, d: _Draft, shoulder_width: float = 0.0) -> RoadNetwork:
                     stop_s[i] = lane_start[i, ln]
                     signal_lane[i] = ln
     off, lo, hi = _pair_tables(routes, lane_start, lane_length, stop_s)
+    conflict = _conflicts(map_data, lanes)
+    gives_way = _yields(lanes, conflict)
     nc = len(d.crosswalks)
     crossing_s = np.full((nr, nc), np.nan)
     crossing_q = np.full((nr, nc), np.nan)
@@ -577,7 +613,9 @@ def _finish(kind: str, d: _Draft, shoulder_width: float = 0.0) -> RoadNetwork:
         crosswalk_road_half_length=cw_road,
         lane_phase=np.asarray([ln.phase for ln in lanes], np.int64),
         approach_lane=np.asarray([ln.source for ln in lanes], np.int64),
-        connector_conflict=_conflicts(map_data, lanes),
+        connector_conflict=conflict,
+        connector_yield=gives_way,
+        yield_s=_yield_points(map_data, gives_way),
         left_lane=np.asarray([ln.left for ln in lanes], np.int64),
         right_lane=np.asarray([ln.right for ln in lanes], np.int64),
         routes_with_lane=routes_with_lane,
@@ -589,7 +627,12 @@ def _finish(kind: str, d: _Draft, shoulder_width: float = 0.0) -> RoadNetwork:
 
 @lru_cache(maxsize=64)
 def build_network(
-    kind: str, lanes: int, speed_limit: float, arm_length: float, shoulder_width: float = 0.0
+    kind: str,
+    lanes: int,
+    speed_limit: float,
+    arm_length: float,
+    shoulder_width: float = 0.0,
+    permissive_left: bool = False,
 ) -> RoadNetwork:
     """The (cached) network of one map variant.
 
@@ -601,12 +644,16 @@ def build_network(
         arm_length: m, length of each intersection arm, or of the whole straight road.
         shoulder_width: m of paved shoulder in the drivable area beyond each carriageway's outer lane edge and on
             the outside of every connector (:func:`_shoulders`); 0 = lanes and the intersection box only.
+        permissive_left: a signal plan without protected left phases: each road's movements share one green, and a
+            left turn yields to the oncoming traffic (:attr:`RoadNetwork.connector_yield`). The lanes are the same.
     """
     check_shoulder_width(shoulder_width)
     if kind == "intersection":
         # arms E, N, W, S; phases: E-W through+right, E-W left, N-S through+right, N-S left
         phases = {
-            (a, t): 2 * (a % 2) + (t == TURN_LEFT) for a in range(4) for t in (TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT)
+            (a, t): (a % 2) if permissive_left else 2 * (a % 2) + (t == TURN_LEFT)
+            for a in range(4)
+            for t in (TURN_STRAIGHT, TURN_LEFT, TURN_RIGHT)
         }
         draft = _intersection_draft((0.0, np.pi / 2, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
     elif kind == "tjunction":
@@ -619,7 +666,11 @@ def build_network(
             (2, TURN_LEFT): 2,
             (2, TURN_RIGHT): 2,
         }
+        if permissive_left:  # the main road's left turn goes with its through traffic
+            phases = {key: {0: 0, 1: 0, 2: 1}[phase] for key, phase in phases.items()}
         draft = _intersection_draft((0.0, np.pi, -np.pi / 2), phases, lanes, 2, arm_length, speed_limit)
+    elif permissive_left:
+        raise ValueError(f"permissive_left needs a signalized kind (intersection, tjunction), not '{kind}'")
     elif kind == "straight":
         draft = _straight_draft(lanes, arm_length, speed_limit)
     elif kind == "curve":

@@ -111,6 +111,10 @@ class Situation:
             lanes are kept clear from 20 m behind it to 30 m ahead at the start: a gap to change into).
         lane_change_time: (min, max) s; the default 2-5 s falls inside the scenario window (from 2 s).
         clear_ahead: m of the expert's lane kept clear ahead of it at the start.
+        permissive_left: the map's signal plan has no protected left phase (the expert's left turn, if any, yields
+            to the oncoming traffic on a shared green).
+        arrival_rate: vehicles per second entering each entry lane (None: the config's).
+        green_s: s of green per phase (None: the config's).
         blocker: a stopped vehicle partly blocking the expert's lane ahead (:class:`Blocker`; the expert starts in
             a rightmost lane with a left neighbour), or None.
         lanes: lanes per direction the map has (None: any of the kind's variants; else these, at the kind's limits).
@@ -137,6 +141,9 @@ class Situation:
     clear_ahead: float = 0.0
     lanes: tuple[int, ...] | None = None
     blocker: Blocker | None = None
+    permissive_left: bool = False
+    arrival_rate: float | None = None
+    green_s: float | None = None
 
 
 SIGNALISED = ("intersection", "tjunction")
@@ -147,6 +154,18 @@ SITUATIONS: dict[str, Situation] = {
     for s in (
         Situation("starting_left_turn", SIGNALISED, turn=TURN_LEFT, arrive=(1.0, 3.0), light="green"),
         Situation("starting_right_turn", SIGNALISED, turn=TURN_RIGHT, arrive=(1.0, 3.0), light="green"),
+        # a left turn on the oncoming traffic's green, through a stream of it (tagged starting_left_turn)
+        Situation(
+            "unprotected_left_turn",
+            SIGNALISED,
+            turn=TURN_LEFT,
+            arrive=(1.0, 3.0),
+            light="green",
+            permissive_left=True,
+            vehicle_gap_m=15.0,
+            arrival_rate=0.3,
+            clear_ahead=80.0,
+        ),
         Situation(
             "starting_straight_traffic_light_intersection_traversal",
             ("intersection",),

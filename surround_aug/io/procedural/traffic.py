@@ -36,6 +36,10 @@ LC_CHECK_EVERY = 2
 #: Lane changes need at least this speed (m/s) and take at least this distance (m).
 LC_MIN_SPEED = 4.0
 LC_MIN_DISTANCE = 15.0
+#: A permissive left turn waits at its stop line while an oncoming vehicle it yields to is on its connector or
+#: will reach it within this many s (the critical headway of a left turn from a major street, 4.1 s for a
+#: two-lane road, raised for multi-lane opposing traffic: HCM 2010 Exhibit 19-10).
+GAP_ACCEPT = 4.5
 #: A pedestrian this close (m, along the crosswalk) to a vehicle's crossing point makes it yield.
 YIELD_DISTANCE = 4.0
 
@@ -303,7 +307,11 @@ def simulate(
     blocker = veh.speed_cap <= 0.0  # stopped vehicles partly in a lane (a situation's; none by default)
     signals = net.num_phases > 0
     red, yellow = int(TrafficLight.RED), int(TrafficLight.YELLOW)
-    crossing = net.connector_conflict.astype(np.float64)
+    gives_way = net.connector_yield.astype(np.float64)
+    permissive = bool(net.connector_yield.any())
+    # at the stop line, a vehicle waits while another is on a connector crossing its own, except the pairs where
+    # one yields to the other (the yielding one waits at its yield point inside the box instead)
+    crossing = (net.connector_conflict & ~net.connector_yield & ~net.connector_yield.T).astype(np.float64)
     yield_peds = len(peds.crosswalk) > 0
     for k in range(coarse):
         now = k * h
@@ -425,12 +433,24 @@ def simulate(
             on_conn = active & (front > view.span0) & (s - half_len < view.span1)
             held = np.bincount(view.connector[on_conn], minlength=len(crossing)).astype(np.float64)
             blocked = (crossing @ held)[view.connector] > 0  # a vehicle is on a connector crossing mine
+            if permissive:  # ... or a yielding turner is past its yield point into mine (it has taken its gap)
+                past = on_conn & (front > view.span0 + net.yield_s[view.connector])  # NaN yield_s: False
+                taken = np.bincount(view.connector[past], minlength=len(crossing)).astype(np.float64)
+                blocked |= (gives_way.T @ taken)[view.connector] > 0
+
             to_stop = view.stop_s - front
             light = lights[view.signal_lane, step]
             must = (to_stop > -0.3) & (
                 (light == red) | ((light == yellow) & (to_stop > v * v * (0.5 / YELLOW_DECEL))) | blocked
             )
             stop_gap = np.where(must, to_stop, np.inf)  # NaN stop_s (no signal) compares False
+            if permissive:  # a permissive left pulls in to its yield point and waits there for a gap
+                to_conn = view.span0 - front
+                coming = active & (to_conn > 0.0) & (to_conn < GAP_ACCEPT * np.maximum(v, 0.1))
+                near = np.bincount(view.connector[coming], minlength=len(crossing)).astype(np.float64)
+                wait = (gives_way @ (held + near))[view.connector] > 0
+                to_yield = view.span0 + net.yield_s[view.connector] - front
+                stop_gap = np.minimum(stop_gap, np.where(wait & (to_yield > -0.3), to_yield, np.inf))
         if yield_peds:
             walking = np.flatnonzero(peds.on_road[:, step])
             if len(walking):
