@@ -112,21 +112,37 @@ def dumps_numpy1(obj: Any) -> bytes:
     return buf.getvalue()
 
 
+#: The only globals a PLUTO cache may name: what pickling numpy arrays, dtypes and scalars emits (numpy 1 and 2
+#: module names; protocol 2 writes bytes through ``_codecs.encode``, protocol 5 arrays through ``_frombuffer``) and
+#: builtin containers. Exact (module, name) pairs: a module prefix such as ``numpy.`` would admit gadgets like
+#: ``numpy.lib._npyio_impl`` + ``os.system`` (a dotted name reaches ``os`` through the module) or
+#: ``numpy.testing._private.utils`` + ``runstring`` (``exec``).
+SAFE_GLOBALS = frozenset(
+    {("builtins", name) for name in ("dict", "list", "tuple", "bool", "float", "int", "complex", "set")}
+    | {("_codecs", "encode"), ("numpy", "ndarray"), ("numpy", "dtype")}
+    | {
+        (f"numpy.{core}.{module}", name)
+        for core in ("core", "_core")
+        for module, name in (("multiarray", "_reconstruct"), ("multiarray", "scalar"), ("numeric", "_frombuffer"))
+    }
+)
+
+
 class _NumpyUnpickler(pickle.Unpickler):
-    """Only numpy objects and builtin containers (the cache holds nothing else); numpy-1 names mapped to 2."""
+    """Only the :data:`SAFE_GLOBALS` (the cache holds numpy arrays in builtin containers); numpy-1 names mapped to 2."""
 
     def __init__(self, fh, file: str) -> None:
         super().__init__(fh)
         self.file = file
 
     def find_class(self, module, name):
-        if module == "builtins" and name in ("dict", "list", "tuple", "bool", "float", "int", "complex", "set"):
-            return super().find_class(module, name)
-        if module == "numpy" or module.startswith("numpy."):
-            if module.startswith("numpy.core") and int(np.__version__.split(".")[0]) >= 2:
-                module = "numpy._core" + module[len("numpy.core") :]
-            return super().find_class(module, name)
-        raise DataFormatError(self.file, "pickle", f"refusing global {module}.{name}: a PLUTO cache holds numpy only")
+        if (module, name) not in SAFE_GLOBALS:
+            raise DataFormatError(
+                self.file, "pickle", f"refusing global {module}.{name}: a PLUTO cache holds numpy arrays only"
+            )
+        if module.startswith("numpy.core.") and int(np.__version__.split(".")[0]) >= 2:
+            module = "numpy._core" + module[len("numpy.core") :]
+        return super().find_class(module, name)
 
 
 def read_gz_pickle(path: str | Path) -> dict:

@@ -220,3 +220,50 @@ def test_resample_polylines_hand_case():
     out = pc.resample_polylines(pl, 5)
     assert np.allclose(out[0], [[0, 0], [1, 0], [2, 0], [2, 1], [2, 2]])
     assert np.allclose(out[1], [[5, 5], [5, 6], [5, 7], [5, 8], [5, 9]])
+
+
+def _reduce_payload(module: str, name: str, *args: str) -> bytes:
+    """A protocol-4 pickle that calls ``module.name(*args)`` when loaded (STACK_GLOBAL, then REDUCE)."""
+
+    def text(value: str) -> bytes:
+        raw = value.encode()
+        return b"\x8c" + bytes([len(raw)]) + raw  # SHORT_BINUNICODE
+
+    call_args = b"".join(text(a) for a in args) + (b"}" if name == "runstring" else b"")  # runstring(code, dict)
+    tuple_op = {1: b"\x85", 2: b"\x86"}[len(args) + (name == "runstring")]
+    return b"\x80\x04" + text(module) + text(name) + b"\x93" + call_args + tuple_op + b"R."
+
+
+@pytest.mark.parametrize(
+    "module, name, code",
+    [
+        ("numpy.lib._npyio_impl", "os.system", "touch {marker}"),  # a dotted name reaches os through the module
+        ("numpy.testing._private.utils", "runstring", "open({marker!r}, 'w').close()"),  # exec
+    ],
+)
+def test_a_cache_file_never_executes_code(tmp_path, module, name, code):
+    """Both payloads ran code under a ``numpy.*`` prefix rule; the exact allow-list refuses them, naming the file
+    and the global, and the marker file is never created."""
+    marker = tmp_path / "pwned"
+    payload = _reduce_payload(module, name, code.format(marker=str(marker)))
+    bad = tmp_path / "log" / "type" / "token" / "feature.gz"
+    bad.parent.mkdir(parents=True)
+    with gzip.open(bad, "wb") as fh:
+        fh.write(payload)
+    with pytest.raises(DataFormatError, match=rf"{bad}.*refusing global {module}\.{name}"):
+        pc.read_gz_pickle(bad)
+    assert not marker.exists()
+
+
+def test_every_global_the_writer_emits_is_allowed(tmp_path):
+    """What numpy 1 / 2 pickling of arrays, dtypes and scalars emits at protocols 2, 4 and 5 stays readable."""
+    import numpy as np
+
+    data = {"data": {"a": np.zeros((3, 2), np.float32), "b": np.array([True]), "c": np.float64(3.0), "d": [np.int8(1)]}}
+    for blob in (pc.dumps_numpy1(data), *(pickle.dumps(data, protocol=p) for p in (2, 4, 5))):
+        path = tmp_path / "f.gz"
+        with gzip.open(path, "wb") as fh:
+            fh.write(blob)
+        got = pc.read_gz_pickle(path)
+        np.testing.assert_array_equal(got["a"], data["data"]["a"])
+        assert got["c"] == 3.0 and got["d"][0] == 1 and got["b"].dtype == bool
