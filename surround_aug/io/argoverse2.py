@@ -39,6 +39,7 @@ import numpy as np
 from surround_aug.datatypes import AgentTracks, AgentType, MapData, Polylines, Scene, TrafficLight
 from surround_aug.errors import DataFormatError
 from surround_aug.geometry.se2 import wrap_angle
+from surround_aug.io.kinematics import check_kinematics
 
 log = logging.getLogger(__name__)
 
@@ -191,7 +192,7 @@ def scene_from_columns(cols: dict[str, np.ndarray], raw_map: dict, file: str, ma
         track_id=track_ids.astype(str),
     )
     map_data = map_from_json(raw_map, map_file, origin)
-    return Scene(
+    scene = Scene(
         scene_id=str(scenario_ids[0]),
         source=SOURCE,
         dt=DT,
@@ -203,6 +204,8 @@ def scene_from_columns(cols: dict[str, np.ndarray], raw_map: dict, file: str, ma
         world_from_scene=np.array([origin[0], origin[1], 0.0]),
         source_file=file,
     )
+    check_kinematics(scene, file, "velocity_x / velocity_y", "heading")
+    return scene
 
 
 def _xy(points, file: str, element: str, origin: np.ndarray) -> np.ndarray:

@@ -56,6 +56,7 @@ from surround_aug.datatypes import (
 )
 from surround_aug.errors import DataFormatError
 from surround_aug.geometry.se2 import wrap_angle
+from surround_aug.io.kinematics import check_kinematics
 
 SOURCE = "commonroad"
 
@@ -436,7 +437,16 @@ def _parse_obstacles(root: ET.Element, reader: _Reader):
         cols["time"].append(t.astype(np.int64))
         cols["x"].append(x)
         cols["y"].append(y)
-        cols["heading"].append(_state_values(states, traj, "orientation", label, reader))
+        orientation = _state_values(states, traj, "orientation", label, reader)
+        outside = np.flatnonzero(np.abs(orientation) > 2.0 * np.pi + 1e-6)
+        if len(outside):  # checked raw: wrapping first would hide degrees
+            k = int(outside[0])
+            state = f"{where}/initialState" if k == 0 else f"{where}/trajectory/state[{k - 1}]"
+            reader.fail(
+                f"{state}/orientation",
+                f"{orientation[k]:g} is outside [-2 pi, 2 pi] rad (CommonRoad angles are radians; degrees?)",
+            )
+        cols["heading"].append(orientation)
         cols["speed"].append(_state_values(states, traj, "velocity", label, reader))
         ids.append(oid)
         types.append(OBSTACLE_TYPES[kind])
@@ -480,7 +490,7 @@ def scene_from_xml(root: ET.Element, file: str = "<xml>") -> Scene:
     )
     lights = _lane_lights(root, map_data.num_lanes, num_steps, light_refs, turns, reader)
     tags = root.find("scenarioTags")
-    return Scene(
+    scene = Scene(
         scene_id=scene_id,
         source=SOURCE,
         dt=dt,
@@ -492,6 +502,10 @@ def scene_from_xml(root: ET.Element, file: str = "<xml>") -> Scene:
         source_file=file,
         tags=tuple(child.tag for child in tags) if tags is not None else (),
     )
+    check_kinematics(
+        scene, file, "commonRoad@timeStepSize / dynamicObstacle/state/velocity", "dynamicObstacle/state/orientation"
+    )
+    return scene
 
 
 def _lane_lights(root, num_lanes, num_steps, light_refs, turns, reader) -> np.ndarray:

@@ -53,6 +53,7 @@ from surround_aug.datatypes import (
     TrafficLight,
 )
 from surround_aug.errors import DataFormatError
+from surround_aug.io.kinematics import check_kinematics
 from surround_aug.io.nuplan_map import NuPlanMap, find_map_file, read_nuplan_map
 from surround_aug.io.scenario_filter import ScenarioFilter
 
@@ -441,7 +442,7 @@ def build_scene(
     route = on[np.lexsort((on, rank))].astype(np.int64)
 
     token = token_hex(nlog.frame_token[tag_row])
-    return Scene(
+    scene = Scene(
         scene_id=token,
         source=SOURCE,
         dt=DT,
@@ -455,6 +456,8 @@ def build_scene(
         source_file=file,
         tags=(str(scenario_type),),
     )
+    check_kinematics(scene, file, "lidar_box.vx / vy (ego_pose.vx / vy)", "lidar_box.yaw (ego_pose.q*)")
+    return scene
 
 
 def default_maps_root(db_path: str | Path) -> Path:

@@ -99,6 +99,44 @@ def test_commonroad_nan_and_degrees(tmp_path):
     assert f"file '{tmp_path / 's.xml'}'" in msg and "position" in msg and ("finite" in msg or "NaN" in msg)
 
 
+def _moving_car(tmp_path, heading=0.05, orient=None, dt="0.1", swap=False, name="u.xml"):
+    """Car 7 at 10 m/s along ``heading`` for 30 steps of 0.1 s (1 m per step), recorded with ``orient``."""
+    states = []
+    for t in range(30):
+        x, y = t * np.cos(heading), t * np.sin(heading)
+        x, y = (y, x) if swap else (x, y)
+        states.append(state(t, x, y, heading if orient is None else orient, 10.0))
+    path = tmp_path / name
+    path.write_text(scenario(obstacles=obstacle(7, "car", states), dt=dt))
+    return path
+
+
+def test_commonroad_consistent_units_pass(tmp_path):
+    scene = load_commonroad(_moving_car(tmp_path))
+    assert scene.tracks.valid.sum() == 30 and np.isclose(scene.tracks.heading[0, 0], 0.05)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field, words",
+    [
+        ({"heading": 1.2, "orient": np.degrees(1.2)}, "7/initialState/orientation", "outside [-2 pi, 2 pi] rad"),
+        ({"orient": np.degrees(0.05)}, "dynamicObstacle/state/orientation", "degrees instead of radians"),
+        ({"swap": True}, "dynamicObstacle/state/orientation", "swapped axes"),
+        ({"dt": "0.04"}, "commonRoad@timeStepSize", "median 25.00 m/s where the recorded speeds say 10.00"),
+        ({"dt": "100"}, "commonRoad@timeStepSize", "median 0.01 m/s where the recorded speeds say 10.00"),
+    ],
+)
+def test_commonroad_wrong_units_are_refused_naming_file_obstacle_and_field(tmp_path, kwargs, field, words):
+    """Degrees (large ones by their raw range, small ones by the heading against the motion), swapped axes and a
+    wrong timeStepSize (0.04 s or 100 s on 10 Hz data) are each refused: the message names the file, the field and
+    obstacle 7."""
+    path = _moving_car(tmp_path, **kwargs)
+    with pytest.raises((DataFormatError, SceneValidationError)) as err:
+        load_commonroad(path)
+    msg = str(err.value)
+    assert f"file '{path}'" in msg and field in msg and "7" in msg and words in msg, msg
+
+
 def test_commonroad_without_obstacles_is_an_empty_scene_counted_as_having_no_sample(tmp_path):
     path = tmp_path / "empty.xml"
     path.write_text(scenario(obstacles=""))
