@@ -45,7 +45,16 @@ def main(argv: list[str] | None = None) -> int:
     cmd_parser = argparse.ArgumentParser(prog=f"surround-aug {name}", description=COMMANDS[name][1])
     module.add_arguments(cmd_parser)
     args = cmd_parser.parse_args(argv[1:])
-    return int(module.run(args) or 0)
+    from surround_aug.errors import SurroundAugError
+
+    try:
+        return int(module.run(args) or 0)
+    except SurroundAugError as err:  # a bad file under --on-error fail: it names the file and the field
+        print(f"surround-aug {name}: error: {err}", file=sys.stderr)
+        return 1
+    except FileNotFoundError as err:  # a path that is not there
+        print(f"surround-aug {name}: error: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -16,8 +16,7 @@ import json
 import sys
 
 from surround_aug.datatypes import AgentType, SampleWindow, Scene, TrafficLight, sample_steps
-from surround_aug.errors import DataFormatError, SceneValidationError
-from surround_aug.io.load import LOADERS, scan
+from surround_aug.io.load import LoadReport, load_scenes
 
 _TYPES = (("vehicles", AgentType.VEHICLE), ("pedestrians", AgentType.PEDESTRIAN), ("bicycles", AgentType.BICYCLE))
 _COUNTS = ("agents", "vehicles", "pedestrians", "bicycles", "steps", "lanes", "crosswalks", "lights", "samples")
@@ -29,6 +28,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--history", type=int, default=21, help="history steps of a sample, incl. current (21)")
     parser.add_argument("--future", type=int, default=80, help="future steps of a sample (80)")
     parser.add_argument("--stride", type=int, default=1, help="steps between a scene's samples (1)")
+    add_on_error_argument(parser, "skip")
+
+
+def add_on_error_argument(parser: argparse.ArgumentParser, default: str) -> None:
+    """``--on-error fail|skip``: the one policy for bad files of every command that reads many."""
+    parser.add_argument(
+        "--on-error",
+        choices=("fail", "skip"),
+        default=default,
+        help=f"a bad file stops the command (fail) or is skipped, counted and listed at the end; the exit code is "
+        f"then 1 (skip). Default {default}",
+    )
+
+
+def report_failures(report: LoadReport) -> int:
+    """Print every failed file to stderr; the exit code (1 if any file failed)."""
+    if not report.ok:
+        print(report.summary(), file=sys.stderr)
+    return 0 if report.ok else 1
 
 
 def scene_row(scene: Scene, window: SampleWindow) -> dict:
@@ -81,22 +99,15 @@ def _format(row: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     window = SampleWindow(args.history, args.future, args.stride)
-    found = scan(args.paths)
-    rows, failed = [], 0
+    report = LoadReport()
+    rows = []
     if not args.json:
         print(_HEADER)
-    for path, fmt in found.files:
-        try:
-            scenes = list(LOADERS[fmt].load(path))
-        except (DataFormatError, SceneValidationError, ImportError) as exc:
-            failed += 1
-            print(f"error: {exc}", file=sys.stderr)
-            continue
-        for scene in scenes:
-            row = scene_row(scene, window)
-            rows.append(row)
-            print(json.dumps(row) if args.json else _format(row), flush=True)
-    total = total_row(rows, failed, len(found.unknown), window)
+    for scene in load_scenes(args.paths, args.on_error, report):
+        row = scene_row(scene, window)
+        rows.append(row)
+        print(json.dumps(row) if args.json else _format(row), flush=True)
+    total = total_row(rows, len(report.failed), len(report.unknown), window)
     if args.json:
         print(json.dumps(total))
     else:
@@ -105,6 +116,6 @@ def run(args: argparse.Namespace) -> int:
             f"window {window.history_steps}+{window.future_steps} (stride {window.stride}): "
             f"{total['samples']} samples from {total['scenes']} scenes; {total['too_short']} scene(s) too short "
             f"(< {window.num_steps} steps), {total['without_samples']} without a sample; "
-            f"{failed} failed to load; {total['unknown_files']} file(s) of no known format skipped"
+            f"{len(report.failed)} failed to load; {total['unknown_files']} file(s) of no known format skipped"
         )
-    return 1 if failed else 0
+    return report_failures(report)

@@ -63,6 +63,9 @@ def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stride", type=int, default=10, help="steps between samples of a scene (default 10)")
     parser.add_argument("--seed", type=int, default=0, help="draws use np.random.default_rng((seed, scene, step))")
     parser.add_argument("--limit", type=int, default=None, help="stop after N samples")
+    from surround_aug.commands.inspect import add_on_error_argument
+
+    add_on_error_argument(parser, "skip")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,11 +90,12 @@ def window_from_args(args: argparse.Namespace) -> SampleWindow:
     return SampleWindow(history_steps=args.history, future_steps=args.future, stride=args.stride)
 
 
-def load_from_args(args: argparse.Namespace) -> Iterator[Scene]:
-    """The scenes under ``args.paths``, lazily (``surround_aug.io.load.load_scenes``)."""
+def load_from_args(args: argparse.Namespace, report=None) -> Iterator[Scene]:
+    """The scenes under ``args.paths``, lazily (``surround_aug.io.load.load_scenes`` with ``args.on_error``; bad
+    files recorded in ``report``, a :class:`~surround_aug.io.load.LoadReport`)."""
     from surround_aug.io.load import load_scenes  # the loaders' dispatcher (another module's concern)
 
-    return load_scenes(args.paths)
+    return load_scenes(args.paths, args.on_error, report)
 
 
 def iter_samples(
@@ -184,12 +188,16 @@ def run(args: argparse.Namespace) -> int:
     window = window_from_args(args)
     if not (args.tau >= 0 or math.isinf(args.tau)):
         raise SystemExit(f"--tau must be >= 0 or inf, got {args.tau}")
+    from surround_aug.commands.inspect import report_failures
+    from surround_aug.io.load import LoadReport
+
+    report = LoadReport()
     count, scenes = 0, set()
-    for index, _, sample in iter_samples(load_from_args(args), window, args.limit):
+    for index, _, sample in iter_samples(load_from_args(args, report), window, args.limit):
         rec = selection_record(select_sample(index, sample, config, args.tau, args.n_s, args.seed))
         print(json.dumps(rec) if args.json else format_record(rec), flush=True)
         count += 1
         scenes.add(index)
     if not args.json:
         print(f"{count} sample(s) from {len(scenes)} scene(s); selection config {config.fingerprint()}")
-    return 0
+    return report_failures(report)

@@ -286,7 +286,11 @@ def write_outputs(summary: SelectionSummary, numbers: dict, out: Path, prefix: s
 def run(args: argparse.Namespace) -> int:
     config = selection_config_from_args(args)
     window = window_from_args(args)
-    scenes = load_from_args(args)
+    from surround_aug.commands.inspect import report_failures
+    from surround_aug.io.load import LoadReport
+
+    report = LoadReport()
+    scenes = load_from_args(args, report)
     summary = summarize(scenes, window, config, args.tau, args.n_s, args.seed, args.limit)
     numbers = summary_numbers(summary, config, args.tau, args.n_s)
     for path in write_outputs(summary, numbers, Path(args.out), args.prefix):
@@ -302,4 +306,4 @@ def run(args: argparse.Namespace) -> int:
         f"{w['sampled'].get('mean', float('nan')):.4g}, top draw probability "
         f"{w['top_probability'].get('mean', float('nan')):.3f}"
     )
-    return 0
+    return report_failures(report)

@@ -70,6 +70,8 @@ _COLUMNS = (
     "scenario_id",
 )
 _SCENARIO = re.compile(r"^scenario_(.+)\.parquet$")
+#: The name of an AV2 scenario file (``scenario_<id>.parquet``).
+SCENARIO_NAME = _SCENARIO
 
 
 def _pyarrow_parquet():

@@ -166,9 +166,9 @@ def read_scene(path: str | Path) -> Scene:
         raise
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
         raise DataFormatError(file, "npz", f"not a readable numpy archive ({type(exc).__name__}: {exc})") from exc
+    if not isinstance(npz, np.lib.npyio.NpzFile):  # np.load gives an ndarray for a .npy renamed .scene.npz
+        raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
     with npz:
-        if not isinstance(npz, np.lib.npyio.NpzFile):
-            raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
         if _HEADER not in npz.files:
             raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
         try:
