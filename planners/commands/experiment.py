@@ -32,11 +32,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"{state:5s} {cell.cell_id}")
         return 0
     status = run_grid(grid, args.out, jobs=args.jobs, only=args.only, reuse=args.reuse)
-    failed = {k: v for k, v in status.items() if v.startswith("failed")}
+    failed = {k: v for k, v in status.items() if v.startswith(("failed", "busy"))}
     print(
         f"{grid.name}: {sum(v == 'done' for v in status.values())} run, "
         f"{sum(v == 'skipped' for v in status.values())} skipped, "
-        f"{sum(v == 'reused' for v in status.values())} reused, {len(failed)} failed"
+        f"{sum(v == 'reused' for v in status.values())} reused, {len(failed)} failed or busy"
     )
     for k, v in failed.items():
         print(f"  {k}: {v}")

@@ -26,8 +26,10 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -148,6 +150,42 @@ def is_done(cell_dir: Path) -> bool:
 #: Cell settings that name where the test set lies, not what it holds; the test set's identity is
 #: compared by content (:func:`test_set_fingerprint`) instead.
 LOCATION_KEYS = {"variant", "test_paths", "test_split"}
+
+
+#: A running cell's folder holds the PID of its process (the runner removes it when the process ends).
+LOCK_FILE = "running.pid"
+
+
+def live_owner(cell_dir: Path) -> int | None:
+    """PID of the live cell process that holds ``cell_dir`` (its ``running.pid``), or None (no lock, or the process
+    is gone: a stale lock from a runner that was killed)."""
+    try:
+        pid = int((Path(cell_dir) / LOCK_FILE).read_text().split()[0])
+        os.kill(pid, 0)
+    except (OSError, ValueError, IndexError):
+        return None
+    try:  # a reused PID of an unrelated process is not an owner
+        cmdline = Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return pid
+    return pid if b"planners.experiments.cell" in cmdline or b"cell.json" in cmdline else None
+
+
+def release(cell_dir: Path) -> None:
+    """Remove a cell's lock."""
+    (Path(cell_dir) / LOCK_FILE).unlink(missing_ok=True)
+
+
+def _stop_group(proc: subprocess.Popen, grace_s: float = 10.0) -> None:
+    """SIGTERM a cell's process group (the cell and its DataLoader workers), SIGKILL after ``grace_s``."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    except ProcessLookupError:
+        pass
 
 
 def test_set_fingerprint(recipe: dict[str, Any] | None, folder: Path) -> str:
@@ -282,33 +320,59 @@ def run_grid(
     running: list[tuple[Cell, subprocess.Popen, float, object]] = []
     bar = tqdm(total=len(todo), desc=f"{grid.name}: cells", unit="cell")
     pending = list(todo)
-    while pending or running:
-        while pending and len(running) < jobs:
-            cell = pending.pop(0)
-            cell_dir = out / "cells" / cell.cell_id
-            # An unfinished cell with the same settings and an end-of-epoch checkpoint resumes its fit from it
-            # (planners.experiments.cell). Any other unfinished cell starts from scratch: checkpoints and logs of
-            # other settings would otherwise sit beside this run's.
-            resumable = (cell_dir / LAST_CHECKPOINT).is_file() and has_same_settings(cell_dir, cell)
-            if not resumable:
-                shutil.rmtree(cell_dir, ignore_errors=True)
-            cell_dir.mkdir(parents=True, exist_ok=True)
-            cell_json = cell_dir / "cell.json"
-            cell_json.write_text(cell.to_json())
-            log = open(cell_dir / "log.txt", "a" if resumable else "w")  # noqa: SIM115 - closed when the process ends
-            proc = subprocess.Popen(command(cell_json, cell_dir), stdout=log, stderr=subprocess.STDOUT, env=env)
-            running.append((cell, proc, time.time(), log))
-        time.sleep(0.2)
-        for item in list(running):
-            cell, proc, _, log = item
-            rc = proc.poll()
-            if rc is None:
-                continue
+
+    def stop(signum, frame):  # SIGTERM / SIGINT: end the cells (each its own process group) and leave them unfinished
+        for cell, proc, _, log in running:
+            _stop_group(proc)
             log.close()
-            running.remove(item)
-            ok = rc == 0 and is_done(out / "cells" / cell.cell_id)
-            status[cell.cell_id] = "done" if ok else f"failed (rc {rc}; see {out / 'cells' / cell.cell_id / 'log.txt'})"
-            bar.update(1)
-            bar.set_postfix_str(f"last: {cell.cell_id} {'ok' if ok else 'FAILED'}")
+            release(out / "cells" / cell.cell_id)
+            status[cell.cell_id] = "interrupted"
+        running.clear()
+        raise KeyboardInterrupt if signum == signal.SIGINT else SystemExit(128 + signum)
+
+    main_thread = threading.current_thread() is threading.main_thread()  # signal handlers live on the main thread
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGINT)} if main_thread else {}
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                cell = pending.pop(0)
+                cell_dir = out / "cells" / cell.cell_id
+                owner = live_owner(cell_dir)
+                if owner is not None:  # another runner's cell is writing here: never delete it
+                    status[cell.cell_id] = f"busy (pid {owner} is running it)"
+                    bar.update(1)
+                    continue
+                # An unfinished cell with the same settings and an end-of-epoch checkpoint resumes its fit from it
+                # (planners.experiments.cell). Any other unfinished cell starts from scratch: checkpoints and logs
+                # of other settings would otherwise sit beside this run's.
+                resumable = (cell_dir / LAST_CHECKPOINT).is_file() and has_same_settings(cell_dir, cell)
+                if not resumable:
+                    shutil.rmtree(cell_dir, ignore_errors=True)
+                cell_dir.mkdir(parents=True, exist_ok=True)
+                cell_json = cell_dir / "cell.json"
+                cell_json.write_text(cell.to_json())
+                log = open(cell_dir / "log.txt", "a" if resumable else "w")  # noqa: SIM115 - closed when it ends
+                proc = subprocess.Popen(
+                    command(cell_json, cell_dir), stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
+                )
+                (cell_dir / LOCK_FILE).write_text(f"{proc.pid}\n")
+                running.append((cell, proc, time.time(), log))
+            time.sleep(0.2)
+            for item in list(running):
+                cell, proc, _, log = item
+                rc = proc.poll()
+                if rc is None:
+                    continue
+                log.close()
+                running.remove(item)
+                release(out / "cells" / cell.cell_id)
+                ok = rc == 0 and is_done(out / "cells" / cell.cell_id)
+                where = out / "cells" / cell.cell_id / "log.txt"
+                status[cell.cell_id] = "done" if ok else f"failed (rc {rc}; see {where})"
+                bar.update(1)
+                bar.set_postfix_str(f"last: {cell.cell_id} {'ok' if ok else 'FAILED'}")
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     bar.close()
     return status

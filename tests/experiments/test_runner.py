@@ -325,3 +325,73 @@ def test_a_finished_cell_of_a_changed_grid_runs_again(tmp_path: Path):
     stored = json.loads((tmp_path / "cells/baseline__size10__seed0/cell.json").read_text())["params"]
     assert stored["zero_init_heads"] is True
     assert set(run_grid(expand_grid(changed), tmp_path, jobs=1, command=_fake_command(set())).values()) == {"skipped"}
+
+
+_RUNNER = """
+import sys
+from planners.experiments.grid import expand_grid
+from planners.experiments.runner import run_grid
+spec = {"name": "t", "axes": {"seed": [0, 1]}, "variants": [{"name": "baseline"}]}
+sleeper = "import os, pathlib, sys, time; pathlib.Path(sys.argv[2], 'pid').write_text(str(os.getpid()));"
+sleeper += "time.sleep(120)"
+run_grid(expand_grid(spec), sys.argv[1], jobs=2, command=lambda j, d: [sys.executable, "-c", sleeper, str(j), str(d)])
+"""
+
+
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        return False
+    return Path(f"/proc/{pid}").exists() and "Z" not in Path(f"/proc/{pid}/stat").read_text().split()[2]
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_signal_to_the_runner_ends_its_cells_and_leaves_them_unfinished(tmp_path: Path, sig):
+    """The cells run in their own process groups; SIGTERM / SIGINT to the runner ends them (no orphan keeps
+    training), removes their locks and leaves them unfinished, so a rerun resumes them."""
+    import signal
+    import subprocess
+    import time
+
+    runner = subprocess.Popen([sys.executable, "-c", _RUNNER, str(tmp_path)])
+    pid_files = [tmp_path / "cells" / f"baseline__seed{s}" / "pid" for s in (0, 1)]
+    deadline = time.time() + 60
+    while not all(f.is_file() and f.read_text() for f in pid_files) and time.time() < deadline:
+        time.sleep(0.1)
+    cells = [int(f.read_text()) for f in pid_files]
+    assert all(_alive(pid) for pid in cells)
+    runner.send_signal(getattr(signal, sig))
+    assert runner.wait(timeout=30) != 0
+    deadline = time.time() + 15
+    while any(_alive(pid) for pid in cells) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(pid) for pid in cells)
+    for f in pid_files:
+        assert not is_done(f.parent) and not (f.parent / "running.pid").exists()
+
+
+def test_a_rerun_never_deletes_a_cell_that_a_live_process_is_writing(tmp_path: Path):
+    """A cell folder whose lock names a live cell process is left alone (status busy); a stale lock (the process
+    is gone) is not a reason to wait."""
+    import subprocess
+
+    from planners.experiments.runner import LOCK_FILE
+
+    spec = {"name": "t", "axes": {"size": [10], "seed": [0]}, "variants": [{"name": "baseline"}]}
+    cell_dir = tmp_path / "cells" / "baseline__size10__seed0"
+    cell_dir.mkdir(parents=True)
+    (cell_dir / "partial.ckpt").write_text("being written")
+    owner = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", str(cell_dir / "cell.json")])
+    try:
+        (cell_dir / LOCK_FILE).write_text(f"{owner.pid}\n")
+        status = run_grid(expand_grid(spec), tmp_path, command=_fake_command(set()))
+        assert status["baseline__size10__seed0"] == f"busy (pid {owner.pid} is running it)"
+        assert (cell_dir / "partial.ckpt").read_text() == "being written"
+    finally:
+        owner.kill()
+        owner.wait()
+    status = run_grid(expand_grid(spec), tmp_path, command=_fake_command(set()))  # the lock is stale now
+    assert status["baseline__size10__seed0"] == "done" and not (cell_dir / LOCK_FILE).exists()
