@@ -60,11 +60,35 @@ def _format(value: Any) -> str:
     return str(value).replace("/", "-").replace(" ", "")
 
 
+#: The keys a grid file may have at its top level.
+TOP_LEVEL_KEYS = frozenset({"name", "variants", "defaults", "axes", "baseline", "test_set"})
+#: Settings that only act on augmented training (``DrivingDataModule(augment=True)``).
+AUGMENTATION_KEYS = frozenset(
+    {"policy", "n_s", "n_e", "n_s_max", "tau", "filters", "d_min", "k_comf", "k_ttc", "comfort_mode"}
+    | {"selection_radius", "selection_weight"}
+)
+
+
+def validate_grid(grid: Grid) -> None:
+    """Route every cell's settings to its constructors (``cell.route_params``) before anything runs: a setting that
+    is no argument of the DataModule, the model or the Trainer is an error naming the grid, the cell and the key."""
+    from planners.experiments.cell import route_params
+
+    for cell in grid.cells:
+        try:
+            route_params(cell.params)
+        except ValueError as err:
+            raise ValueError(f"grid '{grid.path}': cell '{cell.cell_id}': {err}") from err
+
+
 def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
     """Cells of a grid spec (the parsed YAML). Raises ``ValueError`` naming the file and key on bad input."""
     for key in ("name", "variants"):
         if key not in spec:
             raise ValueError(f"grid '{path}': missing key '{key}'")
+    unknown = sorted(set(spec) - TOP_LEVEL_KEYS)
+    if unknown:
+        raise ValueError(f"grid '{path}': unknown key(s) {unknown}; a grid has {sorted(TOP_LEVEL_KEYS)}")
     defaults = dict(spec.get("defaults") or {})
     axes = dict(spec.get("axes") or {})
     for key, values in axes.items():
@@ -85,6 +109,13 @@ def expand_grid(spec: dict[str, Any], path: str = "<dict>") -> Grid:
             raise ValueError(
                 f"grid '{path}': variant '{variant['name']}': 'only' must map axes {sorted(axes)} to value lists, "
                 f"got {only!r}"
+            )
+    for variant in variants:
+        own = sorted(AUGMENTATION_KEYS & set(variant))
+        if own and not {**defaults, **variant}.get("augment", False):
+            raise ValueError(
+                f"grid '{path}': variant '{variant['name']}' sets augmentation settings {own} without 'augment: true' "
+                "(it would train as the baseline)"
             )
     cells = []
     keys = list(axes)
