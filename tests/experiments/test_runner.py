@@ -233,7 +233,7 @@ def test_run_grid_reuses_only_matching_cells(tmp_path: Path):
         "name": "t",
         "test_set": {"generate": {"n": 3, "seed": 5}, "curate": {"keep": 1}},
         "axes": {"size": [10], "seed": [0]},
-        "variants": [{"name": "baseline"}, {"name": "aug", "tau": 0.5}],
+        "variants": [{"name": "baseline"}, {"name": "aug", "augment": True, "tau": 0.5}],
     }
     first = tmp_path / "first"
     _fake_test_set(first, "scenarios: [a]\n")  # a finished test set, so no scenes are generated
@@ -242,7 +242,7 @@ def test_run_grid_reuses_only_matching_cells(tmp_path: Path):
     run_grid(expand_grid(spec), first, command=_fake_command(set()))
     assert json.loads((first / "cells/baseline__size10__seed0/cell.json").read_text())["params"]["test_source"]
     # A second grid names the same baseline differently and adds a new variant; its test set is copied.
-    spec2 = {**spec, "variants": [{"name": "base"}, {"name": "aug_tau01", "tau": 0.1}]}
+    spec2 = {**spec, "variants": [{"name": "base"}, {"name": "aug_tau01", "augment": True, "tau": 0.1}]}
     second = tmp_path / "second"
     status = run_grid(expand_grid(spec2), second, command=_fake_command(set()), reuse=[first])
     assert status == {"base__size10__seed0": "reused", "aug_tau01__size10__seed0": "done"}
