@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from surround_aug.datatypes.enums import AgentType
 from surround_aug.errors import SceneValidationError
 
 #: Headings beyond this magnitude (rad) cannot be radians wrapped once: most likely degrees.
@@ -87,9 +88,21 @@ class AgentTracks:
                 fail(name, f"shape mismatch: expected {shape} from position (A={a}, T={t}), got {got}")
         if self.valid.dtype != bool:
             fail("valid", f"expected bool, got {self.valid.dtype}")
+        if not np.issubdtype(self.agent_type.dtype, np.integer):  # a float type read as 0 vehicles before
+            fail("agent_type", f"expected integer AgentType codes, got dtype {self.agent_type.dtype}")
+        known = np.isin(self.agent_type, [int(k) for k in AgentType])
+        if not known.all():
+            agent = int(np.flatnonzero(~known)[0])
+            fail(
+                "agent_type",
+                f"code {int(self.agent_type[agent])} (agent {agent}, track '{self.track_id[agent]}') is not an "
+                f"AgentType {[f'{k.name}={int(k)}' for k in AgentType]}",
+            )
         v = self.valid
         for name in ("position", "heading", "velocity", "size"):
             arr = getattr(self, name)
+            if not np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.complexfloating):
+                fail(name, f"expected real numbers, got dtype {arr.dtype}")
             bad = ~np.isfinite(arr[v])
             if bad.any():
                 agent, step = np.argwhere(v)[np.argwhere(bad.reshape(bad.shape[0], -1).any(-1))[0, 0]]

@@ -173,6 +173,27 @@ def test_scene_cache_nan_where_valid_names_cache_file_scene_and_field(tmp_path):
     )
 
 
+@pytest.mark.parametrize(
+    "field, value, words",
+    [
+        ("agent_type", lambda a: np.full_like(a, 42), "code 42 (agent 0, track 'ego') is not an AgentType"),
+        ("agent_type", lambda a: a.astype(np.float64), "expected integer AgentType codes, got dtype float64"),
+        ("position", lambda a: a.astype(str), "expected real numbers, got dtype <U"),
+    ],
+)
+def test_scene_cache_values_of_the_wrong_kind_name_file_scene_and_field(tmp_path, field, value, words):
+    """An agent type outside the enum (42), a float agent type (it loaded as 0 vehicles) and strings where numbers
+    belong (a numpy ufunc message under '__header__' before) are each refused naming the field."""
+    path = write_scene(rich_scene("s3"), tmp_path / "s3.scene.npz")
+    with np.load(path) as npz:
+        key = next(k for k in npz.files if k.endswith(field) and "track" in k)
+        array = npz[key].copy()
+    _rewrite_npz(path, path, **{key: value(array)})
+    with pytest.raises(SceneValidationError) as err:
+        read_scene(path)
+    assert f"file '{path}', scene 's3', field 'tracks.{field}': " in str(err.value) and words in str(err.value)
+
+
 def test_scene_cache_degrees_heading_is_rejected(tmp_path):
     path = write_scene(rich_scene("s2"), tmp_path / "s2.scene.npz")
     with np.load(path) as npz:
