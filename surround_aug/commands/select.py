@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
@@ -71,6 +72,39 @@ def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_selection_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object per sample")
+
+
+def check_selection_args(args: argparse.Namespace, command: str) -> SelectionConfig:
+    """The selection config of ``args``, or a one-line usage error (exit 2) before any data is read: a radius,
+    window, stride, threshold, N_s, temperature or filter name that cannot be."""
+    checks = (
+        (args.radius > 0, f"--radius must be > 0 m, got {args.radius:g}"),
+        (args.history >= 1, f"--history must be >= 1 step (the current one included), got {args.history}"),
+        (args.future >= 1, f"--future must be >= 1 step, got {args.future}"),
+        (args.stride >= 1, f"--stride must be >= 1 step, got {args.stride}"),
+        (args.d_min >= 0, f"--d-min must be >= 0 m, got {args.d_min:g}"),
+        (args.k_comf >= 0 and args.k_ttc >= 0, f"--k-comf and --k-ttc must be >= 0, got {args.k_comf}, {args.k_ttc}"),
+        (args.n_s >= 1, f"--n-s must be >= 1 vehicle, got {args.n_s}"),
+        (args.limit is None or args.limit >= 1, f"--limit must be >= 1 sample, got {args.limit}"),
+        # as the API's policies: a temperature of 0 is refused everywhere (inf is uniform)
+        (args.tau > 0 or math.isinf(args.tau), f"--tau must be > 0 or inf, got {args.tau:g}"),
+    )
+    for ok, message in checks:
+        if not ok:
+            usage_error(command, message)
+    try:
+        return selection_config_from_args(args)
+    except ValueError as err:  # an unknown filter name: the valid ones are listed
+        usage_error(command, f"--filters: {err}")
+        raise
+
+
+def usage_error(command: str, message: str) -> None:
+    """Print ``surround-aug COMMAND: error: MESSAGE`` to stderr and exit with status 2 (argparse's)."""
+    import sys
+
+    print(f"surround-aug {command}: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
 
 
 def selection_config_from_args(args: argparse.Namespace) -> SelectionConfig:
@@ -184,10 +218,8 @@ def format_record(rec: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    config = selection_config_from_args(args)
+    config = check_selection_args(args, "select")
     window = window_from_args(args)
-    if not (args.tau >= 0 or math.isinf(args.tau)):
-        raise SystemExit(f"--tau must be >= 0 or inf, got {args.tau}")
     from surround_aug.commands.inspect import report_failures
     from surround_aug.io.load import LoadReport
 
@@ -200,4 +232,11 @@ def run(args: argparse.Namespace) -> int:
         scenes.add(index)
     if not args.json:
         print(f"{count} sample(s) from {len(scenes)} scene(s); selection config {config.fingerprint()}")
+    if count == 0 and report.lengths:
+        short = sum(n < window.num_steps for n in report.lengths)
+        print(
+            f"no sample: {short} of {len(report.lengths)} scene(s) are shorter than the window's {window.num_steps} "
+            f"steps ({window.history_steps} + {window.future_steps}); the longest has {max(report.lengths)}",
+            file=sys.stderr,
+        )
     return report_failures(report)

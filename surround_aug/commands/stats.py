@@ -21,10 +21,10 @@ import numpy as np
 
 from surround_aug.commands.select import (
     add_selection_arguments,
+    check_selection_args,
     iter_samples,
     load_from_args,
     select_sample,
-    selection_config_from_args,
     window_from_args,
 )
 from surround_aug.datatypes import SampleWindow, Scene
@@ -284,7 +284,7 @@ def write_outputs(summary: SelectionSummary, numbers: dict, out: Path, prefix: s
 
 
 def run(args: argparse.Namespace) -> int:
-    config = selection_config_from_args(args)
+    config = check_selection_args(args, "stats")
     window = window_from_args(args)
     from surround_aug.commands.inspect import report_failures
     from surround_aug.io.load import LoadReport

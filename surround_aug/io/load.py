@@ -212,12 +212,14 @@ ON_ERROR = ("fail", "skip")
 
 @dataclass
 class LoadReport:
-    """What :func:`load_scenes` read: files that gave scenes, and every file that failed (``(path, why)``) or was
-    of no known format. ``summary()`` lists each failed file; ``ok`` is False if any file failed."""
+    """What :func:`load_scenes` read: files that gave scenes (and each scene's steps), and every file that failed
+    (``(path, why)``) or was of no known format. ``summary()`` lists each failed file; ``ok`` is False if any file
+    failed."""
 
     read: int = 0
     failed: list[tuple[Path, str]] = field(default_factory=list)
     unknown: list[Path] = field(default_factory=list)
+    lengths: list[int] = field(default_factory=list)  # steps of each scene read
 
     @property
     def ok(self) -> bool:
@@ -257,4 +259,5 @@ def load_scenes(
             report.failed.append((path, str(exc).removeprefix(f"file '{path}', ")))
             continue
         report.read += 1
+        report.lengths += [scene.num_steps for scene in scenes]
         yield from scenes

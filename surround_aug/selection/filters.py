@@ -74,8 +74,8 @@ class FilterConfig:
 
     @classmethod
     def parse(cls, spec: str, **thresholds) -> FilterConfig:
-        """``FilterConfig.parse("disp,ttc", d_min=3.0)``; ``""`` or ``"none"`` enables none."""
-        names = [s.strip() for s in spec.split(",") if s.strip() and s.strip() != "none"]
+        """``FilterConfig.parse("disp,ttc", d_min=3.0)`` (names case-insensitive); ``""`` or ``"none"`` enables none."""
+        names = [s.strip().lower() for s in spec.split(",") if s.strip() and s.strip().lower() != "none"]
         return cls(enabled=frozenset(names), **thresholds)
 
     def passes(self, displacement: np.ndarray, comfort: np.ndarray, ttc: np.ndarray) -> np.ndarray:

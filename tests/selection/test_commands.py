@@ -92,3 +92,43 @@ def test_stats_reports_the_configured_weight(scene_dir, tmp_path):
     assert numbers("--filters", "disp,ttc", "--weight", "interaction")["selection_weight"]["top_probability"][
         "mean"
     ] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("command", ["select", "stats"])
+@pytest.mark.parametrize(
+    "bad, words",
+    [
+        (["--radius", "-5"], "--radius must be > 0 m, got -5"),
+        (["--history", "0"], "--history must be >= 1 step"),
+        (["--stride", "0"], "--stride must be >= 1 step, got 0"),
+        (["--d-min", "-1"], "--d-min must be >= 0 m, got -1"),
+        (["--n-s", "-3"], "--n-s must be >= 1 vehicle, got -3"),
+        (["--tau", "0"], "--tau must be > 0 or inf, got 0"),
+        (["--filters", "disp,speed"], "--filters: unknown filter(s) ['speed']; choose from ['comf', 'disp', 'ttc']"),
+    ],
+)
+def test_user_errors_are_one_line_exit_2_before_any_data_is_read(tmp_path, capsys, command, bad, words):
+    """The folder does not even exist: the settings are refused first."""
+    extra = ["--out", str(tmp_path / "o")] if command == "stats" else []
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, str(tmp_path / "nowhere"), *extra, *bad])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"surround-aug {command}: error: {words}" or err.startswith(f"surround-aug {command}: error: {words}")
+    assert "\n" not in err and "Traceback" not in err
+
+
+def test_filter_names_are_case_insensitive_and_tau_zero_is_refused_in_the_api_too(scene_dir, capsys):
+    from surround_aug.policies import PerScene
+    from surround_aug.selection import FilterConfig
+
+    assert FilterConfig.parse("Disp, TTC").enabled == {"disp", "ttc"}
+    assert main(["select", str(scene_dir), *WINDOW_ARGS, "--limit", "1", "--filters", "DISP"]) == 0
+    with pytest.raises(ValueError, match="tau must be > 0"):
+        PerScene(1, 0.0)
+
+
+def test_a_window_longer_than_every_scene_says_how_long_they_are(scene_dir, capsys):
+    assert main(["select", str(scene_dir), "--history", "21", "--future", "400"]) == 0
+    err = capsys.readouterr().err
+    assert "no sample: 2 of 2 scene(s) are shorter than the window's 421 steps (21 + 400); the longest has" in err
