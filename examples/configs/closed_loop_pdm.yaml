@@ -4,7 +4,7 @@
 # surround-aug test --config examples/configs/closed_loop_pdm.yaml --planner log_replay --render 4
 # Hard split instead: curate-hard ... --out split.yaml, then --data.test_split split.yaml --data.test_source
 # commonroad --data.test_paths '[../shared/data/commonroad_ngsim]'
-# The shipped Test14-hard-like split (78.92 CLS-NR, docs/procedural.md):
+# The shipped Test14-hard-like split (70.98 CLS-NR, docs/procedural.md):
 #   --data.test_source split --data.test_split examples/splits/procedural_hard.yaml
 seed_everything: 0
 trainer:

@@ -1,68 +1,71 @@
 scenarios:
-- scene_id: procedural-tjunction-s300000-i1934
+- scene_id: procedural-intersection-s300000-i1124
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i924
+- scene_id: procedural-intersection-s300000-i13
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2563
+- scene_id: procedural-intersection-s300000-i2092
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i1801
+- scene_id: procedural-intersection-s300000-i2626
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i1459
+- scene_id: procedural-intersection-s300000-i34
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-intersection-s300000-i46
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-intersection-s300000-i2685
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i1100
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i1263
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i1466
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i26
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-intersection-s300000-i1165
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-intersection-s300000-i1838
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i2053
   start_step: 20
   type: starting_left_turn
 - scene_id: procedural-tjunction-s300000-i775
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2581
+- scene_id: procedural-intersection-s300000-i62
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2108
+- scene_id: procedural-intersection-s300000-i2299
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i725
+- scene_id: procedural-intersection-s300000-i2779
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i111
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i1116
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i1343
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2272
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i555
+- scene_id: procedural-intersection-s300000-i674
   start_step: 20
   type: starting_left_turn
 - scene_id: procedural-intersection-s300000-i693
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i720
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i993
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i1436
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i1687
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i257
-  start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i1729
+- scene_id: procedural-intersection-s300000-i1175
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1856
+- scene_id: procedural-intersection-s300000-i169
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-intersection-s300000-i1810
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-intersection-s300000-i2071
@@ -71,340 +74,343 @@ scenarios:
 - scene_id: procedural-intersection-s300000-i2078
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i2146
+- scene_id: procedural-intersection-s300000-i781
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2166
+- scene_id: procedural-tjunction-s300000-i1730
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-tjunction-s300000-i2256
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-tjunction-s300000-i2402
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-tjunction-s300000-i2507
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i739
+- scene_id: procedural-tjunction-s300000-i454
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i26
+- scene_id: procedural-intersection-s300000-i2888
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-intersection-s300000-i2741
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-intersection-s300000-i424
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i441
+- scene_id: procedural-intersection-s300000-i50
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2180
+- scene_id: procedural-intersection-s300000-i707
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i371
+- scene_id: procedural-intersection-s300000-i774
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i605
+- scene_id: procedural-intersection-s300000-i798
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i755
+- scene_id: procedural-intersection-s300000-i2241
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-tjunction-s300000-i977
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2300
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i975
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i1953
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i962
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1155
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1957
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2100
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2614
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2968
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i315
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i425
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i438
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i669
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i961
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1984
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2204
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2476
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2326
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1664
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2976
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i678
-  start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1538
+- scene_id: procedural-intersection-s300000-i108
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
 - scene_id: procedural-intersection-s300000-i1142
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1293
+- scene_id: procedural-intersection-s300000-i1155
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-straight-s300000-i2478
+- scene_id: procedural-intersection-s300000-i119
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i1604
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i1972
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2081
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2407
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2807
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2968
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i302
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i315
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i439
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i669
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2562
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i608
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2107
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2295
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2976
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i2989
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-straight-s300000-i1963
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-straight-s300000-i1338
   start_step: 20
   type: stopping_with_lead
+- scene_id: procedural-straight-s300000-i1071
+  start_step: 20
+  type: stopping_with_lead
+- scene_id: procedural-intersection-s300000-i1514
+  start_step: 20
+  type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i1021
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1045
+- scene_id: procedural-intersection-s300000-i1040
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1186
+- scene_id: procedural-intersection-s300000-i1151
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1201
+- scene_id: procedural-intersection-s300000-i1160
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i1265
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1273
+- scene_id: procedural-intersection-s300000-i1298
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1305
-  start_step: 20
-  type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1311
-  start_step: 20
-  type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1357
+- scene_id: procedural-intersection-s300000-i1318
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i1407
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i143
+- scene_id: procedural-intersection-s300000-i144
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i151
+- scene_id: procedural-intersection-s300000-i1516
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1529
-  start_step: 20
-  type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1541
-  start_step: 20
-  type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1579
+- scene_id: procedural-intersection-s300000-i1573
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i16
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1694
+- scene_id: procedural-intersection-s300000-i1607
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1723
+- scene_id: procedural-intersection-s300000-i1613
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-straight-s300000-i2460
+- scene_id: procedural-intersection-s300000-i1732
+  start_step: 20
+  type: stopping_with_lead
+- scene_id: procedural-intersection-s300000-i1834
+  start_step: 20
+  type: stopping_with_lead
+- scene_id: procedural-intersection-s300000-i1194
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1378
+- scene_id: procedural-straight-s300000-i167
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1415
+- scene_id: procedural-straight-s300000-i2464
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1003
+- scene_id: procedural-straight-s300000-i2114
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2619
+- scene_id: procedural-straight-s300000-i2206
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1287
+- scene_id: procedural-straight-s300000-i2305
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-intersection-s300000-i334
+- scene_id: procedural-straight-s300000-i1902
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2831
+- scene_id: procedural-straight-s300000-i506
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1728
+- scene_id: procedural-straight-s300000-i2733
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i272
+- scene_id: procedural-straight-s300000-i2540
+  start_step: 20
+  type: following_lane_with_lead
+- scene_id: procedural-straight-s300000-i651
   start_step: 20
   type: following_lane_with_lead
 - scene_id: procedural-straight-s300000-i10
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2372
+- scene_id: procedural-straight-s300000-i1490
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i829
+- scene_id: procedural-straight-s300000-i2010
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2168
+- scene_id: procedural-straight-s300000-i647
   start_step: 20
   type: following_lane_with_lead
 - scene_id: procedural-straight-s300000-i641
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1991
+- scene_id: procedural-straight-s300000-i2786
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i464
+- scene_id: procedural-straight-s300000-i2065
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1922
-  start_step: 20
-  type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1968
+- scene_id: procedural-straight-s300000-i1592
   start_step: 20
   type: following_lane_with_lead
 - scene_id: procedural-straight-s300000-i1791
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1543
+- scene_id: procedural-straight-s300000-i1084
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i917
+- scene_id: procedural-straight-s300000-i1971
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i385
+- scene_id: procedural-straight-s300000-i996
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2675
+- scene_id: procedural-straight-s300000-i1247
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2511
+- scene_id: procedural-straight-s300000-i494
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1564
+- scene_id: procedural-straight-s300000-i2991
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2448
+- scene_id: procedural-straight-s300000-i1876
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1893
+- scene_id: procedural-straight-s300000-i809
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i133
+- scene_id: procedural-straight-s300000-i957
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1776
+- scene_id: procedural-straight-s300000-i254
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2952
+- scene_id: procedural-straight-s300000-i636
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i916
+- scene_id: procedural-straight-s300000-i2188
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1424
+- scene_id: procedural-straight-s300000-i2405
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i407
+- scene_id: procedural-straight-s300000-i587
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2664
+- scene_id: procedural-straight-s300000-i559
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2383
+- scene_id: procedural-straight-s300000-i1270
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i291
+- scene_id: procedural-straight-s300000-i2307
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i252
+- scene_id: procedural-straight-s300000-i359
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1101
+- scene_id: procedural-straight-s300000-i333
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2715
+- scene_id: procedural-straight-s300000-i1266
   start_step: 20
   type: changing_lane
-- scene_id: procedural-curve-s300000-i1628
+- scene_id: procedural-curve-s300000-i1830
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2323
+- scene_id: procedural-curve-s300000-i2274
   start_step: 20
   type: high_lateral_acceleration
 - scene_id: procedural-curve-s300000-i2600
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i403
+- scene_id: procedural-curve-s300000-i2760
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i418
+- scene_id: procedural-curve-s300000-i971
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i551
+- scene_id: procedural-curve-s300000-i1785
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i571
+- scene_id: procedural-curve-s300000-i1548
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1890
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i778
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2288
+- scene_id: procedural-curve-s300000-i1912
   start_step: 20
   type: high_lateral_acceleration
 - scene_id: procedural-curve-s300000-i1288
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i287
+- scene_id: procedural-curve-s300000-i2751
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i174
+- scene_id: procedural-curve-s300000-i2422
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i863
+- scene_id: procedural-curve-s300000-i1803
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i1662
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i1552
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2512
   start_step: 20
   type: high_lateral_acceleration
 - scene_id: procedural-curve-s300000-i1812
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i77
+- scene_id: procedural-curve-s300000-i2182
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2645
   start_step: 20
   type: high_lateral_acceleration
 - scene_id: procedural-curve-s300000-i1747
@@ -413,193 +419,190 @@ scenarios:
 - scene_id: procedural-curve-s300000-i2501
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1540
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i370
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2859
+- scene_id: procedural-curve-s300000-i2688
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2159
+- scene_id: procedural-straight-s300000-i1921
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i691
+- scene_id: procedural-straight-s300000-i535
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2751
+- scene_id: procedural-curve-s300000-i2737
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2118
+- scene_id: procedural-curve-s300000-i1868
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i1886
+- scene_id: procedural-curve-s300000-i2522
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2324
+- scene_id: procedural-curve-s300000-i665
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i190
+- scene_id: procedural-curve-s300000-i561
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i127
+- scene_id: procedural-curve-s300000-i949
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2440
+- scene_id: procedural-curve-s300000-i1290
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i1761
+- scene_id: procedural-curve-s300000-i2079
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2839
+- scene_id: procedural-straight-s300000-i2169
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2456
+- scene_id: procedural-curve-s300000-i1792
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i684
+- scene_id: procedural-straight-s300000-i2013
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i131
+- scene_id: procedural-straight-s300000-i433
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1439
+- scene_id: procedural-straight-s300000-i2697
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1712
+- scene_id: procedural-curve-s300000-i188
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i2756
+- scene_id: procedural-curve-s300000-i352
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1398
+- scene_id: procedural-curve-s300000-i2879
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1182
+- scene_id: procedural-curve-s300000-i2110
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1919
+- scene_id: procedural-intersection-s300000-i477
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1148
+- scene_id: procedural-intersection-s300000-i11
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1318
+- scene_id: procedural-intersection-s300000-i1362
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1679
+- scene_id: procedural-intersection-s300000-i1804
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1797
-  start_step: 20
-  type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1806
+- scene_id: procedural-intersection-s300000-i1846
   start_step: 20
   type: low_magnitude_speed
 - scene_id: procedural-intersection-s300000-i187
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1911
-  start_step: 20
-  type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1916
-  start_step: 20
-  type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i203
+- scene_id: procedural-intersection-s300000-i2005
   start_step: 20
   type: low_magnitude_speed
 - scene_id: procedural-intersection-s300000-i2034
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2052
+- scene_id: procedural-intersection-s300000-i2190
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2244
+- scene_id: procedural-intersection-s300000-i2216
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2318
+- scene_id: procedural-intersection-s300000-i2234
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2374
+- scene_id: procedural-intersection-s300000-i2348
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i246
+- scene_id: procedural-intersection-s300000-i2601
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2533
+- scene_id: procedural-intersection-s300000-i2603
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2755
+- scene_id: procedural-intersection-s300000-i436
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2844
+- scene_id: procedural-intersection-s300000-i445
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i290
+- scene_id: procedural-intersection-s300000-i470
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1644
+- scene_id: procedural-intersection-s300000-i604
+  start_step: 20
+  type: low_magnitude_speed
+- scene_id: procedural-intersection-s300000-i69
+  start_step: 20
+  type: low_magnitude_speed
+- scene_id: procedural-intersection-s300000-i712
+  start_step: 20
+  type: low_magnitude_speed
+- scene_id: procedural-intersection-s300000-i2355
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1352
+- scene_id: procedural-intersection-s300000-i711
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i104
+- scene_id: procedural-intersection-s300000-i103
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2470
+- scene_id: procedural-intersection-s300000-i1292
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-tjunction-s300000-i1
+- scene_id: procedural-intersection-s300000-i1992
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-tjunction-s300000-i2303
+- scene_id: procedural-tjunction-s300000-i1567
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1072
+- scene_id: procedural-intersection-s300000-i1034
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1253
+- scene_id: procedural-intersection-s300000-i1232
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1269
+- scene_id: procedural-intersection-s300000-i1276
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1294
-  start_step: 20
-  type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1460
+- scene_id: procedural-intersection-s300000-i1403
   start_step: 20
   type: waiting_for_pedestrian_to_cross
 - scene_id: procedural-intersection-s300000-i1468
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1493
+- scene_id: procedural-intersection-s300000-i1492
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-intersection-s300000-i1504
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-intersection-s300000-i1574
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-intersection-s300000-i1587
   start_step: 20
   type: waiting_for_pedestrian_to_cross
 - scene_id: procedural-intersection-s300000-i1598
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1709
+- scene_id: procedural-intersection-s300000-i164
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1832
+- scene_id: procedural-intersection-s300000-i1656
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1887
+- scene_id: procedural-intersection-s300000-i1782
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1945
+- scene_id: procedural-intersection-s300000-i1787
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1955
+- scene_id: procedural-intersection-s300000-i0
   start_step: 20
-  type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2051
-  start_step: 20
-  type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1015
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1060
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i1107
@@ -608,7 +611,16 @@ scenarios:
 - scene_id: procedural-intersection-s300000-i1131
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1193
+- scene_id: procedural-intersection-s300000-i1132
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1136
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1158
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1277
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i129
@@ -617,31 +629,19 @@ scenarios:
 - scene_id: procedural-intersection-s300000-i135
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i138
-  start_step: 20
-  type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i1473
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1475
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1478
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i1528
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1557
+- scene_id: procedural-intersection-s300000-i158
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1573
+- scene_id: procedural-intersection-s300000-i1627
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1696
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1735
+- scene_id: procedural-intersection-s300000-i166
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i1779
@@ -656,13 +656,10 @@ scenarios:
 - scene_id: procedural-intersection-s300000-i1859
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1866
+- scene_id: procedural-intersection-s300000-i1892
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-straight-s300000-i67
-  start_step: 20
-  type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i167
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i1283
@@ -671,112 +668,115 @@ scenarios:
 - scene_id: procedural-straight-s300000-i638
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i29
+- scene_id: procedural-straight-s300000-i2268
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i794
+- scene_id: procedural-straight-s300000-i1287
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i170
+- scene_id: procedural-straight-s300000-i1114
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i606
+- scene_id: procedural-straight-s300000-i1693
+  start_step: 20
+  type: near_multiple_vehicles
+- scene_id: procedural-straight-s300000-i88
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i2259
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2870
+- scene_id: procedural-straight-s300000-i1762
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i590
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i945
-  start_step: 20
-  type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2119
+- scene_id: procedural-straight-s300000-i1728
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i1026
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i652
-  start_step: 20
-  type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2459
+- scene_id: procedural-straight-s300000-i780
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i2080
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i230
+- scene_id: procedural-straight-s300000-i1018
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2182
+- scene_id: procedural-straight-s300000-i329
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2884
+- scene_id: procedural-straight-s300000-i2852
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i548
+- scene_id: procedural-straight-s300000-i752
+  start_step: 20
+  type: near_multiple_vehicles
+- scene_id: procedural-straight-s300000-i1560
+  start_step: 20
+  type: near_multiple_vehicles
+- scene_id: procedural-straight-s300000-i2880
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2206
-  start_step: 20
-  type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1902
-  start_step: 20
-  type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2305
+- scene_id: procedural-straight-s300000-i2316
   start_step: 20
   type: behind_long_vehicle
 - scene_id: procedural-straight-s300000-i2336
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i422
+- scene_id: procedural-straight-s300000-i1335
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2908
+- scene_id: procedural-straight-s300000-i1344
+  start_step: 20
+  type: behind_long_vehicle
+- scene_id: procedural-straight-s300000-i369
   start_step: 20
   type: behind_long_vehicle
 - scene_id: procedural-straight-s300000-i1993
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i855
-  start_step: 20
-  type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2162
+- scene_id: procedural-straight-s300000-i2054
   start_step: 20
   type: behind_long_vehicle
 - scene_id: procedural-straight-s300000-i2067
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1202
+- scene_id: procedural-straight-s300000-i2567
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i388
+- scene_id: procedural-straight-s300000-i2637
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1286
+- scene_id: procedural-straight-s300000-i1982
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2183
+- scene_id: procedural-straight-s300000-i215
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i894
+- scene_id: procedural-straight-s300000-i1268
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1451
+- scene_id: procedural-straight-s300000-i677
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i611
+- scene_id: procedural-straight-s300000-i2818
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1655
+- scene_id: procedural-straight-s300000-i2377
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i913
+- scene_id: procedural-straight-s300000-i575
+  start_step: 20
+  type: behind_long_vehicle
+- scene_id: procedural-straight-s300000-i66
+  start_step: 20
+  type: behind_long_vehicle
+- scene_id: procedural-straight-s300000-i822
   start_step: 20
   type: behind_long_vehicle
 meta:
@@ -788,12 +788,14 @@ meta:
   seed: 0
   min_log_replay: 0.5
   rejected_by_log_replay:
+    low_magnitude_speed: 1
     starting_right_turn: 2
-    waiting_for_pedestrian_to_cross: 4
-  scored: 743
-  mean_score_kept: 0.7868302911002681
-  pdm_closed_cls_nr: 78.68302911002681
-  log_replay_cls_nr: 95.86710085855574
+    starting_straight_traffic_light_intersection_traversal: 2
+    waiting_for_pedestrian_to_cross: 1
+  scored: 747
+  mean_score_kept: 0.7097820125764459
+  pdm_closed_cls_nr: 70.97820125764459
+  log_replay_cls_nr: 95.35101065366058
   scenarios: 260
   types:
     behind_long_vehicle: 20
@@ -816,20 +818,22 @@ meta:
     procedural_seeds:
       300000: 3000
     situations:
-      behind_long_vehicle: 201
-      changing_lane: 237
-      cut_in: 212
-      following_lane_with_lead: 226
-      high_lateral_acceleration: 212
-      high_magnitude_speed: 211
-      low_magnitude_speed: 180
-      near_multiple_vehicles: 214
-      starting_left_turn: 204
-      starting_right_turn: 204
-      starting_straight_traffic_light_intersection_traversal: 235
-      stationary_in_traffic: 237
-      stopping_with_lead: 222
-      waiting_for_pedestrian_to_cross: 205
+      behind_long_vehicle: 180
+      blocked_lane: 181
+      changing_lane: 203
+      cut_in: 202
+      following_lane_with_lead: 186
+      high_lateral_acceleration: 182
+      high_magnitude_speed: 179
+      low_magnitude_speed: 173
+      near_multiple_vehicles: 178
+      starting_left_turn: 176
+      starting_right_turn: 185
+      starting_straight_traffic_light_intersection_traversal: 211
+      stationary_in_traffic: 213
+      stopping_with_lead: 196
+      unprotected_left_turn: 182
+      waiting_for_pedestrian_to_cross: 173
     shoulder_width_m:
       1.0: 3000
   generator:
@@ -874,6 +878,7 @@ meta:
       situations:
       - starting_left_turn
       - starting_right_turn
+      - unprotected_left_turn
       - starting_straight_traffic_light_intersection_traversal
       - following_lane_with_lead
       - behind_long_vehicle
@@ -886,5 +891,9 @@ meta:
       - changing_lane
       - cut_in
       - high_magnitude_speed
+      - blocked_lane
       situation_weights: []
       shoulder_width: 1.0
+      driver_types: []
+      driver_type_weights: []
+      permissive_left: 0.0

@@ -1,782 +1,782 @@
 scenarios:
-- scene_id: procedural-tjunction-s300000-i1934
+- scene_id: procedural-intersection-s300000-i46
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2563
+- scene_id: procedural-intersection-s300000-i2685
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i335
+- scene_id: procedural-intersection-s300000-i1165
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2581
+- scene_id: procedural-intersection-s300000-i1838
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2108
+- scene_id: procedural-tjunction-s300000-i775
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i693
+- scene_id: procedural-tjunction-s300000-i2419
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i993
+- scene_id: procedural-tjunction-s300000-i257
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i408
+- scene_id: procedural-tjunction-s300000-i360
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-intersection-s300000-i2413
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i2644
+  start_step: 20
+  type: starting_left_turn
+- scene_id: procedural-tjunction-s300000-i434
   start_step: 20
   type: starting_left_turn
 - scene_id: procedural-intersection-s300000-i1029
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2343
+- scene_id: procedural-intersection-s300000-i1381
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i2576
+- scene_id: procedural-intersection-s300000-i24
   start_step: 20
   type: starting_left_turn
 - scene_id: procedural-intersection-s300000-i2982
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i317
+- scene_id: procedural-intersection-s300000-i540
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-intersection-s300000-i623
+- scene_id: procedural-tjunction-s300000-i1339
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i1156
+- scene_id: procedural-tjunction-s300000-i1691
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i1566
+- scene_id: procedural-tjunction-s300000-i686
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2102
+- scene_id: procedural-tjunction-s300000-i956
   start_step: 20
   type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2125
+- scene_id: procedural-intersection-s300000-i169
   start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2431
+  type: starting_right_turn
+- scene_id: procedural-intersection-s300000-i1810
   start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i2712
+  type: starting_right_turn
+- scene_id: procedural-tjunction-s300000-i2256
   start_step: 20
-  type: starting_left_turn
-- scene_id: procedural-tjunction-s300000-i739
+  type: starting_right_turn
+- scene_id: procedural-tjunction-s300000-i2402
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-tjunction-s300000-i2507
+  start_step: 20
+  type: starting_right_turn
+- scene_id: procedural-intersection-s300000-i2741
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-intersection-s300000-i424
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i605
+- scene_id: procedural-intersection-s300000-i707
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i755
+- scene_id: procedural-intersection-s300000-i1024
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2300
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1577
+- scene_id: procedural-intersection-s300000-i1030
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-intersection-s300000-i1586
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i2790
+- scene_id: procedural-intersection-s300000-i2544
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i2967
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i948
+- scene_id: procedural-intersection-s300000-i2820
   start_step: 20
   type: starting_right_turn
 - scene_id: procedural-tjunction-s300000-i1567
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i1775
+- scene_id: procedural-tjunction-s300000-i2223
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2166
+- scene_id: procedural-tjunction-s300000-i2769
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-tjunction-s300000-i2337
+- scene_id: procedural-tjunction-s300000-i70
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1346
+- scene_id: procedural-intersection-s300000-i1260
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1095
+- scene_id: procedural-intersection-s300000-i152
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1246
+- scene_id: procedural-intersection-s300000-i2530
   start_step: 20
   type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1555
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i2069
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i2208
-  start_step: 20
-  type: starting_right_turn
-- scene_id: procedural-intersection-s300000-i1984
+- scene_id: procedural-intersection-s300000-i1604
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2204
+- scene_id: procedural-intersection-s300000-i2968
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2476
+- scene_id: procedural-intersection-s300000-i315
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2326
+- scene_id: procedural-intersection-s300000-i2562
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i678
+- scene_id: procedural-intersection-s300000-i2295
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1293
+- scene_id: procedural-intersection-s300000-i2989
+  start_step: 20
+  type: starting_straight_traffic_light_intersection_traversal
+- scene_id: procedural-intersection-s300000-i698
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
 - scene_id: procedural-intersection-s300000-i836
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1745
+- scene_id: procedural-intersection-s300000-i283
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1115
+- scene_id: procedural-intersection-s300000-i162
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i833
+- scene_id: procedural-intersection-s300000-i304
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1183
+- scene_id: procedural-intersection-s300000-i858
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i1391
+- scene_id: procedural-intersection-s300000-i115
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2077
+- scene_id: procedural-intersection-s300000-i1428
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2238
+- scene_id: procedural-intersection-s300000-i1492
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2287
+- scene_id: procedural-intersection-s300000-i1603
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i2632
+- scene_id: procedural-intersection-s300000-i1914
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i449
+- scene_id: procedural-intersection-s300000-i2106
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i522
+- scene_id: procedural-intersection-s300000-i2583
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i712
+- scene_id: procedural-intersection-s300000-i2613
   start_step: 20
   type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-intersection-s300000-i91
+- scene_id: procedural-straight-s300000-i1963
   start_step: 20
-  type: starting_straight_traffic_light_intersection_traversal
-- scene_id: procedural-straight-s300000-i2478
+  type: stopping_with_lead
+- scene_id: procedural-straight-s300000-i1071
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i1021
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1045
+- scene_id: procedural-intersection-s300000-i1040
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1186
+- scene_id: procedural-intersection-s300000-i1298
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1265
+- scene_id: procedural-intersection-s300000-i144
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1357
+- scene_id: procedural-intersection-s300000-i1607
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1725
+- scene_id: procedural-intersection-s300000-i1986
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1806
+- scene_id: procedural-intersection-s300000-i1998
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1847
+- scene_id: procedural-intersection-s300000-i2151
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i1974
+- scene_id: procedural-intersection-s300000-i2354
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i2216
+- scene_id: procedural-intersection-s300000-i2363
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i2429
+- scene_id: procedural-intersection-s300000-i2724
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i2960
+- scene_id: procedural-intersection-s300000-i280
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i398
+- scene_id: procedural-intersection-s300000-i2947
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i488
+- scene_id: procedural-intersection-s300000-i426
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i622
+- scene_id: procedural-intersection-s300000-i482
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i69
+- scene_id: procedural-intersection-s300000-i499
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-intersection-s300000-i741
+- scene_id: procedural-intersection-s300000-i882
   start_step: 20
   type: stopping_with_lead
 - scene_id: procedural-intersection-s300000-i974
   start_step: 20
   type: stopping_with_lead
-- scene_id: procedural-straight-s300000-i1207
-  start_step: 20
-  type: stopping_with_lead
-- scene_id: procedural-straight-s300000-i1378
+- scene_id: procedural-straight-s300000-i167
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-intersection-s300000-i334
+- scene_id: procedural-straight-s300000-i2114
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2831
+- scene_id: procedural-straight-s300000-i1338
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2372
+- scene_id: procedural-straight-s300000-i651
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1991
+- scene_id: procedural-straight-s300000-i2786
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i464
+- scene_id: procedural-straight-s300000-i2350
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1922
+- scene_id: procedural-straight-s300000-i842
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2153
+- scene_id: procedural-straight-s300000-i875
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2315
+- scene_id: procedural-straight-s300000-i1076
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2517
+- scene_id: procedural-straight-s300000-i1686
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2768
+- scene_id: procedural-straight-s300000-i879
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i6
+- scene_id: procedural-straight-s300000-i915
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2390
+- scene_id: procedural-straight-s300000-i1451
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2567
+- scene_id: procedural-straight-s300000-i2672
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2355
+- scene_id: procedural-straight-s300000-i2795
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2890
+- scene_id: procedural-straight-s300000-i1658
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2427
+- scene_id: procedural-straight-s300000-i2930
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i913
+- scene_id: procedural-intersection-s300000-i1589
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1980
+- scene_id: procedural-intersection-s300000-i2191
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i2421
+- scene_id: procedural-straight-s300000-i1080
   start_step: 20
   type: following_lane_with_lead
-- scene_id: procedural-straight-s300000-i1543
+- scene_id: procedural-straight-s300000-i996
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2675
+- scene_id: procedural-straight-s300000-i2991
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1893
+- scene_id: procedural-straight-s300000-i1876
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i407
+- scene_id: procedural-straight-s300000-i809
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2664
+- scene_id: procedural-straight-s300000-i254
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2383
+- scene_id: procedural-straight-s300000-i587
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i291
+- scene_id: procedural-straight-s300000-i2307
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1149
+- scene_id: procedural-straight-s300000-i333
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1833
+- scene_id: procedural-straight-s300000-i1266
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1409
+- scene_id: procedural-straight-s300000-i744
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1488
+- scene_id: procedural-straight-s300000-i402
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1660
+- scene_id: procedural-straight-s300000-i1435
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1828
+- scene_id: procedural-straight-s300000-i1985
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i1871
+- scene_id: procedural-straight-s300000-i1101
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2068
+- scene_id: procedural-straight-s300000-i262
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2273
+- scene_id: procedural-straight-s300000-i179
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i2957
+- scene_id: procedural-straight-s300000-i863
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i751
+- scene_id: procedural-straight-s300000-i1017
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i787
+- scene_id: procedural-straight-s300000-i287
   start_step: 20
   type: changing_lane
-- scene_id: procedural-straight-s300000-i888
+- scene_id: procedural-straight-s300000-i343
   start_step: 20
   type: changing_lane
-- scene_id: procedural-curve-s300000-i1890
+- scene_id: procedural-curve-s300000-i1830
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1288
+- scene_id: procedural-curve-s300000-i1662
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i174
+- scene_id: procedural-curve-s300000-i2512
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i863
+- scene_id: procedural-curve-s300000-i2182
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i77
+- scene_id: procedural-curve-s300000-i2501
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1570
+- scene_id: procedural-curve-s300000-i255
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i657
+- scene_id: procedural-curve-s300000-i764
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2197
+- scene_id: procedural-curve-s300000-i919
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1894
+- scene_id: procedural-curve-s300000-i2564
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2651
+- scene_id: procedural-curve-s300000-i490
   start_step: 20
   type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2079
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2738
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1792
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i443
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i1517
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2142
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2693
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2219
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i2761
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i327
-  start_step: 20
-  type: high_lateral_acceleration
-- scene_id: procedural-curve-s300000-i418
-  start_step: 20
-  type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2159
-  start_step: 20
-  type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2751
-  start_step: 20
-  type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2118
-  start_step: 20
-  type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i127
-  start_step: 20
-  type: high_magnitude_speed
 - scene_id: procedural-curve-s300000-i1761
   start_step: 20
-  type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i2456
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i213
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2780
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2202
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2504
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i1673
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i1722
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2622
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i22
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i1449
+  start_step: 20
+  type: high_lateral_acceleration
+- scene_id: procedural-curve-s300000-i2737
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-curve-s300000-i571
+- scene_id: procedural-curve-s300000-i1868
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1712
+- scene_id: procedural-curve-s300000-i665
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1398
+- scene_id: procedural-curve-s300000-i949
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i972
+- scene_id: procedural-straight-s300000-i2169
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1667
+- scene_id: procedural-curve-s300000-i1792
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i2830
+- scene_id: procedural-straight-s300000-i433
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1442
+- scene_id: procedural-curve-s300000-i2110
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1646
+- scene_id: procedural-curve-s300000-i1120
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i1899
+- scene_id: procedural-straight-s300000-i721
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i195
+- scene_id: procedural-straight-s300000-i273
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i419
+- scene_id: procedural-straight-s300000-i2901
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i52
+- scene_id: procedural-straight-s300000-i2796
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-straight-s300000-i998
+- scene_id: procedural-straight-s300000-i192
   start_step: 20
   type: high_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1148
+- scene_id: procedural-curve-s300000-i1233
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-intersection-s300000-i206
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-straight-s300000-i1525
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-straight-s300000-i2262
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-straight-s300000-i2292
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-straight-s300000-i884
+  start_step: 20
+  type: high_magnitude_speed
+- scene_id: procedural-intersection-s300000-i1732
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1201
+- scene_id: procedural-intersection-s300000-i1834
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1318
+- scene_id: procedural-intersection-s300000-i2005
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1797
+- scene_id: procedural-intersection-s300000-i2190
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i187
+- scene_id: procedural-intersection-s300000-i79
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i203
+- scene_id: procedural-intersection-s300000-i827
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2318
+- scene_id: procedural-straight-s300000-i1090
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2374
+- scene_id: procedural-straight-s300000-i1261
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i2844
+- scene_id: procedural-straight-s300000-i134
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i290
+- scene_id: procedural-straight-s300000-i1444
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i757
+- scene_id: procedural-straight-s300000-i2222
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i952
+- scene_id: procedural-straight-s300000-i242
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i1857
+- scene_id: procedural-straight-s300000-i2667
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i2196
+- scene_id: procedural-straight-s300000-i2695
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i2258
+- scene_id: procedural-straight-s300000-i2848
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i2704
+- scene_id: procedural-straight-s300000-i2916
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i480
+- scene_id: procedural-straight-s300000-i301
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i704
+- scene_id: procedural-straight-s300000-i386
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i779
+- scene_id: procedural-straight-s300000-i395
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-straight-s300000-i862
+- scene_id: procedural-tjunction-s300000-i646
   start_step: 20
   type: low_magnitude_speed
-- scene_id: procedural-intersection-s300000-i1352
+- scene_id: procedural-intersection-s300000-i103
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-tjunction-s300000-i1
+- scene_id: procedural-intersection-s300000-i1992
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1253
+- scene_id: procedural-intersection-s300000-i1232
   start_step: 20
   type: waiting_for_pedestrian_to_cross
 - scene_id: procedural-intersection-s300000-i1468
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1709
+- scene_id: procedural-intersection-s300000-i1587
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1955
+- scene_id: procedural-intersection-s300000-i1598
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i214
+- scene_id: procedural-intersection-s300000-i1782
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2213
+- scene_id: procedural-intersection-s300000-i1909
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2218
+- scene_id: procedural-intersection-s300000-i1930
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i242
+- scene_id: procedural-intersection-s300000-i2051
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i249
+- scene_id: procedural-intersection-s300000-i2150
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-intersection-s300000-i238
   start_step: 20
   type: waiting_for_pedestrian_to_cross
 - scene_id: procedural-intersection-s300000-i2554
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2641
-  start_step: 20
-  type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i271
-  start_step: 20
-  type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i2802
-  start_step: 20
-  type: waiting_for_pedestrian_to_cross
 - scene_id: procedural-intersection-s300000-i2978
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i307
+- scene_id: procedural-intersection-s300000-i2983
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i909
+- scene_id: procedural-intersection-s300000-i409
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i93
+- scene_id: procedural-intersection-s300000-i441
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-tjunction-s300000-i2700
+- scene_id: procedural-intersection-s300000-i714
   start_step: 20
   type: waiting_for_pedestrian_to_cross
-- scene_id: procedural-intersection-s300000-i1193
+- scene_id: procedural-intersection-s300000-i87
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-tjunction-s300000-i2486
+  start_step: 20
+  type: waiting_for_pedestrian_to_cross
+- scene_id: procedural-intersection-s300000-i0
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1473
+- scene_id: procedural-intersection-s300000-i1060
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1475
+- scene_id: procedural-intersection-s300000-i1131
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1696
+- scene_id: procedural-intersection-s300000-i1136
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1158
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i135
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i1528
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i1789
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1859
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i1866
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2152
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2237
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2302
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2399
-  start_step: 20
-  type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2638
+- scene_id: procedural-intersection-s300000-i2346
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i2690
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2749
+- scene_id: procedural-intersection-s300000-i2800
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i2865
+- scene_id: procedural-intersection-s300000-i2860
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i2941
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i392
+- scene_id: procedural-intersection-s300000-i306
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i484
+- scene_id: procedural-intersection-s300000-i455
   start_step: 20
   type: stationary_in_traffic
 - scene_id: procedural-intersection-s300000-i628
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-intersection-s300000-i645
+- scene_id: procedural-intersection-s300000-i63
   start_step: 20
   type: stationary_in_traffic
-- scene_id: procedural-straight-s300000-i29
+- scene_id: procedural-intersection-s300000-i730
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i861
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-intersection-s300000-i927
+  start_step: 20
+  type: stationary_in_traffic
+- scene_id: procedural-straight-s300000-i67
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i794
+- scene_id: procedural-straight-s300000-i1283
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i606
+- scene_id: procedural-straight-s300000-i1287
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2119
+- scene_id: procedural-straight-s300000-i1693
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i652
-  start_step: 20
-  type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2459
+- scene_id: procedural-straight-s300000-i1026
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i2080
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2168
+- scene_id: procedural-straight-s300000-i1560
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i1007
+- scene_id: procedural-straight-s300000-i240
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2674
+- scene_id: procedural-straight-s300000-i303
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i786
+- scene_id: procedural-straight-s300000-i2657
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i2389
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i1177
-  start_step: 20
-  type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i471
+- scene_id: procedural-straight-s300000-i1500
   start_step: 20
   type: near_multiple_vehicles
 - scene_id: procedural-straight-s300000-i2979
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i2757
+- scene_id: procedural-straight-s300000-i1044
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i547
+- scene_id: procedural-straight-s300000-i1771
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i1169
+- scene_id: procedural-straight-s300000-i1741
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i1233
+- scene_id: procedural-straight-s300000-i706
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i949
+- scene_id: procedural-straight-s300000-i903
   start_step: 20
   type: near_multiple_vehicles
-- scene_id: procedural-straight-s300000-i548
+- scene_id: procedural-straight-s300000-i1113
   start_step: 20
-  type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2305
+  type: near_multiple_vehicles
+- scene_id: procedural-straight-s300000-i1172
+  start_step: 20
+  type: near_multiple_vehicles
+- scene_id: procedural-straight-s300000-i2880
   start_step: 20
   type: behind_long_vehicle
 - scene_id: procedural-straight-s300000-i2336
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i422
+- scene_id: procedural-straight-s300000-i369
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1993
+- scene_id: procedural-straight-s300000-i2567
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i388
+- scene_id: procedural-straight-s300000-i1982
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2183
+- scene_id: procedural-straight-s300000-i2377
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i305
+- scene_id: procedural-straight-s300000-i66
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2267
+- scene_id: procedural-straight-s300000-i2047
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2164
+- scene_id: procedural-straight-s300000-i1414
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1853
+- scene_id: procedural-straight-s300000-i1847
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2885
+- scene_id: procedural-straight-s300000-i965
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i233
+- scene_id: procedural-straight-s300000-i2127
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2778
+- scene_id: procedural-straight-s300000-i1939
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1154
+- scene_id: procedural-straight-s300000-i738
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2103
+- scene_id: procedural-straight-s300000-i1702
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1256
+- scene_id: procedural-straight-s300000-i1127
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i2189
+- scene_id: procedural-straight-s300000-i347
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i1669
+- scene_id: procedural-straight-s300000-i930
   start_step: 20
   type: behind_long_vehicle
-- scene_id: procedural-straight-s300000-i890
+- scene_id: procedural-straight-s300000-i1320
+  start_step: 20
+  type: behind_long_vehicle
+- scene_id: procedural-straight-s300000-i1908
   start_step: 20
   type: behind_long_vehicle
 meta:
@@ -788,11 +788,11 @@ meta:
   seed: 0
   min_log_replay: 0.5
   rejected_by_log_replay:
-    starting_right_turn: 2
-  scored: 302
-  mean_score_kept: 0.9197062886992149
-  pdm_closed_cls_nr: 91.97062886992148
-  log_replay_cls_nr: 96.95998183427322
+    starting_right_turn: 1
+  scored: 307
+  mean_score_kept: 0.8848394881150956
+  pdm_closed_cls_nr: 88.48394881150956
+  log_replay_cls_nr: 97.03833887797268
   scenarios: 260
   types:
     behind_long_vehicle: 20
@@ -815,20 +815,22 @@ meta:
     procedural_seeds:
       300000: 3000
     situations:
-      behind_long_vehicle: 201
-      changing_lane: 237
-      cut_in: 212
-      following_lane_with_lead: 226
-      high_lateral_acceleration: 212
-      high_magnitude_speed: 211
-      low_magnitude_speed: 180
-      near_multiple_vehicles: 214
-      starting_left_turn: 204
-      starting_right_turn: 204
-      starting_straight_traffic_light_intersection_traversal: 235
-      stationary_in_traffic: 237
-      stopping_with_lead: 222
-      waiting_for_pedestrian_to_cross: 205
+      behind_long_vehicle: 180
+      blocked_lane: 181
+      changing_lane: 203
+      cut_in: 202
+      following_lane_with_lead: 186
+      high_lateral_acceleration: 182
+      high_magnitude_speed: 179
+      low_magnitude_speed: 173
+      near_multiple_vehicles: 178
+      starting_left_turn: 176
+      starting_right_turn: 185
+      starting_straight_traffic_light_intersection_traversal: 211
+      stationary_in_traffic: 213
+      stopping_with_lead: 196
+      unprotected_left_turn: 182
+      waiting_for_pedestrian_to_cross: 173
     shoulder_width_m:
       1.0: 3000
   generator:
@@ -873,6 +875,7 @@ meta:
       situations:
       - starting_left_turn
       - starting_right_turn
+      - unprotected_left_turn
       - starting_straight_traffic_light_intersection_traversal
       - following_lane_with_lead
       - behind_long_vehicle
@@ -885,5 +888,9 @@ meta:
       - changing_lane
       - cut_in
       - high_magnitude_speed
+      - blocked_lane
       situation_weights: []
       shoulder_width: 1.0
+      driver_types: []
+      driver_type_weights: []
+      permissive_left: 0.0
