@@ -30,3 +30,21 @@ def _torch_threads():
         torch.set_num_threads(1)
     except ImportError:  # pragma: no cover
         pass
+
+
+@pytest.fixture
+def cli_error(capsys):
+    """``cli_error(argv) -> stderr`` of a ``surround-aug`` user error: asserts it exits with status 2 and prints one
+    ``surround-aug COMMAND: error: ...`` line, no traceback."""
+    from surround_aug.cli import main
+
+    def run(argv: list[str]) -> str:
+        capsys.readouterr()
+        with pytest.raises(SystemExit) as exit_info:
+            main(argv)
+        err = capsys.readouterr().err.strip()
+        assert exit_info.value.code == 2, err
+        assert err.startswith(f"surround-aug {argv[0]}: error: ") and "\n" not in err and "Traceback" not in err, err
+        return err
+
+    return run

@@ -24,15 +24,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from planners.experiments.grid import load_grid, validate_grid
     from planners.experiments.runner import is_done, run_grid
+    from surround_aug.commands.usage import usage_error
 
     try:
         grid = load_grid(args.config)
         validate_grid(grid)  # before anything runs, --list included
     except ValueError as err:
-        raise SystemExit(f"surround-aug experiment: {err}") from err
+        usage_error("experiment", str(err))
     unknown = sorted(set(args.only or ()) - {c.cell_id for c in grid.cells})
     if unknown:
-        raise SystemExit(f"surround-aug experiment: --only names no cell of {args.config}: {unknown}")
+        usage_error("experiment", f"--only names no cell of {args.config}: {unknown}")
     if args.list:
         for cell in grid.cells:
             state = "done" if is_done(args.out / "cells" / cell.cell_id) else "todo"

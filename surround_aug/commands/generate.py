@@ -13,6 +13,7 @@ from collections import Counter
 
 import numpy as np
 
+from surround_aug.commands.usage import usage_error
 from surround_aug.datatypes import AgentType
 
 
@@ -62,11 +63,11 @@ def run(args: argparse.Namespace) -> int:
     from surround_aug.io.procedural import NoiseConfig, ProceduralConfig, cache_scenes
 
     if (args.n is None) == (args.for_split is None):
-        raise SystemExit("surround-aug generate: give -n N or --for-split SPLIT")
+        usage_error("generate", "give -n N or --for-split SPLIT")
     if args.for_split is not None:
         return _for_split(args)
     if args.n < 0:
-        raise SystemExit("surround-aug generate: -n must be >= 0")
+        usage_error("generate", f"-n must be >= 0, got {args.n}")
     from surround_aug.io.procedural.situations import SITUATIONS
 
     kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
@@ -89,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
             config, situations=situations, shoulder_width=args.shoulder_width, driver_types=drivers
         )
     except ValueError as err:
-        raise SystemExit(f"surround-aug generate: {err}") from err
+        usage_error("generate", str(err))
     start = time.perf_counter()
     paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers)
     _summary(paths, time.perf_counter() - start, args.out, args.seed, config)
@@ -103,7 +104,7 @@ def _for_split(args: argparse.Namespace) -> int:
     try:
         seed, indices, config = split_generator(args.for_split)
     except ValueError as err:
-        raise SystemExit(f"surround-aug generate --for-split: {err}") from err
+        usage_error("generate", f"--for-split: {err}")
     start = time.perf_counter()
     paths = cache_scenes(args.out, len(indices), seed, config, workers=args.workers, indices=indices)
     _summary(paths, time.perf_counter() - start, args.out, seed, config)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from surround_aug.commands.usage import usage_error
 from surround_aug.datatypes import Sample, SampleWindow, Scene, make_sample, sample_steps
 from surround_aug.selection import (
     CandidateStats,
@@ -96,15 +97,6 @@ def check_selection_args(args: argparse.Namespace, command: str) -> SelectionCon
         return selection_config_from_args(args)
     except ValueError as err:  # an unknown filter name: the valid ones are listed
         usage_error(command, f"--filters: {err}")
-        raise
-
-
-def usage_error(command: str, message: str) -> None:
-    """Print ``surround-aug COMMAND: error: MESSAGE`` to stderr and exit with status 2 (argparse's)."""
-    import sys
-
-    print(f"surround-aug {command}: error: {message}", file=sys.stderr)
-    raise SystemExit(2)
 
 
 def selection_config_from_args(args: argparse.Namespace) -> SelectionConfig:

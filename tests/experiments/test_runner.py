@@ -397,12 +397,11 @@ def test_a_rerun_never_deletes_a_cell_that_a_live_process_is_writing(tmp_path: P
     assert status["baseline__size10__seed0"] == "done" and not (cell_dir / LOCK_FILE).exists()
 
 
-def test_grids_are_validated_before_anything_runs(tmp_path: Path, capsys):
+def test_grids_are_validated_before_anything_runs(tmp_path: Path, cli_error):
     """An unknown top-level key (``axis:`` for ``axes:``), augmentation settings without ``augment: true`` (which
     trained as the baseline) and a setting no constructor takes are errors naming the grid and the key; the
     experiment command refuses them, --list included, and nothing is written."""
     from planners.experiments.grid import validate_grid
-    from surround_aug.cli import main
 
     with pytest.raises(ValueError, match=r"unknown key\(s\) \['axis'\]"):
         expand_grid({**SPEC, "axis": {"seed": [0]}}, "g.yaml")
@@ -416,9 +415,11 @@ def test_grids_are_validated_before_anything_runs(tmp_path: Path, capsys):
     grid_file = tmp_path / "g.yaml"
     grid_file.write_text(yaml.safe_dump({**SPEC, "variants": [{"name": "baseline", "max_epoch": 3}]}))
     for extra in ([], ["--list"]):
-        with pytest.raises(SystemExit, match="cell setting 'max_epoch'"):
-            main(["experiment", str(grid_file), "--out", str(tmp_path / "out"), *extra])
+        assert "cell setting 'max_epoch'" in cli_error(
+            ["experiment", str(grid_file), "--out", str(tmp_path / "out"), *extra]
+        )
     assert not (tmp_path / "out").exists()
     grid_file.write_text(yaml.safe_dump(SPEC))
-    with pytest.raises(SystemExit, match=r"--only names no cell .*\['nope'\]"):
-        main(["experiment", str(grid_file), "--out", str(tmp_path / "out"), "--only", "nope"])
+    assert "--only names no cell" in cli_error(
+        ["experiment", str(grid_file), "--out", str(tmp_path / "out"), "--only", "nope"]
+    )

@@ -39,10 +39,5 @@ def test_generate_command_writes_scenes(tmp_path, capsys):
     assert {read_scene(f).scene_id for f in files} == ids
 
 
-def test_generate_command_rejects_unknown_kinds(tmp_path):
-    try:
-        main(["generate", "--out", str(tmp_path), "-n", "1", "--kinds", "roundabout"])
-    except SystemExit as err:
-        assert "kinds" in str(err)
-    else:
-        raise AssertionError("an unknown kind must be refused")
+def test_generate_command_rejects_unknown_kinds(tmp_path, cli_error):
+    assert "kinds" in cli_error(["generate", "--out", str(tmp_path), "-n", "1", "--kinds", "roundabout"])

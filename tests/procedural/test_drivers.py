@@ -92,7 +92,7 @@ def test_bad_driver_type_settings_are_named():
         ProceduralConfig(driver_types=("normal",), driver_type_weights=(-1.0,))
 
 
-def test_driver_types_survive_the_manifest_and_the_generate_command(tmp_path, capsys):
+def test_driver_types_survive_the_manifest_and_the_generate_command(tmp_path, cli_error):
     config = ProceduralConfig(driver_types=NAMES, driver_type_weights=(1.0, 2.0, 1.0))
     assert config_from_dict(json.loads(json.dumps(config_to_dict(config)))) == config
     out = tmp_path / "cache"
@@ -102,5 +102,6 @@ def test_driver_types_survive_the_manifest_and_the_generate_command(tmp_path, ca
     scene = read_scene(sorted(out.glob("*.scene.npz"))[0])
     want = generate_scene(4, 0, ProceduralConfig(driver_types=NAMES))
     np.testing.assert_array_equal(scene.tracks.position, want.tracks.position)
-    with pytest.raises(SystemExit, match="unknown driver types"):
-        main(["generate", "--out", str(tmp_path / "x"), "-n", "1", "--driver-types", "wild"])
+    assert "unknown driver types" in cli_error(
+        ["generate", "--out", str(tmp_path / "x"), "-n", "1", "--driver-types", "wild"]
+    )

@@ -63,15 +63,15 @@ def test_generate_for_split_rebuilds_just_the_splits_scenes(tmp_path, capsys):
     assert read_manifest(again)["indices"] == indices
 
 
-def test_generate_for_split_names_what_is_missing(tmp_path):
+def test_generate_for_split_names_what_is_missing(tmp_path, cli_error):
     split = tmp_path / "split.yaml"
     split.write_text(
         yaml.safe_dump({"scenarios": [{"scene_id": "procedural-curve-s1-i0", "start_step": 20, "type": "x"}]})
     )
-    with pytest.raises(SystemExit, match="split.yaml: no meta.generator"):
-        main(["generate", "--out", str(tmp_path / "o"), "--for-split", str(split)])
-    with pytest.raises(SystemExit, match="give -n N or --for-split SPLIT"):
-        main(["generate", "--out", str(tmp_path / "o")])
+    assert "split.yaml: no meta.generator" in cli_error(
+        ["generate", "--out", str(tmp_path / "o"), "--for-split", str(split)]
+    )
+    assert "give -n N or --for-split SPLIT" in cli_error(["generate", "--out", str(tmp_path / "o")])
 
 
 def test_a_datamodule_tests_on_a_split_built_from_its_generator_record(tmp_path):
