@@ -40,10 +40,12 @@ def cli_error(capsys):
 
     def run(argv: list[str]) -> str:
         capsys.readouterr()
-        with pytest.raises(SystemExit) as exit_info:
-            main(argv)
+        try:
+            code = main(argv)
+        except SystemExit as exit_info:
+            code = exit_info.code
         err = capsys.readouterr().err.strip()
-        assert exit_info.value.code == 2, err
+        assert code == 2, err
         assert err.startswith(f"surround-aug {argv[0]}: error: ") and "\n" not in err and "Traceback" not in err, err
         return err
 
