@@ -17,6 +17,7 @@ use the other cores, and more threads oversubscribe them (measured on 2 cores: a
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import torch
@@ -27,6 +28,8 @@ from planners.closed_loop.planners import REFERENCE_PLANNERS, ReferencePlannerMo
 from planners.datamodule import DrivingDataModule
 from planners.pluto.module import PlutoModule
 from planners.resume import RandomStateCheckpoint
+from surround_aug.commands.usage import usage_error
+from surround_aug.errors import SurroundAugError
 
 TRAINER_DEFAULTS = {
     "gradient_clip_val": 5.0,
@@ -82,6 +85,17 @@ class PlutoCLI(LightningCLI):
             if self.config.get(f"{sub}.model.{key}", value) != value:
                 self.config[f"{sub}.model.{key}"] = value
 
+    def instantiate_classes(self) -> None:
+        """Build the model, data and trainer; a setting the DataModule or the model refuses (``source 'commonroad'
+        needs paths``, a path that is not there, a negative weight) is a one-line usage error, exit 2."""
+        try:
+            super().instantiate_classes()
+        except (ValueError, FileNotFoundError) as err:
+            if isinstance(err, SurroundAugError):  # a bad file: it names itself; exit 1 as the other commands
+                print(f"surround-aug {self.config.get('subcommand')}: error: {err}", file=sys.stderr)
+                raise SystemExit(1) from err
+            usage_error(str(self.config.get("subcommand")), str(err))
+
     def add_arguments_to_parser(self, parser: LightningArgumentParser) -> None:
         if not issubclass(self._model_class, PlutoModule):
             return
@@ -95,15 +109,19 @@ def lightning_main(argv: list[str]) -> int:
     argv, planner = closed_loop_arguments(argv)
     argv, threads = _pop_option(argv, "--threads")
     torch.set_num_threads(max(1, int(threads)) if threads else 1)
-    PlutoCLI(
-        PlutoModule if planner == "learned" else ReferencePlannerModule,
-        DrivingDataModule,
-        args=argv,
-        trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
-        seed_everything_default=0,
-        save_config_kwargs={"overwrite": True},
-        parser_kwargs={"prog": "surround-aug"},
-    )
+    try:
+        PlutoCLI(
+            PlutoModule if planner == "learned" else ReferencePlannerModule,
+            DrivingDataModule,
+            args=argv,
+            trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
+            seed_everything_default=0,
+            save_config_kwargs={"overwrite": True},
+            parser_kwargs={"prog": "surround-aug"},
+        )
+    except SurroundAugError as err:  # a bad data file met while setting up (it names the file and the field)
+        print(f"surround-aug {argv[0] if argv else 'fit'}: error: {err}", file=sys.stderr)
+        return 1
     return 0
 
 

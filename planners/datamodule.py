@@ -9,7 +9,9 @@ the module as ``{stage}/skipped``).
 from __future__ import annotations
 
 import hashlib
+import sys
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any, Literal
 
 import lightning as L
@@ -96,6 +98,8 @@ class DrivingDataModule(L.LightningDataModule):
             ``nuplan`` / ``pluto_cache`` / ``cache`` files under ``paths`` (any format
             :func:`surround_aug.io.load.load_scenes` reads; the name documents the intent, detection is per file).
         paths: files or folders for the file sources.
+        on_error: ``fail`` (the default for training: a bad file stops before training, naming itself) or ``skip``
+            (bad files are left out and listed; :func:`surround_aug.io.load.load_scenes`).
         num_scenes: procedural scenes to generate.
         procedural: :class:`~surround_aug.io.procedural.ProceduralConfig` fields of the generated scenes (training,
             and ``test_source: procedural``), e.g. ``{shoulder_width: 1.0}`` for the shoulders of the shipped
@@ -136,6 +140,7 @@ class DrivingDataModule(L.LightningDataModule):
         self,
         source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache"] = "procedural",
         paths: list[str] | None = None,
+        on_error: Literal["fail", "skip"] = "fail",
         num_scenes: int = 40,
         procedural: dict[str, Any] | None = None,
         seed: int = 0,
@@ -182,6 +187,11 @@ class DrivingDataModule(L.LightningDataModule):
         super().__init__()
         if source != "procedural" and not paths:
             raise ValueError(f"source '{source}' needs paths")
+        missing = [str(p) for p in [*(paths or []), *(test_paths or [])] if not Path(p).exists()]
+        if missing:
+            raise FileNotFoundError(f"data path(s) {missing} do not exist")
+        if on_error not in ("fail", "skip"):
+            raise ValueError(f"on_error must be 'fail' or 'skip', got {on_error!r}")
         if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
         if test_source not in (None, "procedural", "split") and not test_paths:
@@ -237,9 +247,13 @@ class DrivingDataModule(L.LightningDataModule):
             from surround_aug.io.procedural.generator import generate_scenes
 
             return list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
-        from surround_aug.io.load import load_scenes
+        from surround_aug.io.load import LoadReport, load_scenes
 
-        return list(load_scenes(hp.paths))
+        report = LoadReport()
+        scenes = list(load_scenes(hp.paths, hp.on_error, report))
+        if not report.ok:
+            print(f"data: {report.summary()}", file=sys.stderr)
+        return scenes
 
     def split_scenes(self) -> dict[Split, list[Scene]]:
         """Scenes of each split (loaded once); raises if a split with a positive fraction is empty."""
@@ -274,7 +288,7 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.test_source is not None:
             from surround_aug.io.load import load_scenes
 
-            return list(load_scenes(hp.test_paths))
+            return list(load_scenes(hp.test_paths, hp.on_error))
         return self.split_scenes()["test"]
 
     def test_scenarios(self) -> ScenarioSet:

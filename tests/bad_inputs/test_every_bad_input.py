@@ -225,5 +225,46 @@ def test_a_user_error_is_one_line_exit_2(tmp_path, cli_error, case):
     assert not (tmp_path / "o").exists()
 
 
+def _fit(*args: str) -> tuple[int, str]:
+    """``surround-aug fit ARGS`` in its own process (Lightning's loggers keep the streams they first saw)."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "surround_aug.cli", "fit", *args], capture_output=True, text=True, timeout=300
+    )
+    return proc.returncode, proc.stderr
+
+
+FIT_CASES = {
+    "fit with a file source and no paths": (
+        lambda d: ["--data.source", "commonroad"],
+        2,
+        "source 'commonroad' needs paths",
+    ),
+    "fit with a missing data path": (
+        lambda d: ["--data.source", "commonroad", "--data.paths", f"[{d / 'nowhere'}]"],
+        2,
+        "do not exist",
+    ),
+    "fit on a folder with a bad file": (
+        lambda d: ["--data.source", "commonroad", "--data.paths", f"[{d}]"],
+        1,
+        "bad.xml.gz",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(FIT_CASES))
+def test_fit_refuses_bad_data_settings_in_one_line_before_training(tmp_path, case):
+    argv, code, words = FIT_CASES[case]
+    (tmp_path / "good.xml").write_text(_car_xml())
+    (tmp_path / "bad.xml.gz").write_bytes(b"")
+    rc, err = _fit(*argv(tmp_path), "--trainer.max_epochs", "1", "--trainer.default_root_dir", str(tmp_path / "runs"))
+    last = err.strip().splitlines()[-1]
+    assert rc == code and last.startswith("surround-aug fit: error: ") and words in last, err
+    assert "Traceback" not in err and not list((tmp_path / "runs").rglob("*.ckpt"))
+
+
 def test_the_suite_covers_forty_kinds_of_bad_input():
-    assert len(DATA_CASES) + len(USER_CASES) >= 40
+    assert len(DATA_CASES) + len(USER_CASES) + len(FIT_CASES) >= 40

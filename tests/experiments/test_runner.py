@@ -385,6 +385,11 @@ def test_a_rerun_never_deletes_a_cell_that_a_live_process_is_writing(tmp_path: P
     cell_dir.mkdir(parents=True)
     (cell_dir / "partial.ckpt").write_text("being written")
     owner = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", str(cell_dir / "cell.json")])
+    import time
+
+    deadline = time.time() + 10  # until the child has exec'd (before, /proc shows the forking parent's cmdline)
+    while b"cell.json" not in Path(f"/proc/{owner.pid}/cmdline").read_bytes() and time.time() < deadline:
+        time.sleep(0.01)
     try:
         (cell_dir / LOCK_FILE).write_text(f"{owner.pid}\n")
         status = run_grid(expand_grid(spec), tmp_path, command=_fake_command(set()))
