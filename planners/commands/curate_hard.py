@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
 
 import numpy as np
@@ -15,7 +16,8 @@ from planners.scenarios.hard_split import (
     pdm_closed_scorer,
     write_split,
 )
-from surround_aug.io.load import load_scenes
+from surround_aug.commands.inspect import add_on_error_argument
+from surround_aug.io.load import LoadReport, load_scenes
 from surround_aug.io.procedural.manifest import SCENE_ID
 
 SIM_DT = 0.1  # s
@@ -43,11 +45,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="lowest",
         help="keep the lowest-scoring scenarios per type (a hard split, default) or random ones (a random split)",
     )
+    add_on_error_argument(parser, "fail")  # a split built around a missing file would not say so
 
 
 def run(args: argparse.Namespace) -> int:
     horizon_steps = int(round(args.horizon / SIM_DT))
-    loaded = list(load_scenes(args.data))
+    report = LoadReport()
+    loaded = list(load_scenes(args.data, args.on_error, report))
+    if not report.ok:
+        print(report.summary(), file=sys.stderr)
     scenes = [s for s in loaded if abs(s.dt - SIM_DT) < 1e-6]
     if len(scenes) < len(loaded):
         print(f"skipped {len(loaded) - len(scenes)} scenes whose dt is not {SIM_DT} s (the simulator's step)")
@@ -102,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         f"wrote {len(entries)} entries ({len(kept)} scenarios) to {args.out}: PDM-Closed CLS-NR "
         f"{meta['pdm_closed_cls_nr']:.2f}, log replay {meta['log_replay_cls_nr']:.2f}"
     )
-    return 0
+    return 0 if report.ok else 1
 
 
 def scene_provenance(scenes) -> dict:

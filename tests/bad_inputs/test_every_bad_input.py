@@ -266,5 +266,18 @@ def test_fit_refuses_bad_data_settings_in_one_line_before_training(tmp_path, cas
     assert "Traceback" not in err and not list((tmp_path / "runs").rglob("*.ckpt"))
 
 
+def test_curate_hard_fails_on_a_bad_file_by_default_and_skips_it_when_asked(tmp_path, capsys):
+    from surround_aug.io.procedural import ProceduralConfig, generate_scene
+
+    write_scene(generate_scene(1, 0, ProceduralConfig(duration_s=17.5)), tmp_path / "a.scene.npz")
+    (tmp_path / "bad.xml.gz").write_bytes(b"")
+    argv = ["curate-hard", "--data", str(tmp_path), "--out", str(tmp_path / "split.yaml")]
+    assert main(argv) == 1
+    assert capsys.readouterr().err.startswith(f"surround-aug curate-hard: error: file '{tmp_path / 'bad.xml.gz'}'")
+    assert not (tmp_path / "split.yaml").exists()
+    assert main([*argv, "--on-error", "skip"]) == 1  # the split is built from the rest; the bad file is listed
+    assert f"failed: {tmp_path / 'bad.xml.gz'}" in capsys.readouterr().err and (tmp_path / "split.yaml").exists()
+
+
 def test_the_suite_covers_forty_kinds_of_bad_input():
     assert len(DATA_CASES) + len(USER_CASES) + len(FIT_CASES) >= 40
