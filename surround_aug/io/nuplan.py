@@ -490,6 +490,10 @@ def load_nuplan(
     if len(rows) == 0:
         return
     root = default_maps_root(path) if maps_root is None else Path(maps_root)
-    city = read_nuplan_map(find_map_file(root, nlog.map_name), nlog.map_name)
+    try:
+        map_file = find_map_file(root, nlog.map_name)
+    except FileNotFoundError as exc:  # the log's failure: name it, not only the map it looked for
+        raise DataFormatError(str(path), "log.map_version", f"its map is missing: {exc}") from exc
+    city = read_nuplan_map(map_file, nlog.map_name)
     for row, kind in zip(rows.tolist(), types.tolist(), strict=True):
         yield build_scene(nlog, row, kind, city, map_radius)

@@ -58,6 +58,7 @@ from surround_aug.datatypes import (
 from surround_aug.errors import DataFormatError
 from surround_aug.geometry.boxes import box_corners
 from surround_aug.geometry.se2 import compose, wrap_angle
+from surround_aug.io.kinematics import check_kinematics
 from surround_aug.io.scenario_filter import ScenarioFilter
 from surround_aug.reframe import recenter_on, reframe
 
@@ -325,7 +326,11 @@ def sample_to_scene(sample: Sample, file: str = "") -> Scene:
 
 
 def load_pluto_scene(path: str | Path) -> Scene:
-    return sample_to_scene(read_entry(path), str(path))
+    """The one-window scene of a ``feature.gz`` (see :func:`sample_to_scene`), its units checked
+    (:func:`~surround_aug.io.kinematics.check_kinematics`)."""
+    scene = sample_to_scene(read_entry(path), str(path))
+    check_kinematics(scene, str(path), "agent.velocity", "agent.heading")
+    return scene
 
 
 class PlutoCacheDataset(Dataset):

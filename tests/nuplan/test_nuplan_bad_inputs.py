@@ -28,3 +28,11 @@ def test_unknown_light_status_names_file_and_column(nuplan_fixture, tmp_path):
     )
     # the original log reads
     assert len(list(load_nuplan(nuplan_fixture.db, maps_root=nuplan_fixture.maps_root))) > 0
+
+
+def test_a_log_without_its_map_fails_naming_the_log_and_the_map(nuplan_fixture, tmp_path):
+    with pytest.raises(DataFormatError) as err:
+        list(load_nuplan(nuplan_fixture.db, maps_root=tmp_path / "no_maps"))
+    msg = str(err.value)
+    assert msg.startswith(f"file '{nuplan_fixture.db}', element 'log.map_version': its map is missing: ")
+    assert str(tmp_path / "no_maps") in msg

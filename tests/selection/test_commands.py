@@ -132,3 +132,20 @@ def test_a_window_longer_than_every_scene_says_how_long_they_are(scene_dir, caps
     assert main(["select", str(scene_dir), "--history", "21", "--future", "400"]) == 0
     err = capsys.readouterr().err
     assert "no sample: 2 of 2 scene(s) are shorter than the window's 421 steps (21 + 400); the longest has" in err
+
+
+def test_select_over_a_folder_with_a_truncated_file_prints_every_good_sample_and_exits_1(scene_dir, tmp_path, capsys):
+    """The issue's check: every sample of the good scenes is printed (the same as without the bad file), the
+    truncated file is named at the end, and the exit code is 1."""
+    import shutil
+
+    assert main(["select", str(scene_dir), *WINDOW_ARGS, "--json"]) == 0
+    clean = capsys.readouterr().out
+    folder = tmp_path / "mixed"
+    shutil.copytree(scene_dir, folder)
+    good = sorted(folder.glob("*.scene.npz"))[0]
+    (folder / "cut.scene.npz").write_bytes(good.read_bytes()[:300])
+    assert main(["select", str(folder), *WINDOW_ARGS, "--json"]) == 1
+    out, err = capsys.readouterr()
+    assert out == clean and len(out.splitlines()) == 2  # one sample of each of the two good scenes
+    assert f"failed: {folder / 'cut.scene.npz'}: " in err
