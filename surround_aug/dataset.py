@@ -47,9 +47,11 @@ class SurroundAugDataset(Dataset):
         num_index_workers: processes of the index pass.
         progress: show the index pass's progress bar.
 
-    With DataLoader workers, call :meth:`set_epoch` before each epoch's
-    iterator is created (``persistent_workers=False``, the default) so the
-    workers see the new draw.
+    Epochs: an item may be addressed as ``(epoch, item)``; the draw of that epoch is then used whatever
+    :meth:`set_epoch` was last told, in any process, so :class:`~surround_aug.sampling.EpochSampler` (which
+    yields such pairs) is right with ``persistent_workers=True``. A plain integer index uses the current epoch:
+    call :meth:`set_epoch` before each epoch's iterator is created (a plain loop, or
+    :class:`~surround_aug.lightning.SurroundAugCallback` under Lightning), as with ``DistributedSampler``.
     """
 
     def __init__(
@@ -84,6 +86,7 @@ class SurroundAugDataset(Dataset):
             raise ValueError(f"the selection index has {len(self.index)} samples but the base dataset {len(base)}")
         self.epoch = 0
         self.plan: DrawPlan = policy.plan(self.index, self.seed, 0)
+        self._other_plans: dict[int, DrawPlan] = {}  # draws of epochs addressed as (epoch, item), at most two
 
     # ---- epochs and resume ----------------------------------------------------------------------------------------
 
@@ -93,6 +96,23 @@ class SurroundAugDataset(Dataset):
             raise ValueError(f"epoch must be >= 0, got {epoch}")
         self.epoch = int(epoch)
         self.plan = self.policy.plan(self.index, self.seed, 0 if self.freeze_draw else self.epoch)
+        self._other_plans.clear()
+
+    def plan_for(self, epoch: int) -> DrawPlan:
+        """The draw of ``epoch`` (the current one's is :attr:`plan`); a pure function of (seed, epoch)."""
+        if epoch < 0:
+            raise ValueError(f"epoch must be >= 0, got {epoch}")
+        if epoch == self.epoch:
+            return self.plan
+        if epoch not in self._other_plans:
+            if len(self._other_plans) >= 2:
+                self._other_plans.pop(next(iter(self._other_plans)))
+            self._other_plans[epoch] = self.policy.plan(self.index, self.seed, 0 if self.freeze_draw else epoch)
+        return self._other_plans[epoch]
+
+    def length_for(self, epoch: int) -> int:
+        """Items in ``epoch`` (per-ego and adaptive draws may change the count)."""
+        return self.num_originals + len(self.plan_for(epoch))
 
     def state_dict(self) -> dict[str, Any]:
         """What a resume needs: seed, epoch, and what the draw depends on (checked on load)."""
@@ -127,23 +147,28 @@ class SurroundAugDataset(Dataset):
     def __len__(self) -> int:
         return self.num_originals + len(self.plan)
 
-    def describe(self, item: int) -> tuple[int, int, float]:
-        """``(base index, sample row, probability)`` of ``item`` without loading it (row 0: the expert)."""
-        n = len(self)
+    def describe(self, item: int, epoch: int | None = None) -> tuple[int, int, float]:
+        """``(base index, sample row, probability)`` of ``item`` (of ``epoch``; None: the current one) without
+        loading it (row 0: the expert)."""
+        plan = self.plan if epoch is None else self.plan_for(epoch)
+        n = self.num_originals + len(plan)
         if not -n <= item < n:
             raise IndexError(f"item {item} out of range for {n} items")
         item = int(item) % n
         if item < self.num_originals:
             return item, 0, 1.0
         k = item - self.num_originals
-        return int(self.plan.base_index[k]), int(self.plan.row[k]), float(self.plan.probability[k])
+        return int(plan.base_index[k]), int(plan.row[k]), float(plan.probability[k])
 
     def scene_id_of(self, item: int) -> str:
         """Scene id of ``item`` (for splitting by scene)."""
         return str(self.index.scene_ids[self.describe(item)[0]])
 
-    def __getitem__(self, item: int):
-        base_index, row, probability = self.describe(item)
+    def __getitem__(self, item: int | tuple[int, int]):
+        epoch = None
+        if isinstance(item, tuple):  # (epoch, item), from an EpochSampler
+            epoch, item = (int(x) for x in item)
+        base_index, row, probability = self.describe(item, epoch)
         sid, step = self.index.scene_ids[base_index], int(self.index.current_steps[base_index])
         try:
             sample = self.base[base_index]
@@ -158,9 +183,10 @@ class SurroundAugDataset(Dataset):
             out = recenter_on(sample, row, probability=probability)
             return out if self.transform is None else self.transform(out)
         except Exception as exc:
+            of_epoch = "" if epoch is None else f" of epoch {epoch}"
             raise RuntimeError(
-                f"SurroundAugDataset item {item}: base index {base_index}, scene '{sid}', current step {step}, "
-                f"selected row {row}: {type(exc).__name__}: {exc}"
+                f"SurroundAugDataset item {item}{of_epoch}: base index {base_index}, scene '{sid}', current step "
+                f"{step}, selected row {row}: {type(exc).__name__}: {exc}"
             ) from exc
 
     # ---- reporting ------------------------------------------------------------------------------------------------
