@@ -4,7 +4,10 @@ evaluates every scenario exactly once.
 ``torch.utils.data.DistributedSampler`` pads the index list with repeats so that every rank gets the same count;
 in closed loop that would score some scenarios twice. :class:`ExactShardSampler` shards without padding (ranks
 may get one scenario more than others); ``ClosedLoopMetrics`` dedupes by scenario id as a second guard. It
-subclasses ``DistributedSampler`` so that Lightning keeps it instead of injecting its own padded sampler.
+subclasses ``DistributedSampler`` so that Lightning keeps it instead of injecting its own padded sampler. A rank
+left with no scenario (fewer scenarios than ranks) simulates scenario 0 once more, because Lightning refuses an
+empty test loader; the metric and the table keep each scenario once (by id), so the answers are those of one
+process (``tests/distributed``).
 """
 
 from __future__ import annotations
@@ -127,7 +130,8 @@ def shard_indices(num_items: int, world_size: int, rank: int) -> np.ndarray:
 
 
 class ExactShardSampler(DistributedSampler):
-    """Each rank's :func:`shard_indices`, in order, without the padding of ``DistributedSampler``.
+    """Each rank's :func:`shard_indices`, in order, without the padding of ``DistributedSampler`` (an empty rank:
+    scenario 0 again, see the module docstring).
 
     ``num_replicas`` / ``rank`` default to the initialised process group (1 / 0 without one).
     """
@@ -138,6 +142,8 @@ class ExactShardSampler(DistributedSampler):
         rank = rank if rank is not None else (dist.get_rank() if ready else 0)
         super().__init__(dataset, num_replicas=num_replicas, rank=rank, shuffle=False, drop_last=False)
         self.indices = shard_indices(len(dataset), num_replicas, rank)
+        if not len(self.indices) and len(dataset):  # an empty rank repeats scenario 0 (deduped by id downstream)
+            self.indices = np.zeros(1, np.int64)
         self.num_samples = len(self.indices)
         self.total_size = len(dataset)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gzip
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -230,8 +231,15 @@ def _fit(*args: str) -> tuple[int, str]:
     import subprocess
     import sys
 
+    import os
+
+    root = str(Path(__file__).resolve().parents[2])  # this checkout's code
     proc = subprocess.run(
-        [sys.executable, "-m", "surround_aug.cli", "fit", *args], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "surround_aug.cli", "fit", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": root},
     )
     return proc.returncode, proc.stderr
 

@@ -36,7 +36,10 @@ def test_sampler_and_loader_cover_each_scenario_once(world, n):
         assert len(sampler) == len(list(sampler))
         loader = scenario_loader(ScenarioSet(tuple(items)), batch_size=2, num_replicas=world, rank=rank)
         seen += [x for batch in loader for x in batch]
-    assert sorted(seen) == list(range(n))
+        if n and rank >= n:  # an empty rank repeats scenario 0 (Lightning refuses an empty loader)
+            assert list(sampler) == [0]
+    assert sorted(set(seen)) == list(range(n))
+    assert len(seen) == n + max(world - n, 0) * (n > 0)  # repeats only on the empty ranks
 
 
 def test_hand_computed_shards_and_the_padding_they_avoid():
