@@ -228,10 +228,9 @@ def test_a_user_error_is_one_line_exit_2(tmp_path, cli_error, case):
 
 def _fit(*args: str) -> tuple[int, str]:
     """``surround-aug fit ARGS`` in its own process (Lightning's loggers keep the streams they first saw)."""
+    import os
     import subprocess
     import sys
-
-    import os
 
     root = str(Path(__file__).resolve().parents[2])  # this checkout's code
     proc = subprocess.run(
