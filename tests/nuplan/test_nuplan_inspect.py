@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import json
 
+import planners.features.pluto_cache_writer as writer
 from surround_aug.cli import main
 from surround_aug.datatypes import SampleWindow, make_sample
-from surround_aug.io import pluto_cache as pc
 from surround_aug.io.load import detect_format, load_scenes, scan
 from surround_aug.io.nuplan import load_nuplan
 
@@ -14,7 +14,8 @@ from surround_aug.io.nuplan import load_nuplan
 def test_inspect_db_and_cache(nuplan_fixture, tmp_path, capsys):
     scene = next(iter(load_nuplan(nuplan_fixture.db)))
     cache = tmp_path / "cache"
-    entry = pc.write_entry(cache, "log", "starting_left_turn", scene.scene_id, make_sample(scene, 20, SampleWindow()))
+    sample = make_sample(scene, 20, SampleWindow())
+    entry = writer.write_entry(cache, "log", "starting_left_turn", scene.scene_id, sample)
     assert detect_format(nuplan_fixture.db) == "nuplan"
     assert detect_format(entry / "feature.gz") == "pluto_cache"
     found = scan([cache])

@@ -8,6 +8,7 @@ import pickle
 import numpy as np
 import pytest
 
+import planners.features.pluto_cache_writer as writer
 from surround_aug.datatypes import SampleWindow, make_sample
 from surround_aug.errors import DataFormatError
 from surround_aug.io import pluto_cache as pc
@@ -74,7 +75,7 @@ def nuplan_sample(nuplan_fixture):
 @pytest.fixture(scope="module")
 def cache(nuplan_sample, tmp_path_factory):
     root = tmp_path_factory.mktemp("cache")
-    entry = pc.write_entry(
+    entry = writer.write_entry(
         root,
         "2021.07.16.20.45.29_veh-35_01095_01486",
         "starting_left_turn",
@@ -159,7 +160,7 @@ def test_read_back_gives_the_sample_in_its_scene_frame(cache, nuplan_sample):
 def test_rewrite_is_stable(cache, tmp_path):
     _, entry = cache
     first = pc.read_gz_pickle(entry / "feature.gz")
-    again, _ = pc.sample_to_feature(pc.read_entry(entry / "feature.gz"))
+    again, _ = writer.sample_to_feature(pc.read_entry(entry / "feature.gz"))
     for key in (
         "origin",
         "agent.position",
@@ -198,7 +199,7 @@ def test_dataset_discovery_filter_and_augmentation(cache, nuplan_sample):
     assert len(aug) >= 2
     item = aug[len(aug) - 1]
     assert item.provenance.augmented and item.tracks.valid[0, item.current]
-    pc.sample_to_feature(aug[0])  # an expert sample writes back
+    writer.sample_to_feature(aug[0])  # an expert sample writes back
 
 
 def test_reader_refuses_foreign_globals(tmp_path):
@@ -217,7 +218,7 @@ def test_resample_polylines_hand_case():
     from surround_aug.datatypes import Polylines
 
     pl = Polylines.from_list([np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]]), np.array([[5.0, 5.0], [5.0, 9.0]])])
-    out = pc.resample_polylines(pl, 5)
+    out = writer.resample_polylines(pl, 5)
     assert np.allclose(out[0], [[0, 0], [1, 0], [2, 0], [2, 1], [2, 2]])
     assert np.allclose(out[1], [[5, 5], [5, 6], [5, 7], [5, 8], [5, 9]])
 
@@ -260,10 +261,59 @@ def test_every_global_the_writer_emits_is_allowed(tmp_path):
     import numpy as np
 
     data = {"data": {"a": np.zeros((3, 2), np.float32), "b": np.array([True]), "c": np.float64(3.0), "d": [np.int8(1)]}}
-    for blob in (pc.dumps_numpy1(data), *(pickle.dumps(data, protocol=p) for p in (2, 4, 5))):
+    for blob in (writer.dumps_numpy1(data), *(pickle.dumps(data, protocol=p) for p in (2, 4, 5))):
         path = tmp_path / "f.gz"
         with gzip.open(path, "wb") as fh:
             fh.write(blob)
         got = pc.read_gz_pickle(path)
         np.testing.assert_array_equal(got["a"], data["data"]["a"])
         assert got["c"] == 3.0 and got["d"][0] == 1 and got["b"].dtype == bool
+
+
+def _flatten(data: dict, prefix: str = "") -> dict:
+    out = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            out.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def test_the_transform_gives_what_the_cache_holds_key_by_key_inside_loader_workers(cache, nuplan_sample):
+    """``SurroundAugDataset(transform=PlutoFeatureTransform())`` yields PLUTO's feature dict: the same keys, dtypes,
+    shapes and values as the ``feature.gz`` the writer stored for that sample (read back as PLUTO would), also when
+    built in a DataLoader worker; augmented items come out in the selected vehicle's frame, in the same layout."""
+    from torch.utils.data import DataLoader
+
+    from surround_aug.dataset import SurroundAugDataset
+    from surround_aug.policies import PerScene
+
+    _, entry = cache
+    with gzip.open(entry / "feature.gz", "rb") as fh:
+        stored = _flatten(pickle.load(fh)["data"])
+    transform = writer.PlutoFeatureTransform()
+    direct = _flatten(transform(nuplan_sample))
+    assert set(direct) == set(stored) and set(TABLE) <= set(stored)
+    for key, value in stored.items():
+        got = direct[key]
+        assert type(got) is type(value), key
+        if isinstance(value, np.ndarray):
+            assert got.dtype == value.dtype and got.shape == value.shape, key
+            np.testing.assert_array_equal(got, value, err_msg=key)
+        else:
+            assert got == value, key
+
+    aug = SurroundAugDataset([nuplan_sample], policy=PerScene(2, 0.5), transform=transform, progress=False)
+    items = [x for batch in DataLoader(aug, batch_size=1, num_workers=1, collate_fn=list) for x in batch]
+    assert len(items) == len(aug) >= 2
+    first = _flatten(items[0])
+    for key in stored:
+        assert type(first[key]) is type(stored[key]), key
+        if isinstance(stored[key], np.ndarray):
+            np.testing.assert_array_equal(first[key], stored[key], err_msg=key)
+    other = _flatten(items[1])
+    assert {k: (v.dtype, v.ndim) for k, v in other.items() if isinstance(v, np.ndarray)} == {
+        k: (v.dtype, v.ndim) for k, v in stored.items() if isinstance(v, np.ndarray)
+    }
+    assert not np.array_equal(other["map.polygon_center"], first["map.polygon_center"])  # another ego's frame
