@@ -37,6 +37,16 @@ def main(argv: list[str] | None = None) -> int:
         sub.add_parser(name, help=help_text, add_help=False)
     for name in LIGHTNING_COMMANDS:
         sub.add_parser(name, help=f"LightningCLI {name} (--config FILE, --print_config)", add_help=False)
+    if argv and argv[0] == "--version":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            print(f"surround-aug {version('surround-aug')}")
+        except PackageNotFoundError:  # a checkout on sys.path without an install
+            from surround_aug import __version__
+
+            print(f"surround-aug {__version__}")
+        return 0
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in COMMANDS:
         parser.print_help()
         return 0 if not argv or argv[0] in ("-h", "--help") else 2

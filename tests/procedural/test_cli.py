@@ -41,3 +41,10 @@ def test_generate_command_writes_scenes(tmp_path, capsys):
 
 def test_generate_command_rejects_unknown_kinds(tmp_path, cli_error):
     assert "kinds" in cli_error(["generate", "--out", str(tmp_path), "-n", "1", "--kinds", "roundabout"])
+
+
+def test_version(capsys):
+    from surround_aug import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"surround-aug {__version__}"
