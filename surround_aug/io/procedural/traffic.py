@@ -8,7 +8,8 @@ changes with a safe-gap test and a smooth lateral offset (a quintic over the dis
 ``lc_duration`` s at the speed of the decision, so lateral motion stops when the vehicle does), and
 arrivals at the scene border when their entry is clear. A vehicle with a desired speed of 0 is a blocker (a stopped
 car partly in its lane): it stays stopped, no lane change goes into the lane behind it, and one that leaves its
-lane passes it instead of following it. Every decision step is a fixed set of
+lane passes it instead of following it. On a permissive signal plan a left turn yields to the oncoming traffic at
+a yield point inside the box (:data:`GAP_ACCEPT`). Every decision step is a fixed set of
 array operations over all vehicles and over the sparse list of interacting vehicle pairs; the loop
 over steps is the simulation.
 Pedestrians follow closed-form crossing plans (:func:`pedestrian_plans`) computed beforehand.
@@ -36,8 +37,8 @@ LC_CHECK_EVERY = 2
 #: Lane changes need at least this speed (m/s) and take at least this distance (m).
 LC_MIN_SPEED = 4.0
 LC_MIN_DISTANCE = 15.0
-#: A permissive left turn waits at its stop line while an oncoming vehicle it yields to is on its connector or
-#: will reach it within this many s (the critical headway of a left turn from a major street, 4.1 s for a
+#: A permissive left turn waits at its yield point (inside the box) while an oncoming vehicle it yields to is on its
+#: connector or will reach it within this many s (the critical headway of a left turn from a major street, 4.1 s for a
 #: two-lane road, raised for multi-lane opposing traffic: HCM 2010 Exhibit 19-10).
 GAP_ACCEPT = 4.5
 #: A pedestrian this close (m, along the crosswalk) to a vehicle's crossing point makes it yield.
