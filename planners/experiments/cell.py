@@ -248,16 +248,52 @@ def add_pure_learning(cell_dir: Path) -> dict[str, Any]:
     return result
 
 
+def test_on_split(cell_dir: Path, split: Path) -> dict[str, Any]:
+    """Drive a finished cell's checkpoint, with the inference it was tested with, over another split (a shipped
+    one: its scenes generated from ``meta.generator``). Writes ``CELL_DIR/on_<split stem>/`` (``scenarios.csv``,
+    ``summary.json``) and returns the summary; ``result.json`` is left as it is."""
+    import lightning as L
+    import torch
+
+    from planners.datamodule import DrivingDataModule
+    from planners.pluto.module import PlutoModule
+
+    cell_dir, split = Path(cell_dir), Path(split)
+    result = json.loads((cell_dir / "result.json").read_text())
+    checkpoint = Path(str(result.get("checkpoint", "")))
+    if not checkpoint.is_file():
+        raise FileNotFoundError(f"{cell_dir / 'result.json'}: its checkpoint {checkpoint} is not there")
+    torch.set_num_threads(int(os.environ.get("SURROUND_AUG_THREADS", "1")))
+    params = {k: v for k, v in result["params"].items() if k not in ("test_paths", "test_split", "test_source")}
+    data_kw, _, _ = route_params(params)
+    datamodule = DrivingDataModule(**{**data_kw, "test_source": "split", "test_split": str(split)})
+    out = cell_dir / f"on_{split.stem}"
+    module = PlutoModule.load_from_checkpoint(checkpoint, map_location="cpu", closed_loop_out=str(out))
+    trainer = L.Trainer(default_root_dir=cell_dir, logger=False, enable_progress_bar=False, enable_model_summary=False)
+    start = time.perf_counter()
+    trainer.test(module, datamodule=datamodule)
+    summary = json.loads((out / "summary.json").read_text())
+    summary["test_s"], summary["code"], summary["split"] = time.perf_counter() - start, code_version(), str(split)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    return summary
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) >= 2 and argv[0] == "--pure-learning":
         for folder in argv[1:]:
             add_pure_learning(Path(folder))
         return 0
+    if len(argv) >= 3 and argv[0] == "--on-split":
+        for folder in argv[2:]:
+            table = test_on_split(Path(folder), Path(argv[1]))["table"]
+            print(f"{folder}: {argv[1]}: CLS-NR {table.get('Score', table)}")
+        return 0
     if len(argv) != 2:
         print(
             "usage: python -m planners.experiments.cell CELL_JSON CELL_DIR\n"
-            "       python -m planners.experiments.cell --pure-learning CELL_DIR [CELL_DIR ...]",
+            "       python -m planners.experiments.cell --pure-learning CELL_DIR [CELL_DIR ...]\n"
+            "       python -m planners.experiments.cell --on-split SPLIT CELL_DIR [CELL_DIR ...]",
             file=sys.stderr,
         )
         return 2
