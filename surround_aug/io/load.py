@@ -69,12 +69,18 @@ def _broken_commonroad(path: Path) -> str | None:
     return None
 
 
-def _broken_nuplan(path: Path) -> str | None:
-    if path.suffix != ".db":
-        return None
+def _is_sqlite(path: Path) -> bool:
     with open(path, "rb") as fh:
-        head = fh.read(16)
-    return None if head == b"SQLite format 3\0" else "a .db that is not an SQLite database"
+        return fh.read(16) == b"SQLite format 3\0"
+
+
+def _broken_nuplan(path: Path) -> str | None:
+    """A nuPlan log (``.db``) or map (``.gpkg``; both SQLite files) among the data that is not SQLite."""
+    if path.suffix == ".db" and not _is_sqlite(path):
+        return "a .db that is not an SQLite database"
+    if path.suffix == ".gpkg" and not _is_sqlite(path):
+        return "a .gpkg that is not a GeoPackage (SQLite)"
+    return None
 
 
 def _broken_argoverse2(path: Path) -> str | None:
@@ -82,15 +88,6 @@ def _broken_argoverse2(path: Path) -> str | None:
     if not m:
         return None
     return f"an Argoverse 2 scenario without its map log_map_archive_{m.group(1)}.json beside it"
-
-
-def _broken_geopackage(path: Path) -> str | None:
-    """A nuPlan map (``.gpkg``, an SQLite file) among the data that is not one."""
-    if path.suffix != ".gpkg":
-        return None
-    with open(path, "rb") as fh:
-        head = fh.read(16)
-    return None if head == b"SQLite format 3\0" else "a .gpkg that is not a GeoPackage (SQLite)"
 
 
 #: Format name -> loader, tried in this order.
@@ -112,8 +109,8 @@ LOADERS: dict[str, Loader] = {
         "nuplan",
         nuplan.is_nuplan_db,
         lambda p: nuplan.load_nuplan(p, scenario_filter=nuplan.DEFAULT_FILTER),
-        lambda p: p.suffix == ".gpkg" and _broken_geopackage(p) is None,  # a map beside its logs
-        lambda p: _broken_nuplan(p) or _broken_geopackage(p),
+        lambda p: p.suffix == ".gpkg" and _is_sqlite(p),  # a map beside its logs
+        _broken_nuplan,
     ),
     "pluto_cache": Loader(
         "pluto_cache",
