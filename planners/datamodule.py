@@ -235,11 +235,9 @@ class DrivingDataModule(L.LightningDataModule):
 
     def _procedural_config(self):
         """The :class:`~surround_aug.io.procedural.ProceduralConfig` of ``procedural`` (defaults where unset)."""
-        from surround_aug.io.procedural import ProceduralConfig
-        from surround_aug.io.procedural.manifest import config_from_dict, config_to_dict
+        from surround_aug.io.procedural.manifest import config_from_dict
 
-        given = dict(self.hparams.procedural or {})
-        return config_from_dict({**config_to_dict(ProceduralConfig()), **given}, "data.procedural")
+        return config_from_dict(dict(self.hparams.procedural or {}), "data.procedural")  # unset fields: defaults
 
     def _load_scenes(self) -> list[Scene]:
         hp = self.hparams

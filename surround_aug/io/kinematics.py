@@ -74,25 +74,19 @@ def check_kinematics(
     m = kinematic_mismatch(scene)
     if m["moving_steps"] < MIN_MOVING_STEPS:
         return
-    ids = scene.tracks.track_id
-    if m["speed"] > MAX_SPEED_MISMATCH:
-        worst = ids[int(np.nanargmax(m["speed_by_agent"]))]
-        raise SceneValidationError(
-            scene.scene_id,
-            speed_field,
-            f"positions change at a median {m['implied_speed']:.2f} m/s where the recorded speeds say "
-            f"{m['recorded_speed']:.2f} m/s (median relative mismatch {m['speed']:.2f} > {MAX_SPEED_MISMATCH} over "
-            f"{m['moving_steps']} moving steps; agent '{worst}' disagrees most): a wrong time step (dt = "
-            f"{float(scene.dt):g} s) or speed unit?",
-            file,
-        )
-    if m["heading"] > MAX_HEADING_MISMATCH:
-        worst = ids[int(np.nanargmax(m["heading_by_agent"]))]
-        raise SceneValidationError(
-            scene.scene_id,
-            heading_field,
-            f"headings differ from the direction of motion by a median {m['heading']:.2f} rad > "
-            f"{MAX_HEADING_MISMATCH} over {m['moving_steps']} moving steps (agent '{worst}' disagrees most): "
-            "degrees instead of radians, or swapped axes?",
-            file,
-        )
+    dt = float(scene.dt)
+    checks = (
+        ("speed", MAX_SPEED_MISMATCH, speed_field,
+         f"positions change at a median {m['implied_speed']:.2f} m/s where the recorded speeds say "
+         f"{m['recorded_speed']:.2f} m/s (median relative mismatch {m['speed']:.2f} > {MAX_SPEED_MISMATCH} over "
+         f"{m['moving_steps']} moving steps; agent '{{worst}}' disagrees most): a wrong time step (dt = {dt:g} s) "
+         "or speed unit?"),
+        ("heading", MAX_HEADING_MISMATCH, heading_field,
+         f"headings differ from the direction of motion by a median {m['heading']:.2f} rad > "
+         f"{MAX_HEADING_MISMATCH} over {m['moving_steps']} moving steps (agent '{{worst}}' disagrees most): "
+         "degrees instead of radians, or swapped axes?"),
+    )  # fmt: skip
+    for name, bound, field, message in checks:
+        if m[name] > bound:
+            worst = scene.tracks.track_id[int(np.nanargmax(m[f"{name}_by_agent"]))]
+            raise SceneValidationError(scene.scene_id, field, message.format(worst=worst), file)
