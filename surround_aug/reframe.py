@@ -145,19 +145,20 @@ KERNELS: dict[Kind, Callable[[np.ndarray, _Motion], np.ndarray]] = {
 
 
 #: Cached properties that no rigid transform changes (lane topology), carried over to the reframed copy.
-FRAME_INVARIANT_CACHES = {MapData: ("lane_index", "roadblocks")}
+FRAME_INVARIANT_CACHES = {MapData: ("lane_index", "roadblocks", "centerline_arc")}
 
 
 def _rebuild(obj, changes: dict):
     """A copy of the frozen dataclass ``obj`` with ``changes``; of its cached properties only the frame-invariant
-    ones (:data:`FRAME_INVARIANT_CACHES`, computed from fields no transform changes) are carried over."""
+    ones (:data:`FRAME_INVARIANT_CACHES`, computed from fields no transform changes) are carried over. They are
+    computed on ``obj`` first when it lacks them, so a scene map reframed for every sample (or every closed-loop
+    step) derives its topology once instead of once per copy."""
     new = object.__new__(type(obj))
     d = obj.__dict__
     state = {f: d[f] for f in FIELD_KINDS[type(obj)]}
     state.update(changes)
     for name in FRAME_INVARIANT_CACHES.get(type(obj), ()):
-        if name in d:
-            state[name] = d[name]
+        state[name] = getattr(obj, name)  # computed once on the source, shared by every copy reframed from it
     new.__dict__.update(state)
     return new
 

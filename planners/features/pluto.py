@@ -106,6 +106,8 @@ def future_projection(lines: ReferenceLines, ego_future: np.ndarray, ego_valid: 
     present = steps < len(ego_future)
     idx = np.where(present, steps, 0)
     ok = present & ego_valid[idx]
+    if not ok.any():  # no known future (closed loop): nothing to project
+        return np.zeros((len(lines), PROJECTION_SECONDS, 2), _F32)
     arc, lateral = project_on_lines(ego_future[idx], lines.position, lines.valid)
     out = np.stack([arc, lateral], -1)
     return np.where(ok[None, :, None] & np.isfinite(out), out, 0.0).astype(_F32)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from surround_aug.geometry.polylines import ragged_arc_length as cumulative_arc  # (P,) arc of each point
+
 
 def ragged_rows(offsets: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Point indices ``(K,)`` and new offsets ``(len(rows) + 1,)`` of the polylines ``rows`` of a ragged set."""
@@ -12,14 +14,6 @@ def ragged_rows(offsets: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.n
     new_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
     index = np.arange(new_offsets[-1]) + np.repeat(starts - new_offsets[:-1], counts)
     return index, new_offsets
-
-
-def cumulative_arc(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """``(P,)`` arc length (m) of every point from the start of its polyline."""
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-    seg[offsets[1:-1] - 1] = 0.0  # no segment joins two polylines
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    return cum - np.repeat(cum[offsets[:-1]], np.diff(offsets))
 
 
 def polyline_lengths(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.features.ragged import cumulative_arc, interpolate_at, polyline_lengths, ragged_rows
+from planners.features.ragged import interpolate_at, polyline_lengths, ragged_rows
 from planners.features.types import PlutoFeatureConfig
 from surround_aug.datatypes.map import MapData
 from surround_aug.geometry.se2 import wrap_angle
@@ -79,7 +79,7 @@ def lane_projections(
     d = np.linalg.norm(point - (a + u[:, None] * ab), axis=-1)
     compatible = np.abs(wrap_angle(heading - np.arctan2(ab[:, 1], ab[:, 0]))) <= max_heading_difference
     d = np.where(compatible & (seg_len > 1e-9), d, np.inf)
-    arc = cumulative_arc(pts, off)[start_idx] + u * seg_len
+    arc = map_data.centerline_arc[start_idx] + u * seg_len
     lanes = lane_of_point[start_idx]
     order = np.lexsort((d, lanes))  # per lane, its closest segment first
     first = order[np.concatenate([[True], np.diff(lanes[order]) != 0])]
@@ -162,7 +162,7 @@ def build_reference_lines(
     starts = np.flatnonzero(dist <= config.ref_start_distance)
     starts = np.union1d(starts, nearest[:1])  # the ego's lanes
     cl = map_data.centerlines
-    lane_lengths = polyline_lengths(cl.points, cl.offsets)
+    lane_lengths = map_data.lane_lengths
     route = np.asarray(route_lanes, np.int64)
     on_route_mask = route_end = None
     if config.ref_line_mode == "route":
@@ -200,7 +200,9 @@ def build_reference_lines(
     valid = (arcs <= total[:, None] + 1e-6) & (arcs - arcs[:, :1] < config.ref_line_length + 1e-6)
     position_q = np.where(valid[..., None], interpolate_at(points, path_off, arcs), 0.0)
     length = np.maximum(np.minimum(total - np.asarray(path_start), config.ref_line_length), 0.0)
-    on_route = np.asarray([np.isin(p, route).mean() for p in paths])
+    route_lane = np.zeros(map_data.num_lanes, bool)
+    route_lane[route] = True
+    on_route = np.add.reduceat(route_lane[lane_seq], first_lane) / per_path  # share of each path's lanes on the route
     keep = valid.sum(-1) >= 2
     long = keep & (length > config.ref_short_ratio * config.ref_line_length)
     if long.any():

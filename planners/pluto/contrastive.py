@@ -31,7 +31,7 @@ import numpy as np
 
 from planners.features.cost_map import resample_sdf
 from planners.features.pluto import NoReferenceLineError, PlutoFeaturizer, agent_rows, ego_centred
-from planners.features.ragged import polyline_lengths, project_on_lines
+from planners.features.ragged import project_on_lines
 from planners.features.reference_lines import ReferenceLines, build_reference_lines, lane_projections
 from planners.features.transform import reframe_features, select_agents
 from planners.features.types import ContrastiveFeatures, PlutoFeatureConfig, PlutoFeatures
@@ -159,8 +159,7 @@ def ego_path(sample: Sample, config: ContrastiveConfig, lines: ReferenceLines | 
     else:
         best = 0
     lanes = lines.lanes[best]
-    cl = sample.map.centerlines
-    lengths = polyline_lengths(cl.points, cl.offsets)[list(lanes)]
+    lengths = sample.map.lane_lengths[list(lanes)]
     _, arc = lane_projections(sample.map, np.zeros(2), 0.0)
     start = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]) - arc[lanes[0]]
     return EgoPath(lines.position[best][lines.valid[best]], lanes, start)

@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 
 from surround_aug.errors import SceneValidationError
+from surround_aug.geometry.polylines import ragged_arc_length
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,6 +201,19 @@ class MapData:
         # components are numbered in order of their first lane, so that lane is the smallest of each
         _, first = np.unique(component, return_index=True)
         return first[component].astype(np.int64)
+
+    @cached_property
+    def centerline_arc(self) -> np.ndarray:
+        """``(P,)`` float64 arc length (m) of every centerline point from the start of its lane (a rigid transform
+        keeps it, so reframed copies share it)."""
+        return ragged_arc_length(self.centerlines.points, self.centerlines.offsets)
+
+    @property
+    def lane_lengths(self) -> np.ndarray:
+        """``(L,)`` float64 centerline length (m) of every lane."""
+        if self.num_lanes == 0:
+            return np.zeros(0)
+        return self.centerline_arc[self.centerlines.offsets[1:] - 1]
 
     def lane_polygon(self, lane: int) -> np.ndarray:
         """Outline ``(K, 2)`` of a lane: left boundary then reversed right boundary."""

@@ -11,6 +11,15 @@ def arc_length(points: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(seg)])
 
 
+def ragged_arc_length(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """``(P,)`` arc length (m) of every point of a ragged set of polylines (``points (P, 2)``, ``offsets (N + 1,)``)
+    from the start of its own polyline."""
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+    seg[offsets[1:-1] - 1] = 0.0  # no segment joins two polylines
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    return cum - np.repeat(cum[offsets[:-1]], np.diff(offsets))
+
+
 def resample_by_count(points: np.ndarray, num_points: int) -> np.ndarray:
     """Resample a polyline ``(N, 2)`` to ``num_points`` evenly spaced points by arc length."""
     s = arc_length(points)

@@ -130,11 +130,13 @@ def test_reframe_is_pure_and_passes_invariants_through():
     assert out.tracks.size is not SAMPLE.tracks.size  # swapped rows: a copy, never the input
 
 
-def test_only_the_frame_invariant_map_caches_travel_with_a_reframe():
+def test_only_the_frame_invariant_map_caches_travel_with_a_reframe_computed_once_on_the_source():
     fresh = ROAD.replace(map=dataclasses.replace(ROAD.map))  # a map without any cached property
     assert "roadblocks" not in fresh.map.__dict__
-    assert "roadblocks" not in reframe(fresh, np.asarray([3.0, -2.0, 0.7])).map.__dict__  # not computed: not made
-    blocks, index = fresh.map.roadblocks, fresh.map.lane_index
+    first = reframe(fresh, np.asarray([1.0, 1.0, 0.1])).map
+    # computed once on the source, so every later copy of it shares the same arrays
+    blocks, index = fresh.map.__dict__["roadblocks"], fresh.map.__dict__["lane_index"]
+    assert first.__dict__["roadblocks"] is blocks and first.__dict__["lane_index"] is index
     fresh.map.drivable_mask(np.zeros((1, 2)))  # the drivable geometry is cached too, in the old frame
     moved = reframe(fresh, np.asarray([3.0, -2.0, 0.7]))
     assert moved.map.__dict__["roadblocks"] is blocks and moved.map.__dict__["lane_index"] is index

@@ -7,8 +7,15 @@ import pytest
 import torch
 
 from surround_aug.datatypes.builders import straight_road
+from surround_aug.datatypes.map import Polylines
 from surround_aug.geometry.boxes import box_corners, box_corners_torch, boxes_overlap, boxes_overlap_torch
-from surround_aug.geometry.polylines import arc_length, project_points, resample_by_count, resample_by_spacing
+from surround_aug.geometry.polylines import (
+    arc_length,
+    project_points,
+    ragged_arc_length,
+    resample_by_count,
+    resample_by_spacing,
+)
 
 
 def corners(x, y, h, length=4.0, width=2.0):
@@ -82,6 +89,17 @@ def test_arc_length_and_resampling():
     np.testing.assert_allclose(np.diff(arc_length(r)), 1.0, atol=1e-9)
     s = resample_by_spacing(line, 2.0)
     assert len(s) == 6 and np.allclose(s[-1], [3.0, 9.0])  # s = 10 m: 5 m up the second segment
+
+
+def test_ragged_arc_length_restarts_at_every_polyline_and_feeds_the_lane_lengths():
+    # polyline 0: (0,0) -> (3,4) -> (3,10): 5 then 6 m; polyline 1: one point; polyline 2: (9,9) -> (9,7): 2 m.
+    lines = Polylines.from_list(
+        [np.array([[0, 0], [3, 4], [3, 10]], float), np.array([[7.0, 7.0]]), np.array([[9, 9], [9, 7]], float)]
+    )
+    np.testing.assert_allclose(ragged_arc_length(lines.points, lines.offsets), [0, 5, 11, 0, 0, 2])
+    road = straight_road(num_lanes=2, length=80.0)
+    np.testing.assert_allclose(road.lane_lengths, [80.0, 80.0])
+    assert road.lane_lengths[0] == road.centerline_arc[road.centerlines.offsets[1] - 1]
 
 
 def test_drivable_mask_straight_road():
