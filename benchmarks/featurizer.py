@@ -24,9 +24,10 @@ from planners.features import NoReferenceLineError, PlutoFeatureConfig, PlutoFea
 from planners.features.cost_map import drivable_sdf
 from planners.features.pluto import ego_centred
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
-from surround_aug.datatypes import SampleWindow, make_sample, sample_steps
+from surround_aug.datatypes import SampleWindow
 from surround_aug.io.commonroad import load_commonroad
 from surround_aug.io.procedural.generator import generate_scene
+from surround_aug.windows import make_sample, sample_steps
 
 
 def samples_of(scenes, window: SampleWindow, per_scene: int):

@@ -17,8 +17,8 @@ import torch
 
 from planners.scenarios.hard_split import Candidate, log_replay_scorer, pdm_closed_scorer
 from surround_aug.datatypes import SampleWindow
-from surround_aug.datatypes.sample import designate_expert
 from surround_aug.io.procedural import ProceduralConfig, generate_scene
+from surround_aug.windows import designate_expert
 
 
 def main(argv: list[str] | None = None) -> int:

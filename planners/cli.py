@@ -105,7 +105,9 @@ class PlutoCLI(LightningCLI):
 
 
 def lightning_main(argv: list[str]) -> int:
-    """Run ``fit`` / ``validate`` / ``test`` (``argv[0]``) with LightningCLI; returns the exit status."""
+    """LightningCLI fit / validate / test of the planner (--config FILE, --print_config; argv[0] names which).
+
+    Returns the exit status."""
     argv, planner = closed_loop_arguments(argv)
     argv, threads = _pop_option(argv, "--threads")
     torch.set_num_threads(max(1, int(threads)) if threads else 1)

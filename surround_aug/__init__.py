@@ -17,9 +17,8 @@ from surround_aug.datatypes import (
     StaticObjects,
     StaticObjectType,
     TrafficLight,
-    make_sample,
-    sample_steps,
 )
+from surround_aug.windows import make_sample, sample_steps
 
 __version__ = "0.1.0"
 

@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 from torch.utils.data import Dataset
 
-from surround_aug.datatypes.sample import Sample, SampleWindow, make_sample, sample_steps
+from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
 from surround_aug.io.scene_cache import read_scene
+from surround_aug.windows import make_sample, sample_steps
 
 #: PLUTO's window: 21 history steps (current included) + 80 future steps.
 DEFAULT_WINDOW = SampleWindow()

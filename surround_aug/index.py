@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from surround_aug.io.scene_cache import write_npz_atomic
+from surround_aug.atomic import write_npz_atomic
 from surround_aug.selection.candidates import CandidateStats, SelectionConfig, candidate_stats
 
 #: Bumped when the cached layout changes.

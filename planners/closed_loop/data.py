@@ -25,8 +25,8 @@ from torch.utils.data import DataLoader, Dataset, DistributedSampler
 from planners.scenarios.hard_split import HISTORY_STEPS, load_split
 from planners.sim.scenarios import SIM_DT, ClosedLoopScenario
 from surround_aug.datatypes import SampleWindow, Scene
-from surround_aug.datatypes.sample import designate_expert
 from surround_aug.errors import DataFormatError, SceneValidationError
+from surround_aug.windows import designate_expert
 
 
 @dataclass(frozen=True, eq=False)

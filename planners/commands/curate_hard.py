@@ -1,4 +1,4 @@
-"""``surround-aug curate-hard``: build a hard split with the rule-based planner (Test14-hard style)."""
+"""Build a hard split with the rule-based planner, Test14-hard style (``surround-aug curate-hard``)."""
 
 from __future__ import annotations
 

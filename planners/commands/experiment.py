@@ -1,4 +1,4 @@
-"""`surround-aug experiment CONFIG --out DIR`: a resumable grid of fit + closed-loop test cells."""
+"""Run a resumable grid of fit + closed-loop test cells (`surround-aug experiment CONFIG --out DIR`)."""
 
 from __future__ import annotations
 

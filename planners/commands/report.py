@@ -1,4 +1,4 @@
-"""`surround-aug report DIR`: tables and figures from an experiment folder."""
+"""Build tables and figures from an experiment folder (`surround-aug report DIR`)."""
 
 from __future__ import annotations
 

@@ -30,6 +30,7 @@ from typing import Any
 
 from planners.experiments.validation import best_validation
 from planners.resume import FitClock, RandomStateCheckpoint
+from surround_aug.atomic import write_bytes_atomic
 
 #: Cell keys that are not constructor arguments.
 META_KEYS = {"variant"}
@@ -242,9 +243,7 @@ def add_pure_learning(cell_dir: Path) -> dict[str, Any]:
     result["closed_loop_pure_learning"] = pure_learning_test(
         cell_dir, str(checkpoint), datamodule, code_version(), trainer_kw
     )
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=1, default=str))
-    os.replace(tmp, path)
+    write_bytes_atomic(path, json.dumps(result, indent=1, default=str).encode("utf-8"))
     return result
 
 

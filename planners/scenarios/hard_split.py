@@ -20,7 +20,7 @@ import yaml
 
 from planners.scenarios.tagger import SCENARIO_TYPES, tag_scenario
 from surround_aug.datatypes import SampleWindow, Scene
-from surround_aug.datatypes.sample import designate_expert
+from surround_aug.windows import designate_expert
 
 #: Steps of history before a candidate's start step (2 s at 10 Hz, the planner's buffer).
 HISTORY_STEPS = 20

@@ -3,7 +3,7 @@
 Columns: scene id, source, agents by type (vehicle, pedestrian, bicycle), steps,
 dt (s), lanes, crosswalks, lanes with a traffic light (a known state at some
 step), and the number of valid training samples for the window
-(:func:`surround_aug.datatypes.sample_steps`). The total row also counts the
+(:func:`surround_aug.windows.sample_steps`). The total row also counts the
 scenes too short for the window, the scenes that failed to load and the files
 of no known format found in folders. ``--json`` prints one JSON object per line
 instead (``"kind": "scene"`` rows, then one ``"kind": "total"``).
@@ -15,8 +15,9 @@ import argparse
 import json
 import sys
 
-from surround_aug.datatypes import AgentType, SampleWindow, Scene, TrafficLight, sample_steps
+from surround_aug.datatypes import AgentType, SampleWindow, Scene, TrafficLight
 from surround_aug.io.load import LoadReport, load_scenes
+from surround_aug.windows import sample_steps
 
 _TYPES = (("vehicles", AgentType.VEHICLE), ("pedestrians", AgentType.PEDESTRIAN), ("bicycles", AgentType.BICYCLE))
 _COUNTS = ("agents", "vehicles", "pedestrians", "bicycles", "steps", "lanes", "crosswalks", "lights", "samples")

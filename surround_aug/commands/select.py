@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from surround_aug.commands.usage import usage_error
-from surround_aug.datatypes import Sample, SampleWindow, Scene, make_sample, sample_steps
+from surround_aug.datatypes import Sample, SampleWindow, Scene
 from surround_aug.selection import (
     CandidateStats,
     FilterConfig,
@@ -26,6 +26,7 @@ from surround_aug.selection import (
     select_rows,
 )
 from surround_aug.selection.criteria import WEIGHTS
+from surround_aug.windows import make_sample, sample_steps
 
 
 def add_selection_arguments(parser: argparse.ArgumentParser) -> None:

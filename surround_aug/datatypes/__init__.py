@@ -2,14 +2,7 @@
 
 from surround_aug.datatypes.enums import AgentType, PolygonType, StaticObjectType, TrafficLight
 from surround_aug.datatypes.map import MapData, Polylines, StaticObjects
-from surround_aug.datatypes.sample import (
-    Provenance,
-    Sample,
-    SampleWindow,
-    designate_expert,
-    make_sample,
-    sample_steps,
-)
+from surround_aug.datatypes.sample import Provenance, Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
 from surround_aug.datatypes.tracks import AgentTracks
 
@@ -26,7 +19,4 @@ __all__ = [
     "StaticObjectType",
     "StaticObjects",
     "TrafficLight",
-    "designate_expert",
-    "make_sample",
-    "sample_steps",
 ]

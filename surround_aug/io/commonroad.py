@@ -32,7 +32,7 @@ Mapping (also in the README section "Loading data"):
   read as their midpoint. Rectangle ``length``/``width`` (circle: the diameter) is the size.
 - static obstacles -> :class:`StaticObjects` of type GENERIC_OBJECT (rectangle or circle).
 - The recorded ego is not in the files: ``expert_index = -1`` (see
-  :func:`surround_aug.datatypes.designate_expert`).
+  :func:`surround_aug.windows.designate_expert`).
 """
 
 from __future__ import annotations

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import re
 import typing
 import zipfile
@@ -27,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from surround_aug.atomic import write_npz_atomic
 from surround_aug.datatypes import Scene
 from surround_aug.errors import DataFormatError, SceneValidationError
 
@@ -113,22 +113,6 @@ def write_scene(scene: Scene, path: str | Path) -> Path:
         raise ValueError(f"a scene field is named '{_HEADER}'")
     payload = {_HEADER: np.frombuffer(json.dumps(header).encode("utf-8"), np.uint8), **arrays}
     return write_npz_atomic(path, payload)
-
-
-def write_npz_atomic(path: str | os.PathLike, arrays: dict[str, np.ndarray]) -> Path:
-    """``np.savez`` of ``arrays`` to ``path`` through a temporary file and a rename (parent folders created),
-    so a reader never sees a half-written file. Returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
 
 
 def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:

@@ -10,12 +10,13 @@ from augment_scenes import WINDOW, pluto_sized_sample, road_scene
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from surround_aug.datatypes import MapData, Polylines, Sample, StaticObjects, make_sample
+from surround_aug.datatypes import MapData, Polylines, Sample, StaticObjects
 from surround_aug.datatypes.tracks import AgentTracks
 from surround_aug.errors import SceneValidationError
 from surround_aug.geometry.se2 import wrap_angle
 from surround_aug.reframe import FIELD_KINDS, Kind, recenter_on, reframe, to_scene_frame
 from surround_aug.route import match_route
+from surround_aug.windows import make_sample
 
 SAMPLE = pluto_sized_sample(3)
 ROAD = make_sample(road_scene(1), 20, WINDOW)

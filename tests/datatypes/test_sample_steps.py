@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from surround_aug.datatypes import SampleWindow, sample_steps
+from surround_aug.datatypes import SampleWindow
 from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
 from surround_aug.datatypes.enums import AgentType
-from surround_aug.datatypes.sample import designate_expert, windows_observed
+from surround_aug.windows import designate_expert, sample_steps, windows_observed
 
 
 def _scene(rng: np.random.Generator, expert_index: int, num_steps: int = 40):

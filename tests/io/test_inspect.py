@@ -8,8 +8,9 @@ from cr_xml import scenario
 from test_scene_cache import rich_scene
 
 from surround_aug.cli import main
-from surround_aug.datatypes import SampleWindow, sample_steps
+from surround_aug.datatypes import SampleWindow
 from surround_aug.io.scene_cache import write_scene
+from surround_aug.windows import sample_steps
 
 
 def test_inspect_json(tmp_path, capsys):

@@ -6,9 +6,10 @@ import json
 
 import planners.features.pluto_cache_writer as writer
 from surround_aug.cli import main
-from surround_aug.datatypes import SampleWindow, make_sample
+from surround_aug.datatypes import SampleWindow
 from surround_aug.io.load import detect_format, load_scenes, scan
 from surround_aug.io.nuplan import load_nuplan
+from surround_aug.windows import make_sample
 
 
 def test_inspect_db_and_cache(nuplan_fixture, tmp_path, capsys):

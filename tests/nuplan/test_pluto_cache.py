@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 import planners.features.pluto_cache_writer as writer
-from surround_aug.datatypes import SampleWindow, make_sample
+from surround_aug.datatypes import SampleWindow
 from surround_aug.errors import DataFormatError
 from surround_aug.io import pluto_cache as pc
 from surround_aug.io.nuplan import load_nuplan
 from surround_aug.io.scenario_filter import ScenarioFilter
 from surround_aug.reframe import recenter_on, to_scene_frame
+from surround_aug.windows import make_sample
 
 #: key -> (dtype, shape with A/M/R/S/T symbols), NUPLAN_SCHEMA.md §4.2.
 TABLE = {

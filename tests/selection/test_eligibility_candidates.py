@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from surround_aug.datatypes import SampleWindow, make_sample
+from surround_aug.datatypes import SampleWindow
 from surround_aug.selection import (
     CandidateStats,
     FilterConfig,
@@ -18,6 +18,7 @@ from surround_aug.selection import (
     select_rows,
     selection_probabilities,
 )
+from surround_aug.windows import make_sample
 
 WINDOW = SampleWindow(history_steps=21, future_steps=10)
 FINGERPRINT = "459c4abaffeb1e23"

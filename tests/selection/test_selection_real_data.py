@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from surround_aug.datatypes import AgentType, SampleWindow, make_sample, sample_steps
+from surround_aug.datatypes import AgentType, SampleWindow
 from surround_aug.selection import SelectionConfig, candidate_stats, filtered_probabilities
+from surround_aug.windows import make_sample, sample_steps
 
 pytestmark = pytest.mark.data
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from surround_aug.datatypes import Sample, SampleWindow, make_sample
+from surround_aug.datatypes import Sample, SampleWindow
 from surround_aug.datatypes.builders import (
     map_from_centerlines,
     scene_from_tracks,
@@ -12,6 +12,7 @@ from surround_aug.datatypes.builders import (
     tracks_from_positions,
 )
 from surround_aug.datatypes.enums import TrafficLight
+from surround_aug.windows import make_sample
 
 DT = 0.1
 T = 101

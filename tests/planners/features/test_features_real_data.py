@@ -11,8 +11,9 @@ from planners.collate import collate, collate_contrastive
 from planners.features import PlutoFeaturizer, SkipInvalid
 from planners.features.pluto import ego_centred
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
-from surround_aug.datatypes import SampleWindow, make_sample, sample_steps
+from surround_aug.datatypes import SampleWindow
 from surround_aug.reframe import recenter_on
+from surround_aug.windows import make_sample, sample_steps
 
 pytestmark = pytest.mark.data
 

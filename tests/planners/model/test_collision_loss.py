@@ -19,13 +19,14 @@ from planners.features import PlutoFeatureConfig, PlutoFeaturizer
 from planners.features.cost_map import drivable_sdf, pixel_centres
 from planners.pluto.losses import collision_loss, footprint_circles
 from planners.pluto.module import PlutoModule
-from surround_aug.datatypes import SampleWindow, make_sample
+from surround_aug.datatypes import SampleWindow
 from surround_aug.datatypes.builders import (
     map_from_centerlines,
     scene_from_tracks,
     straight_road,
     tracks_from_positions,
 )
+from surround_aug.windows import make_sample
 
 RADIUS = 1.2364  # sqrt(2.297^2 + (5.176 / 3)^2) / 2 - 0.2 = sqrt(8.252984) / 2 - 0.2
 

@@ -10,8 +10,9 @@ from pluto_synthetic import QUIET
 from planners.collate import collate
 from planners.features import PlutoFeatureConfig, PlutoFeaturizer
 from planners.pluto.losses import assign_labels, projection_endpoint
-from surround_aug.datatypes import SampleWindow, make_sample
+from surround_aug.datatypes import SampleWindow
 from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
+from surround_aug.windows import make_sample
 
 DT = 0.1
 
