@@ -1,5 +1,5 @@
 """Procedural traffic against recorded traffic: NGSIM Lankershim against intersection / T-junction scenes, NGSIM
-US-101 against straight-road scenes (README "Procedural traffic", docs/procedural.md).
+US-101 against straight-road scenes (docs/procedural.md, "Procedural traffic").
 
     python benchmarks/traffic_realism.py [--data ../shared/data/commonroad_ngsim] [--scenes 60] [--seed 0]
         [--driver-types cautious,normal,aggressive --out benchmarks/results/traffic_realism_driver_types.json]

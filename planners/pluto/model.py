@@ -75,9 +75,9 @@ class PlutoConfig:
 #: its 10-token attention over every agent was ~30% of a step, ``history_depth=0`` trains ~1.4x faster) and to
 #: learn from ~1K samples in minutes: per-step displacements summed into positions in the Frenet frame of each
 #: reference line (PLUTO's direct regression of 80 positions of up to ~100 m left val minADE at 23 m after 7 epochs,
-#: worse than constant velocity's 8.1 m; this reaches ~2 m, README "Learning to drive on a CPU budget"). Both keep
-#: PLUTO's state dropout 0.75 on (v, a, steering): the paper's shortcut warning (Sec. I) is about exactly these
-#: inputs, and a planner that reads its own acceleration extrapolates it in closed loop (docs/planner.md).
+#: worse than constant velocity's 8.1 m; this reaches ~2 m: docs/planner.md "Learning to drive on a CPU budget").
+#: Both keep PLUTO's state dropout 0.75 on (v, a, steering): the paper's shortcut warning (Sec. I) is about exactly
+#: these inputs, and a planner that reads its own acceleration extrapolates it in closed loop (docs/planner.md).
 PRESETS: dict[str, PlutoConfig] = {
     "pluto": PlutoConfig(),
     "cpu": PlutoConfig(

@@ -9,7 +9,7 @@ static objects, red-light lanes), and the best one (its 8 s IDM trajectory) is r
 chosen proposal has an at-fault collision within 2 s and the ego is at most 5 m/s, a proportional stop along its
 path.
 
-Simplifications against tuplan_garage (documented in the README section "Closed-loop simulator"): the centerline
+Simplifications against tuplan_garage (documented in docs/closed_loop.md, "Closed-loop simulator"): the centerline
 follows the route lanes from the ego's lane (first successor otherwise) instead of a Dijkstra search over
 roadblocks; the IDM leader is the nearest obstacle ahead whose lateral offset from the path overlaps the ego's
 width; red lights put a stopped obstacle at the start of the red lane; TTC only counts obstacles ahead (< 30 deg);

@@ -4,7 +4,7 @@ A scenario is ``scenario_<id>.parquet`` with ``log_map_archive_<id>.json`` in th
 same folder (the official layout: one folder per scenario). ``pyarrow`` comes with
 the optional ``av2`` extra and is imported only when a file is read.
 
-Mapping (also in the README section "Loading data"):
+Mapping (also in docs/data.md, "Loading data"):
 
 - The AV (``track_id == "AV"``) is the expert (``expert_index``).
 - Frame: the city frame translated so the AV starts at the origin;

@@ -5,7 +5,7 @@ differs from the 2020a one and it pins ``protobuf==3.20.2``). Plain ``.xml``
 and gzip-compressed files are both read; gzip is detected from the magic
 bytes, not the suffix.
 
-Mapping (also in the README section "Loading data"):
+Mapping (also in docs/data.md, "Loading data"):
 
 - lanelets -> lanes: ``leftBound``/``rightBound`` are the boundaries, the centerline is
   their point-wise mean (equal point counts are required); ``predecessor``/``successor``

@@ -1,5 +1,6 @@
-"""Every kind of bad input through the command line, one case each (README "Bad input"): the exit code, a message
-that names the file and the field (or the option), no traceback, and, where the rest is read, nothing else skipped.
+"""Every kind of bad input through the command line, one case each (docs/data.md, "`surround-aug inspect`"): the
+exit code, a message that names the file and the field (or the option), no traceback, and, where the rest is read,
+nothing else skipped.
 
 Data errors exit 1 (``--on-error fail`` stops at the first; ``skip`` reads the rest and lists each failed file);
 user errors exit 2 before any data is read."""

@@ -1,6 +1,6 @@
 """Realism over 100 generated scenes: behaviour shares in stated ranges, no overlaps, on the road.
 
-The ranges (justified in the README section "Procedural traffic") bracket the measured shares with margin:
+The ranges (justified in docs/procedural.md, "Procedural traffic") bracket the measured shares with margin:
 turning tracks 2-20 % (NGSIM Lankershim ~5 %, nuPlan-like urban data a few % to 20 %), lane changes
 2-15 %, stops (>= 1 s below 0.5 m/s after moving; many at lights) 10-45 %, barely moving (< 3 m)
 0.5-15 % of the non-parked vehicles.
