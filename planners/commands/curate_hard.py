@@ -24,7 +24,7 @@ SIM_DT = 0.1  # s
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data", nargs="+", required=True, help="scene files or folders (any supported format)")
+    parser.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders (any supported format)")
     parser.add_argument("--out", required=True, help="YAML split file to write")
     parser.add_argument("--per-type-max", type=int, default=100, help="scenarios scored per type (M)")
     parser.add_argument("--keep", type=int, default=20, help="lowest-scoring scenarios kept per type (N)")
@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     horizon_steps = int(round(args.horizon / SIM_DT))
     report = LoadReport()
-    loaded = list(load_scenes(args.data, args.on_error, report))
+    loaded = list(load_scenes(args.paths, args.on_error, report))
     if not report.ok:
         print(report.summary(), file=sys.stderr)
     scenes = [s for s in loaded if abs(s.dt - SIM_DT) < 1e-6]
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         "types": dict(sorted(Counter(e.type for e in entries).items())),
         "scenes": scene_provenance(scenes),
     }
-    generator = folder_manifest(args.data)
+    generator = folder_manifest(args.paths)
     if generator is not None:
         meta["generator"] = generator  # what `surround-aug generate --for-split` rebuilds the scenes with
     rejected = sum(cur.rejected.values())

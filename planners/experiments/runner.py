@@ -127,7 +127,7 @@ def prepare_test_set(grid: Grid, out: Path, reuse: Sequence[Path] = ()) -> dict[
         if not split.is_file():
             cur = dict(grid.test_set["curate"] or {})
             tmp = split.with_suffix(".tmp.yaml")
-            subprocess.run([*cli, "curate-hard", "--data", str(scenes), "--out", str(tmp), *_cli_args(cur)], check=True)
+            subprocess.run([*cli, "curate-hard", str(scenes), "--out", str(tmp), *_cli_args(cur)], check=True)
             tmp.replace(split)
         settings["test_split"] = str(split)
     elif "split" in grid.test_set:

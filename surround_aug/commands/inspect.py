@@ -26,9 +26,9 @@ _COUNTS = ("agents", "vehicles", "pedestrians", "bicycles", "steps", "lanes", "c
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders (searched recursively)")
     parser.add_argument("--json", action="store_true", help="print JSON lines (one per scene, then a total)")
-    parser.add_argument("--history", type=int, default=21, help="history steps of a sample, incl. current (21)")
-    parser.add_argument("--future", type=int, default=80, help="future steps of a sample (80)")
-    parser.add_argument("--stride", type=int, default=1, help="steps between a scene's samples (1)")
+    parser.add_argument("--history-steps", type=int, default=21, help="history steps of a sample, incl. current (21)")
+    parser.add_argument("--future-steps", type=int, default=80, help="future steps of a sample (80)")
+    parser.add_argument("--stride", type=int, default=10, help="steps between a scene's samples (10, as data.stride)")
     add_on_error_argument(parser, "skip")
 
 
@@ -99,7 +99,7 @@ def _format(row: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    window = SampleWindow(args.history, args.future, args.stride)
+    window = SampleWindow(args.history_steps, args.future_steps, args.stride)
     report = LoadReport()
     rows = []
     if not args.json:

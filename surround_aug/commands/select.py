@@ -34,12 +34,14 @@ def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("paths", nargs="+", help="scene files or folders (any format surround_aug.io reads)")
     parser.add_argument("--tau", type=float, default=0.5, help="softmax temperature; 'inf' is uniform (default 0.5)")
     parser.add_argument("--n-s", type=int, default=1, help="vehicles drawn per sample, N_s (default 1)")
-    parser.add_argument("--radius", type=float, default=50.0, help="Eq. 1 radius around the expert, m (default 50)")
+    parser.add_argument(
+        "--selection-radius", type=float, default=50.0, help="Eq. 1 radius around the expert, m (default 50)"
+    )
     parser.add_argument(
         "--filters", default="", help="comma list of disp,ttc,comf applied before the draw (default: none)"
     )
     parser.add_argument(
-        "--weight",
+        "--selection-weight",
         choices=WEIGHTS,
         default="heading_deviation",
         help="the softmax's score: the paper's heading deviation (rad), or jerk (m/s^2) / interaction (s); "
@@ -61,8 +63,10 @@ def add_selection_arguments(parser: argparse.ArgumentParser) -> None:
         help="Eq. 1 is checked over the history or the whole window (default window)",
     )
     parser.add_argument("--drivable-tolerance", type=float, default=0.5, help="m off the drivable area still on it")
-    parser.add_argument("--history", type=int, default=21, help="history steps incl. the current one (default 21)")
-    parser.add_argument("--future", type=int, default=80, help="future steps (default 80)")
+    parser.add_argument(
+        "--history-steps", type=int, default=21, help="history steps incl. the current one (default 21)"
+    )
+    parser.add_argument("--future-steps", type=int, default=80, help="future steps (default 80)")
     parser.add_argument("--stride", type=int, default=10, help="steps between samples of a scene (default 10)")
     parser.add_argument("--seed", type=int, default=0, help="draws use np.random.default_rng((seed, scene, step))")
     parser.add_argument("--limit", type=int, default=None, help="stop after N samples")
@@ -80,9 +84,12 @@ def check_selection_args(args: argparse.Namespace, command: str) -> SelectionCon
     """The selection config of ``args``, or a one-line usage error (exit 2) before any data is read: a radius,
     window, stride, threshold, N_s, temperature or filter name that cannot be."""
     checks = (
-        (args.radius > 0, f"--radius must be > 0 m, got {args.radius:g}"),
-        (args.history >= 1, f"--history must be >= 1 step (the current one included), got {args.history}"),
-        (args.future >= 1, f"--future must be >= 1 step, got {args.future}"),
+        (args.selection_radius > 0, f"--selection-radius must be > 0 m, got {args.selection_radius:g}"),
+        (
+            args.history_steps >= 1,
+            f"--history-steps must be >= 1 step (the current one included), got {args.history_steps}",
+        ),
+        (args.future_steps >= 1, f"--future-steps must be >= 1 step, got {args.future_steps}"),
         (args.stride >= 1, f"--stride must be >= 1 step, got {args.stride}"),
         (args.d_min >= 0, f"--d-min must be >= 0 m, got {args.d_min:g}"),
         (args.k_comf >= 0 and args.k_ttc >= 0, f"--k-comf and --k-ttc must be >= 0, got {args.k_comf}, {args.k_ttc}"),
@@ -105,16 +112,16 @@ def selection_config_from_args(args: argparse.Namespace) -> SelectionConfig:
         args.filters, d_min=args.d_min, k_comf=args.k_comf, k_ttc=args.k_ttc, comfort_mode=args.comfort_mode
     )
     return SelectionConfig(
-        radius=args.radius,
+        radius=args.selection_radius,
         observed=args.observed,
         drivable_tolerance=args.drivable_tolerance,
         filters=filters,
-        weight=args.weight,
+        weight=args.selection_weight,
     )
 
 
 def window_from_args(args: argparse.Namespace) -> SampleWindow:
-    return SampleWindow(history_steps=args.history, future_steps=args.future, stride=args.stride)
+    return SampleWindow(history_steps=args.history_steps, future_steps=args.future_steps, stride=args.stride)
 
 
 def load_from_args(args: argparse.Namespace, report=None) -> Iterator[Scene]:
@@ -151,6 +158,7 @@ class SampleSelection:
     stats: CandidateStats
     probabilities: np.ndarray  # (K,) p_tau over the pool, 0 where a filter fails
     selected: np.ndarray  # (<= n_s,) int64 sample rows, in draw order
+    filters: FilterConfig  # the active filters and thresholds the pool was judged by
 
 
 def select_sample(
@@ -158,13 +166,15 @@ def select_sample(
 ) -> SampleSelection:
     stats = candidate_stats(sample, config)
     rng = draw_rng(seed, scene_index, sample.provenance.current_step)
-    return SampleSelection(sample, stats, filtered_probabilities(stats, tau), select_rows(stats, tau, n_s, rng))
+    probabilities, selected = filtered_probabilities(stats, tau), select_rows(stats, tau, n_s, rng)
+    return SampleSelection(sample, stats, probabilities, selected, config.filters)
 
 
 def selection_record(sel: SampleSelection) -> dict:
     """JSON-able summary of one sample (track ids, rad, m, counts, probabilities)."""
     s, st = sel.sample, sel.stats
     ids = s.tracks.track_id
+    failed = sel.filters.failing(st.displacement, st.comfort_violations, st.ttc_violations)
     return {
         "scene_id": s.provenance.scene_id,
         "current_step": s.provenance.current_step,
@@ -184,6 +194,7 @@ def selection_record(sel: SampleSelection) -> dict:
                 "v_ttc": int(st.ttc_violations[k]),
                 "p": float(sel.probabilities[k]),
                 "passes": bool(st.passes_filters[k]),
+                "failed_filters": [name for name, fails in failed.items() if fails[k]],
             }
             for k, r in enumerate(st.rows)
         ],
@@ -205,7 +216,7 @@ def format_record(rec: dict) -> str:
         mark = " *" if v["track_id"] in chosen else ""
         lines.append(
             f"  {v['track_id']:>10} {v['h']:8.3f} {v['d']:7.1f} {v['v_comf']:6d} {v['v_ttc']:5d} {v['p']:8.4f}  "
-            f"{'yes' if v['passes'] else 'no'}{mark}"
+            f"{'yes' if v['passes'] else 'no (' + ', '.join(v['failed_filters']) + ')'}{mark}"
         )
     return "\n".join(lines)
 

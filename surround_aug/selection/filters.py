@@ -78,15 +78,20 @@ class FilterConfig:
         names = [s.strip().lower() for s in spec.split(",") if s.strip() and s.strip().lower() != "none"]
         return cls(enabled=frozenset(names), **thresholds)
 
+    def failing(self, displacement: np.ndarray, comfort: np.ndarray, ttc: np.ndarray) -> dict[str, np.ndarray]:
+        """``{filter name: (K,) bool}``: the agents each active filter removes (an agent may fail several)."""
+        fails = {
+            "disp": np.asarray(displacement) < self.d_min,
+            "comf": np.asarray(comfort) > self.k_comf,
+            "ttc": np.asarray(ttc) > self.k_ttc,
+        }
+        return {name: fails[name] for name in ("disp", "comf", "ttc") if name in self.enabled}
+
     def passes(self, displacement: np.ndarray, comfort: np.ndarray, ttc: np.ndarray) -> np.ndarray:
         """``(K,)`` bool: the agents kept by the active filters (all True when none is enabled)."""
         keep = np.ones(np.shape(displacement), bool)
-        if "disp" in self.enabled:
-            keep &= np.asarray(displacement) >= self.d_min
-        if "comf" in self.enabled:
-            keep &= np.asarray(comfort) <= self.k_comf
-        if "ttc" in self.enabled:
-            keep &= np.asarray(ttc) <= self.k_ttc
+        for fails in self.failing(displacement, comfort, ttc).values():
+            keep &= ~fails
         return keep
 
 

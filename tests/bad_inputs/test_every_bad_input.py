@@ -172,8 +172,11 @@ def _grid(d, **changes):
 
 #: id -> (argv from a folder, words the one-line error must hold); each exits 2 before any data is read.
 USER_CASES = {
-    "select --radius -5": (lambda d: ["select", str(d), "--radius", "-5"], "--radius must be > 0 m"),
-    "select --history 0": (lambda d: ["select", str(d), "--history", "0"], "--history must be >= 1"),
+    "select --selection-radius -5": (
+        lambda d: ["select", str(d), "--selection-radius", "-5"],
+        "--selection-radius must be > 0 m",
+    ),
+    "select --history-steps 0": (lambda d: ["select", str(d), "--history-steps", "0"], "--history-steps must be >= 1"),
     "select --stride 0": (lambda d: ["select", str(d), "--stride", "0"], "--stride must be >= 1"),
     "select --d-min -1": (lambda d: ["select", str(d), "--d-min", "-1"], "--d-min must be >= 0 m"),
     "select --n-s -3": (lambda d: ["select", str(d), "--n-s", "-3"], "--n-s must be >= 1"),
@@ -279,7 +282,7 @@ def test_curate_hard_fails_on_a_bad_file_by_default_and_skips_it_when_asked(tmp_
 
     write_scene(generate_scene(1, 0, ProceduralConfig(duration_s=17.5)), tmp_path / "a.scene.npz")
     (tmp_path / "bad.xml.gz").write_bytes(b"")
-    argv = ["curate-hard", "--data", str(tmp_path), "--out", str(tmp_path / "split.yaml")]
+    argv = ["curate-hard", str(tmp_path), "--out", str(tmp_path / "split.yaml")]
     assert main(argv) == 1
     assert capsys.readouterr().err.startswith(f"surround-aug curate-hard: error: file '{tmp_path / 'bad.xml.gz'}'")
     assert not (tmp_path / "split.yaml").exists()

@@ -17,7 +17,9 @@ def test_inspect_json(tmp_path, capsys):
     (tmp_path / "a.xml").write_text(scenario())  # 8 steps, car fully observed
     write_scene(rich_scene("r"), tmp_path / "r.scene.npz")  # 12 steps
     (tmp_path / "junk.txt").write_text("x")
-    assert main(["inspect", str(tmp_path), "--json", "--history", "3", "--future", "4"]) == 0
+    assert (
+        main(["inspect", str(tmp_path), "--json", "--history-steps", "3", "--future-steps", "4", "--stride", "1"]) == 0
+    )
     lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
     rows, total = lines[:-1], lines[-1]
     assert [r["scene_id"] for r in rows] == ["TEST_1_T-1", "r"]
@@ -46,3 +48,24 @@ def test_inspect_reports_failures(tmp_path, capsys):
     captured = capsys.readouterr()
     assert json.loads(captured.out.splitlines()[-1])["failed"] == 1
     assert "bad.scene.npz" in captured.err
+
+
+def test_one_name_and_one_default_per_setting_across_the_commands_and_the_datamodule():
+    import argparse
+    import inspect as pyinspect
+
+    from planners.datamodule import DrivingDataModule
+    from surround_aug.commands import inspect as inspect_command
+    from surround_aug.commands import select as select_command
+
+    def defaults(module) -> dict:
+        parser = argparse.ArgumentParser()
+        module.add_arguments(parser)
+        return vars(parser.parse_args(["x"]))
+
+    data = {k: p.default for k, p in pyinspect.signature(DrivingDataModule).parameters.items()}
+    shown, chosen = defaults(inspect_command), defaults(select_command)
+    for name in ("history_steps", "future_steps", "stride"):  # the same option name and default everywhere
+        assert shown[name] == chosen[name] == data[name], name
+    for name in ("selection_radius", "selection_weight", "tau", "n_s", "d_min", "k_comf", "k_ttc", "comfort_mode"):
+        assert chosen[name] == data[name], name

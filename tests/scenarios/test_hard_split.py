@@ -161,7 +161,7 @@ def test_curate_hard_command_records_both_planners_and_the_scenes(tmp_path, caps
     folder = tmp_path / "scenes"
     write_scenes([_scene("fast", 12.0, steps=200), _scene("slow", 0.8, steps=200)], folder)
     out = tmp_path / "split.yaml"
-    assert main(["curate-hard", "--data", str(folder), "--out", str(out), "--keep", "1", "--horizon", "15"]) == 0
+    assert main(["curate-hard", str(folder), "--out", str(out), "--keep", "1", "--horizon", "15"]) == 0
     meta = yaml.safe_load(out.read_text())["meta"]
     assert meta["pick"] == "lowest" and meta["scenes"] == {"count": 2, "duration_s": [19.9]}
     assert meta["types"] == {"high_magnitude_speed": 1, "low_magnitude_speed": 1} and meta["scenarios"] == 2
@@ -171,7 +171,7 @@ def test_curate_hard_command_records_both_planners_and_the_scenes(tmp_path, caps
     # The strictest expert bar: every window the log replay does not score 1.0 is dropped, and counted. Each scene
     # has 3 windows of its type (starts 20, 30, 40), so a type stays in the split iff not all 3 were dropped.
     strict = tmp_path / "strict.yaml"
-    args = ["curate-hard", "--data", str(folder), "--out", str(strict), "--keep", "1", "--horizon", "15"]
+    args = ["curate-hard", str(folder), "--out", str(strict), "--keep", "1", "--horizon", "15"]
     assert main([*args, "--min-log-replay", "1.0", "--workers", "2"]) == 0
     meta = yaml.safe_load(strict.read_text())["meta"]
     for scenario_type in ("high_magnitude_speed", "low_magnitude_speed"):

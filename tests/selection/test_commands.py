@@ -12,7 +12,7 @@ from selection_scenes import build_hand_scene
 from surround_aug.cli import main
 from surround_aug.io.scene_cache import write_scenes
 
-WINDOW_ARGS = ["--history", "21", "--future", "10", "--stride", "1"]
+WINDOW_ARGS = ["--history-steps", "21", "--future-steps", "10", "--stride", "1"]
 
 
 @pytest.fixture(scope="module")
@@ -32,6 +32,8 @@ def test_select_json_pool_and_draw(scene_dir, capsys):
     assert sorted(pool) == ["1", "7", "8"]
     assert pool["7"]["v_ttc"] == 21 and not pool["7"]["passes"]  # tailgater, ttc 0.3 s
     assert pool["8"]["d"] == pytest.approx(0.0) and not pool["8"]["passes"]  # stopped
+    assert pool["7"]["failed_filters"] == ["ttc"] and pool["8"]["failed_filters"] == ["disp"]
+    assert pool["1"]["failed_filters"] == []
     assert pool["1"]["p"] == pytest.approx(1.0) and pool["1"]["h"] == pytest.approx(0.3)
     assert rec["selected"] == ["1"]
 
@@ -42,6 +44,13 @@ def test_select_text_and_limit(scene_dir, capsys):
     assert "scene a step 20: expert 0" in out and "scene b" not in out
     assert out.count(" *") == 3  # all three unfiltered candidates drawn
     assert "1 sample(s) from 1 scene(s)" in out
+
+
+def test_select_text_names_the_filters_that_failed(scene_dir, capsys):
+    assert main(["select", str(scene_dir), *WINDOW_ARGS, "--limit", "1", "--filters", "disp,ttc"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = {line.split()[0]: line for line in lines[2:] if line.startswith("  ")}  # the pool's rows
+    assert rows["7"].endswith("no (ttc)") and rows["8"].endswith("no (disp)") and " yes" in rows["1"]
 
 
 def test_select_draw_is_seeded(scene_dir, capsys):
@@ -85,11 +94,11 @@ def test_stats_reports_the_configured_weight(scene_dir, tmp_path):
     # The default weight is h itself; uniform over the 3-vehicle pools -> the top probability is 1/3.
     assert weight["name"] == "heading_deviation" and weight["pool"] == heading["h"]["pool"]
     assert weight["top_probability"]["mean"] == pytest.approx(1 / 3)
-    jerk = numbers("--tau", "inf", "--weight", "jerk")["selection_weight"]
+    jerk = numbers("--tau", "inf", "--selection-weight", "jerk")["selection_weight"]
     assert jerk["name"] == "jerk" and jerk["pool"]["n"] == weight["pool"]["n"]
     assert jerk["pool"]["mean"] != pytest.approx(weight["pool"]["mean"])
     # Only vehicle 1 passes disp + ttc: it takes all the probability whatever the weight.
-    assert numbers("--filters", "disp,ttc", "--weight", "interaction")["selection_weight"]["top_probability"][
+    assert numbers("--filters", "disp,ttc", "--selection-weight", "interaction")["selection_weight"]["top_probability"][
         "mean"
     ] == pytest.approx(1.0)
 
@@ -98,8 +107,8 @@ def test_stats_reports_the_configured_weight(scene_dir, tmp_path):
 @pytest.mark.parametrize(
     "bad, words",
     [
-        (["--radius", "-5"], "--radius must be > 0 m, got -5"),
-        (["--history", "0"], "--history must be >= 1 step"),
+        (["--selection-radius", "-5"], "--selection-radius must be > 0 m, got -5"),
+        (["--history-steps", "0"], "--history-steps must be >= 1 step"),
         (["--stride", "0"], "--stride must be >= 1 step, got 0"),
         (["--d-min", "-1"], "--d-min must be >= 0 m, got -1"),
         (["--n-s", "-3"], "--n-s must be >= 1 vehicle, got -3"),
@@ -129,7 +138,7 @@ def test_filter_names_are_case_insensitive_and_tau_zero_is_refused_in_the_api_to
 
 
 def test_a_window_longer_than_every_scene_says_how_long_they_are(scene_dir, capsys):
-    assert main(["select", str(scene_dir), "--history", "21", "--future", "400"]) == 0
+    assert main(["select", str(scene_dir), "--history-steps", "21", "--future-steps", "400"]) == 0
     err = capsys.readouterr().err
     assert "no sample: 2 of 2 scene(s) are shorter than the window's 421 steps (21 + 400); the longest has" in err
 

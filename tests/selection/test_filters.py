@@ -56,6 +56,11 @@ def test_filter_config_parse_and_validation():
     np.testing.assert_array_equal(
         cfg.passes(np.zeros(4), np.array([5, 6, 0, 0]), np.array([0, 0, 1, 0])), [True, False, False, True]
     )
+    # each active filter's failures on its own; the displacement filter is off, so it names nothing
+    failing = cfg.failing(np.zeros(4), np.array([5, 6, 9, 0]), np.array([0, 0, 1, 0]))
+    assert list(failing) == ["comf", "ttc"]
+    np.testing.assert_array_equal(failing["comf"], [False, True, True, False])
+    np.testing.assert_array_equal(failing["ttc"], [False, False, True, False])
 
 
 def test_constant_speed_has_no_comfort_violation():
