@@ -51,7 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     horizon_steps = int(round(args.horizon / SIM_DT))
     report = LoadReport()
-    loaded = list(load_scenes(args.paths, args.on_error, report))
+    from tqdm import tqdm
+
+    loaded = list(tqdm(load_scenes(args.paths, args.on_error, report), desc="load", unit="scene", disable=None))
     if not report.ok:
         print(report.summary(), file=sys.stderr)
     scenes = [s for s in loaded if abs(s.dt - SIM_DT) < 1e-6]

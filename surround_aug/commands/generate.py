@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         usage_error("generate", str(err))
     start = time.perf_counter()
-    paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers)
+    paths = cache_scenes(args.out, args.n, args.seed, config, workers=args.workers, progress=None)
     _summary(paths, time.perf_counter() - start, args.out, args.seed, config)
     return 0
 
@@ -106,7 +106,7 @@ def _for_split(args: argparse.Namespace) -> int:
     except ValueError as err:
         usage_error("generate", f"--for-split: {err}")
     start = time.perf_counter()
-    paths = cache_scenes(args.out, len(indices), seed, config, workers=args.workers, indices=indices)
+    paths = cache_scenes(args.out, len(indices), seed, config, workers=args.workers, indices=indices, progress=None)
     _summary(paths, time.perf_counter() - start, args.out, seed, config)
     return 0
 

@@ -104,7 +104,10 @@ def run(args: argparse.Namespace) -> int:
     rows = []
     if not args.json:
         print(_HEADER)
-    for scene in load_scenes(args.paths, args.on_error, report):
+    from tqdm import tqdm
+
+    scenes = tqdm(load_scenes(args.paths, args.on_error, report), desc="inspect", unit="scene", disable=None)
+    for scene in scenes:  # a bar on stderr when it is a terminal
         row = scene_row(scene, window)
         rows.append(row)
         print(json.dumps(row) if args.json else _format(row), flush=True)

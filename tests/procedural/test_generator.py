@@ -152,6 +152,19 @@ def test_cache_scenes_round_trip(tmp_path):
     )
 
 
+def test_cache_scenes_over_several_chunks_keeps_index_order_and_shows_progress(tmp_path, capsys):
+    config = ProceduralConfig(duration_s=3.0).with_kinds(("straight",))
+    indices = list(range(40, 20, -1))  # 20 scenes: two chunks of the work (16 + 4), given in reverse
+    one = cache_scenes(tmp_path / "one", 0, 5, config, indices=indices, progress=True)
+    assert "generate" in capsys.readouterr().err  # the bar, on stderr
+    two = cache_scenes(tmp_path / "two", 0, 5, config, workers=2, indices=indices, progress=False)
+    assert capsys.readouterr().err == ""
+    expected = [f"{generate_scene(5, i, config).scene_id}.scene.npz" for i in indices]
+    assert [p.name for p in one] == [p.name for p in two] == expected
+    for a, b in zip(one, two, strict=True):
+        assert np.array_equal(read_scene(a).tracks.position, read_scene(b).tracks.position)
+
+
 def test_a_shoulder_is_tagged_and_widens_only_the_drivable_area():
     from dataclasses import replace
 

@@ -694,6 +694,10 @@ def _cache_chunk(args) -> list[Path]:
     return [write_scene(generate_scene(seed, i, config), folder) for i in indices]
 
 
+#: Scenes per task of :func:`cache_scenes` (a progress step, and the unit spread over worker processes).
+_CHUNK = 16
+
+
 def cache_scenes(
     folder: str | Path,
     n: int,
@@ -701,13 +705,16 @@ def cache_scenes(
     config: ProceduralConfig | None = None,
     workers: int = 1,
     indices: Sequence[int] | None = None,
+    progress: bool | None = False,
 ) -> list[Path]:
     """Generate scenes ``0 .. n - 1`` of ``seed`` (or just ``indices``, when given) and write them to
     ``folder/<scene_id>.scene.npz``, with the folder's ``generator.json`` (:mod:`surround_aug.io.procedural.manifest`:
     what regenerates it).
 
-    ``workers > 1`` splits the indices over processes; the files are the same either way.
-    Returns the paths in index order."""
+    ``workers > 1`` spreads chunks of 16 indices over processes; the files are the same either way. ``progress``:
+    a tqdm bar on stderr (None: only on a terminal). Returns the paths in index order."""
+    from tqdm import tqdm
+
     from surround_aug.io.procedural.manifest import manifest, write_manifest
 
     folder = Path(folder)
@@ -716,15 +723,21 @@ def cache_scenes(
     if len(set(order)) != len(order) or min(order, default=0) < 0:
         raise ValueError(f"scene indices must be distinct and >= 0, got {order[:10]}{'...' if len(order) > 10 else ''}")
     folder.mkdir(parents=True, exist_ok=True)
-    if workers <= 1:
-        paths = _cache_chunk((folder, seed, order, config))
-    else:
-        chunks = [(folder, seed, order[i::workers], config) for i in range(workers)]
-        with ProcessPoolExecutor(workers) as pool:
-            parts = list(pool.map(_cache_chunk, chunks))
-        by_index = {}
-        for (_, _, part, _), written in zip(chunks, parts, strict=True):
-            by_index.update(zip(part, written, strict=True))
-        paths = [by_index[i] for i in order]
+    tasks = [(folder, seed, order[i : i + _CHUNK], config) for i in range(0, len(order), _CHUNK)]
+    paths: list[Path] = []
+    disable = None if progress is None else not progress
+    with tqdm(total=len(order), desc="generate", unit="scene", disable=disable) as bar:
+        if workers <= 1:
+            done = map(_cache_chunk, tasks)
+        else:
+            pool = ProcessPoolExecutor(workers)
+            done = pool.map(_cache_chunk, tasks)  # in order
+        try:
+            for written in done:
+                paths += written
+                bar.update(len(written))
+        finally:
+            if workers > 1:
+                pool.shutdown()
     write_manifest(folder, manifest(seed, order, config))
     return paths
