@@ -16,6 +16,7 @@ from typing import Any, Literal
 
 import lightning as L
 import torch
+from lightning.pytorch.utilities import rank_zero_info
 from torch.utils.data import DataLoader, Dataset, Sampler
 
 from planners.closed_loop.data import ScenarioSet, scenario_loader, scenarios_from_scenes, scenarios_from_split
@@ -344,8 +345,12 @@ class DrivingDataModule(L.LightningDataModule):
                 transform=self._transform(train=True),
                 progress=False,
             )
+            rank_zero_info(f"data: {self.datasets['train'].report()}")  # what the augmentation adds, and why not more
         else:
             self.datasets["train"] = FeaturizedDataset(base_train, self._transform(train=True))
+            rank_zero_info(
+                f"data: {len(base_train)} training samples of {len(scenes['train'])} scenes, no augmentation"
+            )
         for split in ("val", "test"):
             self.datasets[split] = FeaturizedDataset(
                 SceneSampleDataset(scenes[split], self.window), self._transform(train=False)

@@ -164,6 +164,7 @@ class ClosedLoopTester(nn.Module):
             report.update(extra or {})
             (out / JSON_NAME).write_text(json.dumps(report, indent=2, allow_nan=True, default=str))
             (out / MARKDOWN_NAME).write_text(summary_markdown({self.config.name: report}))
+            print(f"closed loop: wrote {CSV_NAME}, {JSON_NAME} and {MARKDOWN_NAME} ({len(rows)} scenarios) to {out}")
         if self.config.render > 0:
             from planners.render import render_episode  # lazy: matplotlib
 
@@ -174,6 +175,8 @@ class ClosedLoopTester(nn.Module):
                     gif = self.config.render_format == "gif"
                     frames = list(range(0, episode.num_steps, GIF_EVERY_STEPS)) if gif else None
                     render_episode(episode, out / RENDER_DIR / name, frames=frames)
+            if rank == 0 and order:
+                print(f"closed loop: rendered the {len(order)} lowest-scoring scenarios to {out / RENDER_DIR}")
         self.reset()
         return means
 

@@ -47,9 +47,11 @@ def _test(module: L.LightningModule, dm: DrivingDataModule) -> dict:
     return trainer.test(module, datamodule=dm, verbose=False)[0]
 
 
-def test_log_replay_scores_high_without_collisions(tmp_path):
+def test_log_replay_scores_high_without_collisions(tmp_path, capsys):
     module = ReferencePlannerModule("log_replay", closed_loop_out=str(tmp_path))
     logged = _test(module, _datamodule(8, batch_size=3))
+    said = capsys.readouterr().out
+    assert f"wrote scenarios.csv, summary.json and summary.md (8 scenarios) to {tmp_path}" in said
     rows = read_per_scenario_csv(tmp_path / "scenarios.csv")
     assert len(rows) == 8 and len({r["scenario_id"] for r in rows}) == 8  # 8 scenarios, 3 + 3 + 2 batches
     assert logged["test/cls_nr"] >= 0.9
@@ -83,11 +85,12 @@ def test_batch_gives_the_same_rows_as_one_at_a_time(tmp_path, planner):
                 np.testing.assert_allclose(value, single[key], atol=1e-6, err_msg=f"{batched['scenario_id']} {key}")
 
 
-def test_render_writes_the_k_worst(tmp_path):
+def test_render_writes_the_k_worst(tmp_path, capsys):
     module = ReferencePlannerModule(
         "constant_velocity", closed_loop_horizon_s=4.0, render=2, closed_loop_out=str(tmp_path)
     )
     _test(module, _datamodule(3, batch_size=3))
+    assert f"rendered the 2 lowest-scoring scenarios to {tmp_path / 'render'}" in capsys.readouterr().out
     rows = sorted(read_per_scenario_csv(tmp_path / "scenarios.csv"), key=lambda r: (r["score"], r["scenario_id"]))
     files = sorted(p.name for p in (tmp_path / "render").iterdir())
     assert len(files) == 2

@@ -116,3 +116,19 @@ def test_negatives_share_the_anchor_map_and_the_shared_encoding_is_exact_in_eval
     with torch.no_grad():
         wrong = module.net(joint, num_decoded=2 * b, map_rows=torch.cat([torch.arange(2 * b), torch.arange(b, 2 * b)]))
     assert not torch.allclose(wrong.hidden[2 * b :], full.hidden[2 * b :])
+
+
+def test_setup_logs_what_the_training_set_holds(caplog) -> None:
+    import logging
+
+    with caplog.at_level(logging.INFO):
+        augmented = _datamodule(augment=True)
+        augmented.setup("fit")
+    report = augmented.datasets["train"].report()
+    assert f"data: {report}" in caplog.text and "SurroundAugDataset:" in report
+    caplog.clear()
+    with caplog.at_level(logging.INFO):
+        plain = _datamodule()
+        plain.setup("fit")
+    n = len(plain.datasets["train"])
+    assert f"data: {n} training samples of {len(plain.split_scenes()['train'])} scenes, no augmentation" in caplog.text
