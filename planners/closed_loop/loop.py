@@ -174,7 +174,7 @@ class ClosedLoopTester(nn.Module):
                     name = f"{order.index(sid):02d}_{safe_name(sid)}_score{score:.2f}.{self.config.render_format}"
                     gif = self.config.render_format == "gif"
                     frames = list(range(0, episode.num_steps, GIF_EVERY_STEPS)) if gif else None
-                    render_episode(episode, out / RENDER_DIR / name, frames=frames)
+                    render_episode(episode, out / RENDER_DIR / name, frames=frames, score=score)
             if rank == 0 and order:
                 print(f"closed loop: rendered the {len(order)} lowest-scoring scenarios to {out / RENDER_DIR}")
         self.reset()
