@@ -99,6 +99,7 @@ class PlutoCLI(LightningCLI):
     def add_arguments_to_parser(self, parser: LightningArgumentParser) -> None:
         if not issubclass(self._model_class, PlutoModule):
             return
+        parser.link_arguments("trainer.max_epochs", "model.max_epochs")  # the cosine schedule's length
         parser.link_arguments("data.future_steps", "model.future_steps")
         parser.link_arguments("data.history_steps", "model.history_steps")
         parser.link_arguments("data.ref_line_length", "model.ref_length")
@@ -111,6 +112,7 @@ def lightning_main(argv: list[str]) -> int:
     argv, planner = closed_loop_arguments(argv)
     argv, threads = _pop_option(argv, "--threads")
     torch.set_num_threads(max(1, int(threads)) if threads else 1)
+    argv0, sys.argv = sys.argv, sys.argv[:1]  # the arguments come as `args`: LightningCLI must not also see argv
     try:
         PlutoCLI(
             PlutoModule if planner == "learned" else ReferencePlannerModule,
@@ -124,6 +126,8 @@ def lightning_main(argv: list[str]) -> int:
     except SurroundAugError as err:  # a bad data file met while setting up (it names the file and the field)
         print(f"surround-aug {argv[0] if argv else 'fit'}: error: {err}", file=sys.stderr)
         return 1
+    finally:
+        sys.argv = argv0
     return 0
 
 

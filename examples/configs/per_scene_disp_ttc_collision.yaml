@@ -18,7 +18,6 @@ model:
   lr: 1.0e-3
   weight_decay: 1.0e-4
   warmup_epochs: 1
-  max_epochs: 15
   min_lr: 1.0e-6
   collision_weight: 1.0
 data:

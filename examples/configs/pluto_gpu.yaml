@@ -20,7 +20,6 @@ model:
   lr: 1.0e-3
   weight_decay: 1.0e-4
   warmup_epochs: 3
-  max_epochs: 25
   min_lr: 1.0e-6
 data:
   cost_map_size: 100           # drivable-area SDF for the collision loss (100 m at 1 m)

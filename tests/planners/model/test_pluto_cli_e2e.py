@@ -21,8 +21,6 @@ def _tiny(data: list[str]) -> list[str]:
         "0",
         "--trainer.max_epochs",
         "2",
-        "--model.max_epochs",
-        "2",
         "--trainer.limit_train_batches",
         "2",
         "--trainer.limit_val_batches",
@@ -56,6 +54,10 @@ def _fit_then_validate(config: str, data: list[str], root: Path) -> None:
     run = root / "runs" / name / "version_0"
     checkpoint = run / "checkpoints" / "last.ckpt"
     assert checkpoint.is_file() and (run / "config.yaml").is_file()
+    import torch
+
+    saved = torch.load(checkpoint, map_location="cpu", weights_only=False)["hyper_parameters"]
+    assert saved["max_epochs"] == 2  # the cosine schedule runs over trainer.max_epochs (linked), not its default
     rows = list(csv.DictReader(open(root / "runs" / "csv" / name / "version_0" / "metrics.csv")))
     assert {r["epoch"] for r in rows if r.get("val/loss")} == {"0", "1"}
     assert any(r.get("train/reg_loss_epoch") for r in rows)
