@@ -4,7 +4,8 @@ Defaults: gradient clipping 5.0, TensorBoard + CSV logs and checkpoints (best 3 
 under ``runs/<experiment>/version_<n>/``, a progress bar, ``seed_everything 0``. The data window and the
 reference-line length are linked into the model (``data.future_steps -> model.future_steps``,
 ``data.history_steps -> model.history_steps``, ``data.ref_line_length -> model.ref_length``), so the label bin
-width and the decoder horizon always match the features.
+width and the decoder horizon always match the features, and ``trainer.max_epochs -> model.max_epochs``, so the
+cosine schedule ends with the training.
 
 ``test`` is the closed loop (``planners.closed_loop``). Its extra arguments: ``--render K`` (the K lowest-CLS-NR
 scenarios rendered, = ``--model.render K``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``; a
