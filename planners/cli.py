@@ -7,10 +7,12 @@ reference-line length are linked into the model (``data.future_steps -> model.fu
 width and the decoder horizon always match the features, and ``trainer.max_epochs -> model.max_epochs``, so the
 cosine schedule ends with the training.
 
-``test`` is the closed loop (``planners.closed_loop``). Its extra arguments: ``--render K`` (the K lowest-CLS-NR
-scenarios rendered, = ``--model.render K``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``; a
-config whose ``model`` section names a ``planner`` runs that reference planner (``ReferencePlannerModule``, no
-checkpoint), ``learned`` (the default) runs ``PlutoModule``.
+``test`` is the closed loop (``planners.closed_loop``). Its own options, declared in the parser (``--help`` lists
+them, the saved config holds them, ``-c`` and ``--config`` both work): ``--render K`` (the K lowest-CLS-NR
+scenarios rendered, = ``model.render``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``, read
+before LightningCLI builds the model class; a config whose ``model`` section names a ``planner`` runs that
+reference planner (``ReferencePlannerModule``, no checkpoint), ``learned`` (the default) runs ``PlutoModule``.
+``fit`` and ``validate`` refuse both.
 
 ``--threads N`` (every subcommand): torch's intra-op threads, default 1. On a small CPU the DataLoader workers
 use the other cores, and more threads oversubscribe them (measured on 2 cores: an epoch ~10x slower with 2).
@@ -80,11 +82,21 @@ class PlutoCLI(LightningCLI):
         self._test_time = {k: self.config.get(f"{sub}.model.{k}") for k in TEST_TIME_OPTIONS} if sub else {}
 
     def before_instantiate_classes(self) -> None:
-        """Put back the test-time settings that ``--ckpt_path`` replaced with the checkpoint's hyperparameters."""
+        """Put back the test-time settings that ``--ckpt_path`` replaced with the checkpoint's hyperparameters, and
+        apply the top-level options: ``threads`` (torch's), ``render`` (= ``model.render``)."""
         sub = self.config.get("subcommand")
+        prefix = f"{sub}." if sub else ""
         for key, value in self._test_time.items():
-            if self.config.get(f"{sub}.model.{key}", value) != value:
-                self.config[f"{sub}.model.{key}"] = value
+            if self.config.get(f"{prefix}model.{key}", value) != value:
+                self.config[f"{prefix}model.{key}"] = value
+        torch.set_num_threads(max(1, int(self.config.get(f"{prefix}threads") or 1)))
+        if sub != "test":
+            for name, default in (("planner", "learned"), ("render", None)):
+                if self.config.get(f"{prefix}{name}", default) != default:
+                    usage_error(str(sub), f"--{name} is an option of `surround-aug test` (the closed loop)")
+        render = self.config.get(f"{prefix}render")
+        if render is not None:
+            self.config[f"{prefix}model.render"] = render
 
     def instantiate_classes(self) -> None:
         """Build the model, data and trainer; a setting the DataModule or the model refuses (``source 'commonroad'
@@ -98,6 +110,16 @@ class PlutoCLI(LightningCLI):
             usage_error(str(self.config.get("subcommand")), str(err))
 
     def add_arguments_to_parser(self, parser: LightningArgumentParser) -> None:
+        # Read before LightningCLI parses (they choose the model class, or torch's threads); declared here so that
+        # --help lists them. closed_loop_arguments() and lightning_main() take them off the command line.
+        parser.add_argument(
+            "--planner",
+            choices=["learned", *REFERENCE_PLANNERS],
+            default="learned",
+            help="test: the planner that drives (learned: PlutoModule from --ckpt_path; the rest need no checkpoint)",
+        )
+        parser.add_argument("--render", type=int, default=None, help="test: render the K lowest-CLS-NR scenarios")
+        parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
         if not issubclass(self._model_class, PlutoModule):
             return
         parser.link_arguments("trainer.max_epochs", "model.max_epochs")  # the cosine schedule's length
@@ -111,7 +133,7 @@ def lightning_main(argv: list[str]) -> int:
 
     Returns the exit status."""
     argv, planner = closed_loop_arguments(argv)
-    argv, threads = _pop_option(argv, "--threads")
+    _, threads = _pop_option(argv, "--threads")  # read now (the data module is built with it); the parser has it too
     torch.set_num_threads(max(1, int(threads)) if threads else 1)
     argv0, sys.argv = sys.argv, sys.argv[:1]  # the arguments come as `args`: LightningCLI must not also see argv
     try:
@@ -151,21 +173,23 @@ def _pop_option(argv: list[str], name: str) -> tuple[list[str], str | None]:
 
 
 def _config_planner(argv: list[str]) -> str | None:
-    """``model.planner`` of the last ``--config`` file that sets it, or a ``--model.planner`` argument."""
+    """``model.planner`` of the last ``--config`` / ``-c`` file that sets it, or a ``--model.planner`` argument."""
     import yaml
 
     planner = None
     for i, arg in enumerate(argv):
         path = (
             argv[i + 1]
-            if arg == "--config" and i + 1 < len(argv)
-            else (arg.split("=", 1)[1] if arg.startswith("--config=") else None)
+            if arg in ("--config", "-c") and i + 1 < len(argv)
+            else (arg.split("=", 1)[1] if arg.startswith(("--config=", "-c=")) else None)
         )
         if path is not None:
             doc = yaml.safe_load(Path(path).read_text()) or {}
             model = doc.get("model") if isinstance(doc, dict) else None
             if isinstance(model, dict) and model.get("planner"):
                 planner = str(model["planner"])
+            elif isinstance(doc, dict) and doc.get("planner") not in (None, "learned"):
+                planner = str(doc["planner"])
         elif arg == "--model.planner" and i + 1 < len(argv):
             planner = argv[i + 1]
         elif arg.startswith("--model.planner="):
@@ -174,20 +198,19 @@ def _config_planner(argv: list[str]) -> str | None:
 
 
 def closed_loop_arguments(argv: list[str]) -> tuple[list[str], str]:
-    """Resolve the ``test`` extras: ``--render K`` -> ``--model.render K``; ``--planner NAME`` (or a config's
-    ``model.planner``) -> which module runs. Returns the LightningCLI argv and ``learned`` or a reference name."""
+    """Which module ``test`` runs: ``--planner NAME`` (or a config's ``planner`` / ``model.planner``) is read
+    here, before LightningCLI builds the model class, and left on the command line (the parser declares it, so
+    ``--help`` lists it and the saved config holds it); a reference planner also gets ``--model.planner NAME``.
+    Returns the LightningCLI argv and ``learned`` or a reference planner's name."""
     if not argv or argv[0] != "test":
         return argv, "learned"
-    argv, render = _pop_option(argv, "--render")
-    argv, planner = _pop_option(argv, "--planner")
-    if render is not None:
-        argv += ["--model.render", render]
+    _, planner = _pop_option(argv, "--planner")
     planner = planner or _config_planner(argv) or "learned"
     choices = ["learned", *REFERENCE_PLANNERS]
     if planner not in choices:
         raise SystemExit(f"surround-aug test: --planner must be one of {choices}, got {planner!r}")
     if planner != "learned":
-        argv += ["--model.planner", planner]
+        argv = [*argv, "--model.planner", planner]
     elif _config_planner(argv):
         raise SystemExit("surround-aug test: --planner learned, but the config's model section names a planner")
     return argv, planner
