@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from planners.experiments.validation import best_validation
 from planners.resume import FitClock, RandomStateCheckpoint
 from surround_aug.atomic import write_bytes_atomic
@@ -37,6 +39,8 @@ META_KEYS = {"variant"}
 #: Cell keys renamed on the way to the DataModule (the paper's "scenarios" are scenes here).
 RENAMED = {"size": "num_scenes"}
 #: Trainer arguments a cell may set.
+#: The Trainer settings every cell uses beside its own (``run_cell``; written into its ``config.yaml``).
+CELL_TRAINER = {"gradient_clip_val": 5.0, "enable_progress_bar": False, "enable_model_summary": False}
 TRAINER_KEYS = {"max_epochs", "limit_train_batches", "limit_val_batches", "accelerator", "precision", "devices"}
 
 
@@ -68,6 +72,23 @@ def route_params(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
     if "ref_line_length" in data:
         model.setdefault("ref_length", data["ref_line_length"])
     return data, model, trainer
+
+
+#: Model arguments the CLI links from the trainer or the data (planners.cli.PlutoCLI), so a config leaves them out.
+LINKED_MODEL_KEYS = ("max_epochs", "future_steps", "history_steps", "ref_length")
+
+
+def cell_config(params: dict[str, Any]) -> dict[str, Any]:
+    """The complete LightningCLI config of a cell: ``surround-aug fit --config config.yaml`` trains what
+    :func:`run_cell` trains (the same seed, data, model and trainer settings), and ``surround-aug test --config
+    config.yaml --ckpt_path CKPT`` drives its checkpoint through the same closed loop."""
+    data, model, trainer = route_params(params)
+    return {
+        "seed_everything": int(data.get("seed", 0)),
+        "trainer": {**CELL_TRAINER, **{"accelerator": "auto", "devices": 1, **trainer}},
+        "model": {k: v for k, v in model.items() if k not in LINKED_MODEL_KEYS},
+        "data": data,
+    }
 
 
 def code_version() -> str:
@@ -137,14 +158,14 @@ def run_cell(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     module = PlutoModule(**model_kw)
     checkpoint = ModelCheckpoint(dirpath=cell_dir / "checkpoints", monitor="val/loss", mode="min", save_last=True)
     clock = FitClock()
+    config = cell_config(params)
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    (cell_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))  # rerun with surround-aug fit
     trainer = L.Trainer(
         default_root_dir=cell_dir,
         logger=CSVLogger(cell_dir, name="logs"),
         callbacks=[checkpoint, RandomStateCheckpoint(), clock],
-        gradient_clip_val=5.0,
-        enable_progress_bar=False,
-        enable_model_summary=False,
-        **{"accelerator": "auto", "devices": 1, **trainer_kw},
+        **config["trainer"],
     )
     resume = resume_checkpoint(cell_dir)
     if resume is not None:

@@ -68,3 +68,28 @@ def test_adding_pure_learning_names_what_is_missing(tmp_path: Path) -> None:
     (tmp_path / "result.json").write_text(json.dumps({"params": {}, "checkpoint": str(tmp_path / "gone.ckpt")}))
     with pytest.raises(FileNotFoundError, match="gone.ckpt is not there"):
         add_pure_learning(tmp_path)
+
+
+@pytest.mark.e2e
+def test_a_cell_is_reproduced_by_surround_aug_fit_and_test_from_its_own_config(tmp_path: Path, monkeypatch) -> None:
+    from planners.cli import lightning_main
+
+    params = {**PARAMS, "post_processing": False}
+    cell = {"cell_id": "baseline__size10__seed0", "variant": "baseline", "axes": {"size": 10, "seed": 0}}
+    result = run_cell({**cell, "params": params}, tmp_path / "cell")
+    config = tmp_path / "cell" / "config.yaml"
+    assert config.is_file()
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "cli_closed_loop"
+    assert lightning_main(["fit", "--config", str(config), "--trainer.default_root_dir", str(tmp_path / "cli")]) == 0
+    (checkpoint,) = sorted(tmp_path.glob("runs/**/checkpoints/last.ckpt"))
+    import torch
+
+    ours = torch.load(checkpoint, map_location="cpu", weights_only=False)["state_dict"]
+    cells = torch.load(result["checkpoint"], map_location="cpu", weights_only=False)["state_dict"]
+    assert ours.keys() == cells.keys() and all(torch.equal(ours[k], cells[k]) for k in ours)  # the same fit
+    test = ["test", "--config", str(config), "--ckpt_path", str(checkpoint), "--model.closed_loop_out", str(out)]
+    assert lightning_main(test) == 0
+    again = json.loads((out / "summary.json").read_text())
+    assert again["table"] == pytest.approx(result["closed_loop"]["table"])
+    assert _scores(out / "scenarios.csv") == pytest.approx(_scores(tmp_path / "cell" / "scenarios.csv"))
