@@ -21,6 +21,7 @@ use the other cores, and more threads oversubscribe them (measured on 2 cores: a
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 import torch
@@ -135,22 +136,24 @@ def lightning_main(argv: list[str]) -> int:
     argv, planner = closed_loop_arguments(argv)
     _, threads = _pop_option(argv, "--threads")  # read now (the data module is built with it); the parser has it too
     torch.set_num_threads(max(1, int(threads)) if threads else 1)
-    argv0, sys.argv = sys.argv, sys.argv[:1]  # the arguments come as `args`: LightningCLI must not also see argv
+    # The arguments come as `args`. sys.argv stays whole: Lightning's DDP launcher starts the other ranks with it
+    # (an emptied argv started ranks with no command, and rank 0 waited forever); LightningCLI's warning that both
+    # are set is expected here, so it is silenced.
     try:
-        PlutoCLI(
-            PlutoModule if planner == "learned" else ReferencePlannerModule,
-            DrivingDataModule,
-            args=argv,
-            trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
-            seed_everything_default=0,
-            save_config_kwargs={"overwrite": True},
-            parser_kwargs={"prog": "surround-aug"},
-        )
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="LightningCLI's args parameter is intended")
+            PlutoCLI(
+                PlutoModule if planner == "learned" else ReferencePlannerModule,
+                DrivingDataModule,
+                args=argv,
+                trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
+                seed_everything_default=0,
+                save_config_kwargs={"overwrite": True},
+                parser_kwargs={"prog": "surround-aug"},
+            )
     except SurroundAugError as err:  # a bad data file met while setting up (it names the file and the field)
         print(f"surround-aug {argv[0] if argv else 'fit'}: error: {err}", file=sys.stderr)
         return 1
-    finally:
-        sys.argv = argv0
     return 0
 
 

@@ -16,11 +16,12 @@ from typing import Any, Literal
 
 import lightning as L
 import torch
-from lightning.pytorch.utilities import rank_zero_info
+from lightning.pytorch.utilities import rank_zero_info, rank_zero_warn
 from torch.utils.data import DataLoader, Dataset, Sampler
 
 from planners.closed_loop.data import ScenarioSet, scenario_loader, scenarios_from_scenes, scenarios_from_split
 from planners.collate import collate, collate_contrastive
+from planners.eval_shards import BatchShardSampler
 from planners.features.pluto import PlutoFeaturizer, SkipInvalid
 from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
@@ -380,10 +381,20 @@ class DrivingDataModule(L.LightningDataModule):
     def _loader(self, split: Split, shuffle: bool) -> DataLoader:
         dataset = self.datasets[split]
         contrastive = split == "train" and self.hparams.contrastive
+        if shuffle:
+            sampler: Sampler | None = EpochShuffle(dataset, self.hparams.seed)
+        else:  # whole single-process batches per rank under DDP (planners/eval_shards.py)
+            sampler = BatchShardSampler(dataset, self.hparams.batch_size)
+            if not sampler.exact:
+                rank_zero_warn(
+                    f"{split}: {len(dataset)} items make fewer batches of {self.hparams.batch_size} than the "
+                    f"{sampler.num_replicas} ranks, so each rank gets one smaller batch and the {split} losses are "
+                    "not one process's (docs/scaling.md)"
+                )
         return DataLoader(
             dataset,
             batch_size=self.hparams.batch_size,
-            sampler=EpochShuffle(dataset, self.hparams.seed) if shuffle else None,
+            sampler=sampler,
             num_workers=self.hparams.num_workers,
             collate_fn=collate_contrastive if contrastive else collate,
             generator=_loader_generator(self.hparams.seed),
@@ -395,6 +406,8 @@ class DrivingDataModule(L.LightningDataModule):
         return self._loader("train", shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
+        """The validation loader; under DDP each rank takes whole batches of one process
+        (:class:`~planners.eval_shards.BatchShardSampler`), so the logged metrics are one process's."""
         return self._loader("val", shuffle=False)
 
     def test_dataloader(self) -> DataLoader:

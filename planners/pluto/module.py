@@ -14,6 +14,7 @@ from typing import Any, Literal
 import lightning as L
 import torch
 from torch import nn
+from torchmetrics import MeanMetric, SumMetric
 
 from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learned_policy, log_batch_score
 from planners.collate import ContrastiveBatch, PlutoBatch
@@ -176,6 +177,10 @@ class PlutoModule(L.LightningModule):
             "contrastive": contrastive_weight,
             "collision": collision_weight,
         }
+        # validation losses as torchmetrics weighted means (sum and weight reduced over DDP ranks): with whole
+        # single-process batches per rank (planners/eval_shards.py) the logged values are one process's
+        self.val_losses = nn.ModuleDict({name: MeanMetric() for name in (*self.weights, "total")})
+        self.val_skipped = SumMetric()
         for stage in ("train", "val"):
             setattr(self, f"{stage}_min_ade", MinADE(top_k))
             setattr(self, f"{stage}_min_fde", MinFDE(top_k))
@@ -309,11 +314,19 @@ class PlutoModule(L.LightningModule):
     def _step(self, batch: PlutoBatch | ContrastiveBatch, stage: str) -> torch.Tensor:
         b = batch.batch_size
         losses, total, metric_batch, metric_out = self.compute_losses(batch)
-        for name, value in losses.items():
-            self.log(f"{stage}/{name}_loss", value.detach(), on_step=stage == "train", on_epoch=True, batch_size=b)
-        self.log(f"{stage}/loss", total.detach(), on_step=stage == "train", on_epoch=True, prog_bar=True, batch_size=b)
-        skipped = batch.num_skipped
-        self.log(f"{stage}/skipped", float(skipped), on_step=False, on_epoch=True, reduce_fx="sum", batch_size=b)
+        if stage == "val":
+            for name, value in (*losses.items(), ("total", total)):
+                self.val_losses[name].update(value.detach(), weight=b)
+                key = "val/loss" if name == "total" else f"val/{name}_loss"
+                self.log(key, self.val_losses[name], on_step=False, on_epoch=True, prog_bar=name == "total")
+            self.val_skipped.update(float(batch.num_skipped))
+            self.log("val/skipped", self.val_skipped, on_step=False, on_epoch=True)
+        else:
+            for name, value in losses.items():
+                self.log(f"{stage}/{name}_loss", value.detach(), on_step=True, on_epoch=True, batch_size=b)
+            self.log(f"{stage}/loss", total.detach(), on_step=True, on_epoch=True, prog_bar=True, batch_size=b)
+            skipped = float(batch.num_skipped)
+            self.log(f"{stage}/skipped", skipped, on_step=False, on_epoch=True, reduce_fx="sum", batch_size=b)
         self._update_metrics(stage, metric_batch, metric_out)
         return total
 

@@ -23,7 +23,7 @@ def test_the_console_script_gives_lightningcli_its_arguments_once(monkeypatch, c
             lightning_main(argv)
     assert done.value.code in (0, None)
     assert not [w for w in caught if "args" in str(w.message) and "sys.argv" in str(w.message)]
-    assert sys.argv == ["surround-aug", *argv]  # put back
+    assert sys.argv == ["surround-aug", *argv]  # left whole: the DDP launcher starts the other ranks from it
     assert "max_epochs: 15" in capsys.readouterr().out
 
 
