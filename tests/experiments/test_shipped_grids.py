@@ -118,8 +118,10 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
         "spline_knots": {"trajectory_knots"},
         "speed_prior": {"speed_prior"},
     }
-    # the ablations at 1K; no state dropout also at 3K and 10K (its 1K effect is measured across sizes)
-    assert sizes == {v: ({1000, 3000, 10000} if v == "no_state_dropout" else {1000}) for v in off}
+    # the ablations at 1K; no state dropout also at 3K and 10K (its 1K effect is measured across sizes), the speed
+    # prior at 3K (the candidate that keeps state dropout)
+    wider = {"no_state_dropout": {1000, 3000, 10000}, "speed_prior": {1000, 3000}}
+    assert sizes == {v: wider.get(v, {1000}) for v in off}
 
 
 def test_only_restricts_a_variant_and_names_a_bad_axis():
