@@ -3,6 +3,7 @@ validation results.
 
     python examples/train_side_by_side.py                          # short: 12 scenes, 2 epochs
     python examples/train_side_by_side.py --num-scenes 60 --epochs 8 --filters disp,ttc
+    python examples/train_side_by_side.py --smoke                  # 8 scenes, 1 epoch, 2 batches (CI)
 """
 
 from __future__ import annotations
@@ -60,7 +61,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--filters", default="", help="augmentation filters, e.g. disp,ttc,comf")
     parser.add_argument("--limit-train-batches", type=float, default=1.0)
+    parser.add_argument("--smoke", action="store_true", help="8 scenes, 1 epoch, 2 training batches (CI)")
     args = parser.parse_args()
+    if args.smoke:
+        args.num_scenes, args.epochs, args.limit_train_batches = 8, 1, 2
     torch.set_num_threads(1)
     results = {"baseline": run(False, args), "augmented": run(True, args)}
     print(f"{'metric':<16}{'baseline':>12}{'augmented':>12}")
