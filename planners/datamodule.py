@@ -9,8 +9,10 @@ the module as ``{stage}/skipped``).
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
-from collections.abc import Iterator
+from collections import Counter
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -35,6 +37,27 @@ from surround_aug.selection.candidates import SelectionConfig
 from surround_aug.selection.filters import FilterConfig
 
 Split = Literal["train", "val", "test"]
+
+
+def split_keys(scenes: Sequence[Scene], split_by: Literal["log", "scene"]) -> list[str]:
+    """The key each scene is split by (:func:`scene_split`): its scene id, or with ``split_by="log"`` the name of
+    the file it came from where that file holds several of the loaded scenes (a nuPlan log: its scenes are windows
+    of one drive, so they go to one split together); a file of one scene (CommonRoad, Argoverse 2) and a generated
+    scene keep their scene id, so their split does not depend on the setting."""
+    if split_by not in ("log", "scene"):
+        raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
+    ids = [scene.scene_id for scene in scenes]
+    if split_by == "scene":
+        return ids
+    logs = [Path(scene.source_file).name for scene in scenes]
+    shared = Counter(log for log in logs if log)
+    return [log if log and shared[log] > 1 else sid for sid, log in zip(ids, logs, strict=True)]
+
+
+def default_index_cache_dir() -> Path:
+    """``$XDG_CACHE_HOME/surround_aug/index`` (``~/.cache/surround_aug/index`` without it)."""
+    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(root) / "surround_aug" / "index"
 
 
 def scene_split(scene_id: str, val_fraction: float, test_fraction: float) -> Split:
@@ -110,6 +133,11 @@ class DrivingDataModule(L.LightningDataModule):
         seed: procedural generation, augmentation draws and contrastive draws.
         history_steps, future_steps, stride: the sample window (steps; stride between current steps).
         val_fraction, test_fraction: scene split (:func:`scene_split`).
+        split_by: ``log`` (the default: the scenes of one file of several, a nuPlan log, share a split) or
+            ``scene`` (every scene by its own id); :func:`split_keys`. Never by window.
+        index_cache: keep the selection index of the training split on disk, so it is built once per (data,
+            selection settings) and read back on the next fit (``augment`` only).
+        index_cache_dir: where (None: :func:`default_index_cache_dir`).
         batch_size, num_workers: DataLoader settings.
         augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
         policy: ``per_scene`` (``n_s`` vehicles per sample), ``adaptive`` (beyond the paper: ``n_s`` to ``n_s_max``
@@ -151,6 +179,9 @@ class DrivingDataModule(L.LightningDataModule):
         stride: int = 10,
         val_fraction: float = 0.15,
         test_fraction: float = 0.15,
+        split_by: Literal["log", "scene"] = "log",
+        index_cache: bool = True,
+        index_cache_dir: str | None = None,
         batch_size: int = 32,
         num_workers: int = 0,
         augment: bool = False,
@@ -196,6 +227,8 @@ class DrivingDataModule(L.LightningDataModule):
             raise ValueError(f"on_error must be 'fail' or 'skip', got {on_error!r}")
         if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
+        if split_by not in ("log", "scene"):
+            raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
         if test_source not in (None, "procedural", "split") and not test_paths:
             raise ValueError(f"test_source '{test_source}' needs test_paths")
         if test_source == "split" and not test_split:
@@ -261,8 +294,8 @@ class DrivingDataModule(L.LightningDataModule):
             hp = self.hparams
             scenes = self._load_scenes()
             out: dict[Split, list[Scene]] = {"train": [], "val": [], "test": []}
-            for scene in scenes:
-                out[scene_split(scene.scene_id, hp.val_fraction, hp.test_fraction)].append(scene)
+            for scene, key in zip(scenes, split_keys(scenes, hp.split_by), strict=True):
+                out[scene_split(key, hp.val_fraction, hp.test_fraction)].append(scene)
             wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
             empty = [k for k, v in out.items() if wanted[k] > 0 and not v]
             if empty:
@@ -345,6 +378,7 @@ class DrivingDataModule(L.LightningDataModule):
                 seed=hp.seed,
                 transform=self._transform(train=True),
                 progress=False,
+                cache_dir=(hp.index_cache_dir or default_index_cache_dir()) if hp.index_cache else None,
             )
             rank_zero_info(f"data: {self.datasets['train'].report()}")  # what the augmentation adds, and why not more
         else:

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+# DrivingDataModule keeps selection indices under $XDG_CACHE_HOME: the tests' (and their subprocesses') go to a
+# folder of this session, never the user's cache
+os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="surround-aug-tests-cache-")
 
 SHARED_DATA = Path(
     os.environ.get("SURROUND_AUG_SHARED_DATA", Path(__file__).resolve().parents[1] / ".." / "shared" / "data")
