@@ -31,6 +31,7 @@ from surround_aug.dataset import SurroundAugDataset
 from surround_aug.datasets import SceneSampleDataset
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
+from surround_aug.io.scenario_filter import ScenarioFilter
 from surround_aug.policies import Adaptive, PerEgo, PerScene
 from surround_aug.rng import DATASET_DRAW, generator_for
 from surround_aug.selection.candidates import SelectionConfig
@@ -123,6 +124,10 @@ class DrivingDataModule(L.LightningDataModule):
             ``nuplan`` / ``pluto_cache`` / ``cache`` files under ``paths`` (any format
             :func:`surround_aug.io.load.load_scenes` reads; the name documents the intent, detection is per file).
         paths: files or folders for the file sources.
+        scenario_filter: a nuPlan scenario-filter YAML (devkit / planTF / tuplan_garage: types, tokens, log names,
+            a cap per type, a time threshold; :class:`~surround_aug.io.scenario_filter.ScenarioFilter`) choosing
+            the scenarios of the nuPlan logs under ``paths`` and ``test_paths``; None: one per type every 15 s.
+            Refused where no scene comes from a nuPlan log.
         on_error: ``fail`` (the default for training: a bad file stops before training, naming itself) or ``skip``
             (bad files are left out and listed; :func:`surround_aug.io.load.load_scenes`).
         num_scenes: procedural scenes to generate.
@@ -160,7 +165,8 @@ class DrivingDataModule(L.LightningDataModule):
         test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
             (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training), ``split`` (just
             the scenes ``test_split`` names, generated from its ``meta.generator``: a shipped split of
-            ``examples/splits/``) or files under ``test_paths``.
+            ``examples/splits/``) or files under ``test_paths`` (``commonroad``, ``argoverse2``, ``nuplan`` logs
+            with ``scenario_filter``, ``pluto_cache`` entries, a scene ``cache``; the format is detected per file).
         test_split: a ``curate-hard`` split YAML; its scenarios are looked up among the ``test_source`` scenes
             (all scenes of ``source`` when ``test_source`` is None). Without it: one scenario per test scene.
         test_batch_size: scenarios simulated together per test batch (one planner call per step for all).
@@ -170,6 +176,7 @@ class DrivingDataModule(L.LightningDataModule):
         self,
         source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache"] = "procedural",
         paths: list[str] | None = None,
+        scenario_filter: str | None = None,
         on_error: Literal["fail", "skip"] = "fail",
         num_scenes: int = 40,
         procedural: dict[str, Any] | None = None,
@@ -210,7 +217,8 @@ class DrivingDataModule(L.LightningDataModule):
         mask_red_light_future: bool = True,
         cost_map_size: int = 100,
         cost_map_resolution: float = 1.0,
-        test_source: Literal["procedural", "commonroad", "argoverse2", "cache", "split"] | None = None,
+        test_source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache", "split"]
+        | None = None,
         test_paths: list[str] | None = None,
         test_num_scenes: int = 20,
         test_seed: int = 1,
@@ -220,7 +228,10 @@ class DrivingDataModule(L.LightningDataModule):
         super().__init__()
         if source != "procedural" and not paths:
             raise ValueError(f"source '{source}' needs paths")
-        missing = [str(p) for p in [*(paths or []), *(test_paths or [])] if not Path(p).exists()]
+        missing = [
+            str(p) for p in [*(paths or []), *(test_paths or []), *([scenario_filter] if scenario_filter else [])]
+            if not Path(p).exists()
+        ]  # fmt: skip
         if missing:
             raise FileNotFoundError(f"data path(s) {missing} do not exist")
         if on_error not in ("fail", "skip"):
@@ -235,6 +246,7 @@ class DrivingDataModule(L.LightningDataModule):
             raise ValueError("test_source 'split' needs test_split (the split file whose meta.generator rebuilds it)")
         self.save_hyperparameters()
         self.procedural_config = self._procedural_config()  # validated now, before any data is read
+        self.scenario_filter = ScenarioFilter.from_yaml(scenario_filter) if scenario_filter else None
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
             max_agents=max_agents,
@@ -279,13 +291,23 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.source == "procedural":
             from surround_aug.io.procedural.generator import generate_scenes
 
-            return list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
+            scenes = list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
+            return scenes if hp.test_source == "nuplan" else self._check_filtered(scenes, "data.source procedural")
         from surround_aug.io.load import LoadReport, load_scenes
 
         report = LoadReport()
-        scenes = list(load_scenes(hp.paths, hp.on_error, report))
+        scenes = list(load_scenes(hp.paths, hp.on_error, report, self.scenario_filter))
         if not report.ok:
             print(f"data: {report.summary()}", file=sys.stderr)
+        return self._check_filtered(scenes, "data.paths")
+
+    def _check_filtered(self, scenes: list[Scene], where: str) -> list[Scene]:
+        """``scenes``; a scenario filter on data with no nuPlan log is an error (it would have chosen nothing)."""
+        if self.scenario_filter is not None and not any(scene.source == "nuplan" for scene in scenes):
+            raise ValueError(
+                f"data.scenario_filter {self.hparams.scenario_filter} chooses scenarios of nuPlan logs, but none of "
+                f"the {len(scenes)} scenes of {where} comes from one"
+            )
         return scenes
 
     def split_scenes(self) -> dict[Split, list[Scene]]:
@@ -321,7 +343,8 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.test_source is not None:
             from surround_aug.io.load import load_scenes
 
-            return list(load_scenes(hp.test_paths, hp.on_error))
+            scenes = list(load_scenes(hp.test_paths, hp.on_error, scenario_filter=self.scenario_filter))
+            return self._check_filtered(scenes, "data.test_paths") if hp.test_source == "nuplan" else scenes
         return self.split_scenes()["test"]
 
     def test_scenarios(self) -> ScenarioSet:

@@ -18,6 +18,7 @@ from pathlib import Path
 from surround_aug.datatypes import Scene
 from surround_aug.errors import DataFormatError, SceneValidationError
 from surround_aug.io import argoverse2, commonroad, nuplan, pluto_cache, scene_cache
+from surround_aug.io.scenario_filter import ScenarioFilter
 
 log = logging.getLogger(__name__)
 
@@ -229,9 +230,15 @@ class LoadReport:
 
 
 def load_scenes(
-    paths: Sequence[str | Path], on_error: str = "fail", report: LoadReport | None = None
+    paths: Sequence[str | Path],
+    on_error: str = "fail",
+    report: LoadReport | None = None,
+    scenario_filter: ScenarioFilter | None = None,
 ) -> Iterator[Scene]:
     """Every scene under ``paths``, lazily, in :func:`scene_files` order.
+
+    ``scenario_filter`` picks the scenarios of nuPlan logs (None: ``nuplan.DEFAULT_FILTER``, one per type every
+    15 s); the other formats have one scene per file and ignore it.
 
     ``on_error="fail"`` (training, experiments): a file whose name claims a known format but cannot be read stops
     the load before any scene is yielded, and a file that fails while it is read raises its error (naming the
@@ -249,7 +256,10 @@ def load_scenes(
     report.failed.extend(found.broken)
     for path, fmt in found.files:
         try:
-            scenes = list(LOADERS[fmt].load(path))
+            if fmt == "nuplan" and scenario_filter is not None:
+                scenes = list(nuplan.load_nuplan(path, scenario_filter=scenario_filter))
+            else:
+                scenes = list(LOADERS[fmt].load(path))
         except LOAD_ERRORS as exc:
             if on_error == "fail":
                 raise

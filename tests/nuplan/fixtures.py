@@ -286,9 +286,11 @@ def write_log(
     roadblock_fid: np.ndarray,
     route_lanes: np.ndarray,
     drop_column: tuple[str, str] | None = None,
+    token_seed: int = 7,
 ) -> Fixture:
-    """Write the nuPlan log of ``scene`` with agent ``ego`` as the ego; the main tag is at scene step 20."""
-    tok = Tokens()
+    """Write the nuPlan log of ``scene`` with agent ``ego`` as the ego; the main tag is at scene step 20. Logs of
+    other ``token_seed`` have other tokens (a second log of the same drive)."""
+    tok = Tokens(token_seed)
     tr = scene.tracks
     steps = np.flatnonzero(tr.valid[ego])
     t0, t1 = steps[0], steps[-1]

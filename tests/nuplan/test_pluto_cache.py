@@ -318,3 +318,15 @@ def test_the_transform_gives_what_the_cache_holds_key_by_key_inside_loader_worke
         k: (v.dtype, v.ndim) for k, v in stored.items() if isinstance(v, np.ndarray)
     }
     assert not np.array_equal(other["map.polygon_center"], first["map.polygon_center"])  # another ego's frame
+
+
+def test_a_pluto_cache_is_a_closed_loop_test_source(cache) -> None:
+    """``test_source: pluto_cache``: each cache entry is one closed-loop scenario from its current step (the entry
+    holds 2 s of history and 8 s of future, so an episode is at most 8 s)."""
+    from planners.datamodule import DrivingDataModule
+
+    root, _ = cache
+    data = DrivingDataModule(test_source="pluto_cache", test_paths=[str(root)])
+    (scenario,) = data.test_scenarios()
+    assert scenario.scene.source == "pluto_cache" and scenario.scene.num_steps == 101  # 21 history + 80 future
+    assert scenario.start_step == 20 and scenario.expert_row == 0  # the cache's ego, at its current step
