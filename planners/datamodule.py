@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import lightning as L
+import numpy as np
 import torch
 from lightning.pytorch.utilities import rank_zero_info, rank_zero_warn
 from torch.utils.data import DataLoader, Dataset, Sampler
@@ -28,7 +29,7 @@ from planners.features.pluto import PlutoFeaturizer, SkipInvalid
 from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
 from surround_aug.dataset import SurroundAugDataset
-from surround_aug.datasets import SceneSampleDataset
+from surround_aug.datasets import CachedSceneDataset, SceneSampleDataset
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
 from surround_aug.io.scenario_filter import ScenarioFilter
@@ -45,12 +46,17 @@ def split_keys(scenes: Sequence[Scene], split_by: Literal["log", "scene"]) -> li
     the file it came from where that file holds several of the loaded scenes (a nuPlan log: its scenes are windows
     of one drive, so they go to one split together); a file of one scene (CommonRoad, Argoverse 2) and a generated
     scene keep their scene id, so their split does not depend on the setting."""
+    return split_keys_of([s.scene_id for s in scenes], [s.source_file for s in scenes], split_by)
+
+
+def split_keys_of(ids: Sequence[str], source_files: Sequence[str], split_by: Literal["log", "scene"]) -> list[str]:
+    """:func:`split_keys` from the scenes' ids and source files alone (a lazy dataset's listing)."""
     if split_by not in ("log", "scene"):
         raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
-    ids = [scene.scene_id for scene in scenes]
+    ids = list(ids)
     if split_by == "scene":
         return ids
-    logs = [Path(scene.source_file).name for scene in scenes]
+    logs = [Path(source).name for source in source_files]
     shared = Counter(log for log in logs if log)
     return [log if log and shared[log] > 1 else sid for sid, log in zip(ids, logs, strict=True)]
 
@@ -143,6 +149,8 @@ class DrivingDataModule(L.LightningDataModule):
         index_cache: keep the selection index of the training split on disk, so it is built once per (data,
             selection settings) and read back on the next fit (``augment`` only).
         index_cache_dir: where (None: :func:`default_index_cache_dir`).
+        scene_cache_size: scenes each process keeps in memory where the source is read lazily (a scene cache:
+            :meth:`lazy_splits`).
         batch_size, num_workers: DataLoader settings.
         augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
         policy: ``per_scene`` (``n_s`` vehicles per sample), ``adaptive`` (beyond the paper: ``n_s`` to ``n_s_max``
@@ -189,6 +197,7 @@ class DrivingDataModule(L.LightningDataModule):
         split_by: Literal["log", "scene"] = "log",
         index_cache: bool = True,
         index_cache_dir: str | None = None,
+        scene_cache_size: int = 8,
         batch_size: int = 32,
         num_workers: int = 0,
         augment: bool = False,
@@ -240,6 +249,8 @@ class DrivingDataModule(L.LightningDataModule):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
         if split_by not in ("log", "scene"):
             raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
+        if scene_cache_size < 1:
+            raise ValueError(f"scene_cache_size must be >= 1, got {scene_cache_size}")
         if test_source not in (None, "procedural", "split") and not test_paths:
             raise ValueError(f"test_source '{test_source}' needs test_paths")
         if test_source == "split" and not test_split:
@@ -275,6 +286,7 @@ class DrivingDataModule(L.LightningDataModule):
             "adaptive": lambda: Adaptive(n_min=n_s, n_max=n_s_max, tau=tau),
         }[policy]()
         self._scenes: dict[Split, list[Scene]] | None = None
+        self._lazy: dict[Split, CachedSceneDataset] | None = None
         self._test_scenarios: ScenarioSet | None = None
         self.datasets: dict[Split, Dataset] = {}
 
@@ -310,22 +322,61 @@ class DrivingDataModule(L.LightningDataModule):
             )
         return scenes
 
+    def _check_split_counts(self, counts: dict[Split, int]) -> None:
+        hp = self.hparams
+        wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
+        empty = [k for k, v in counts.items() if wanted[k] > 0 and not v]
+        if empty:
+            raise ValueError(
+                f"{hp.source} data: split(s) {empty} have no scene ({counts} of {sum(counts.values())} scenes); "
+                "use more scenes or larger fractions"
+            )
+
+    def lazy_splits(self) -> dict[Split, CachedSceneDataset] | None:
+        """Where ``source`` is ``cache`` and every file under ``paths`` is a ``.scene.npz``: each split's files as a
+        :class:`~surround_aug.datasets.CachedSceneDataset`, which reads one scene per item from disk (an LRU of
+        ``scene_cache_size`` scenes per process), so the data need not fit in memory. Their listing (scene id,
+        source file, sample steps) is cached beside the selection index. None for every other source (its scenes
+        are loaded into memory)."""
+        hp = self.hparams
+        if self._lazy is None and hp.source == "cache":
+            from surround_aug.io.load import scan
+
+            found = scan(hp.paths)
+            if found.files and not found.broken and all(fmt == "scene_cache" for _, fmt in found.files):
+                if self.scenario_filter is not None:
+                    raise ValueError(
+                        f"data.scenario_filter {hp.scenario_filter} chooses scenarios of nuPlan logs, but data.paths "
+                        "holds a scene cache (its scenes are already cut)"
+                    )
+                listing = self._cache_dir() if hp.index_cache else None
+                every = CachedSceneDataset(
+                    [path for path, _ in found.files], self.window, hp.scene_cache_size, listing_cache_dir=listing
+                )
+                keys = split_keys_of(every.scene_ids, every.source_files, hp.split_by)
+                where = np.asarray([scene_split(k, hp.val_fraction, hp.test_fraction) for k in keys])
+                splits: tuple[Split, ...] = ("train", "val", "test")
+                self._check_split_counts({k: int((where == k).sum()) for k in splits})
+                self._lazy = {k: every.subset(np.flatnonzero(where == k)) for k in splits}
+        return self._lazy
+
+    def _cache_dir(self) -> Path:
+        return Path(self.hparams.index_cache_dir) if self.hparams.index_cache_dir else default_index_cache_dir()
+
     def split_scenes(self) -> dict[Split, list[Scene]]:
-        """Scenes of each split (loaded once); raises if a split with a positive fraction is empty."""
+        """Scenes of each split (loaded once, all in memory: a lazy source is read whole here, so the data module
+        itself never calls this for one); raises if a split with a positive fraction is empty."""
         if self._scenes is None:
             hp = self.hparams
+            lazy = self.lazy_splits()
+            if lazy is not None:
+                self._scenes = {k: [ds.scene(i) for i in range(len(ds.paths))] for k, ds in lazy.items()}
+                return self._scenes
             scenes = self._load_scenes()
             out: dict[Split, list[Scene]] = {"train": [], "val": [], "test": []}
             for scene, key in zip(scenes, split_keys(scenes, hp.split_by), strict=True):
                 out[scene_split(key, hp.val_fraction, hp.test_fraction)].append(scene)
-            wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
-            empty = [k for k, v in out.items() if wanted[k] > 0 and not v]
-            if empty:
-                counts = {k: len(v) for k, v in out.items()}
-                raise ValueError(
-                    f"{hp.source} data: split(s) {empty} have no scene ({counts} of {len(scenes)} scenes); "
-                    "use more scenes or larger fractions"
-                )
+            self._check_split_counts({k: len(v) for k, v in out.items()})
             self._scenes = out
         return self._scenes
 
@@ -345,6 +396,9 @@ class DrivingDataModule(L.LightningDataModule):
 
             scenes = list(load_scenes(hp.test_paths, hp.on_error, scenario_filter=self.scenario_filter))
             return self._check_filtered(scenes, "data.test_paths") if hp.test_source == "nuplan" else scenes
+        lazy = self.lazy_splits()
+        if lazy is not None:  # just the test split's files
+            return [lazy["test"].scene(i) for i in range(len(lazy["test"].paths))]
         return self.split_scenes()["test"]
 
     def test_scenarios(self) -> ScenarioSet:
@@ -352,7 +406,7 @@ class DrivingDataModule(L.LightningDataModule):
         if self._test_scenarios is None:
             hp = self.hparams
             if hp.test_split:
-                pool = self.test_scenes() if hp.test_source is not None else self._load_scenes()
+                pool = self.test_scenes() if hp.test_source is not None else self._split_pool(hp.test_split)
                 self._test_scenarios = scenarios_from_split(hp.test_split, pool)
             else:
                 source = (
@@ -366,12 +420,28 @@ class DrivingDataModule(L.LightningDataModule):
                 raise ValueError(f"no closed-loop test scenario: {self._test_scenarios.describe()}")
         return self._test_scenarios
 
+    def _split_pool(self, split_file: str) -> list[Scene]:
+        """The scenes a ``test_split`` is looked up among: every scene of ``source`` (of a lazy source, just the
+        files of the scene ids the split names)."""
+        lazy = self.lazy_splits()
+        if lazy is None:
+            return self._load_scenes()
+        import yaml
+
+        wanted = {str(e.get("scene_id")) for e in (yaml.safe_load(Path(split_file).read_text()) or {}).get(
+            "scenarios", []) if isinstance(e, dict)}  # fmt: skip
+        return [ds.scene(i) for ds in lazy.values() for i, sid in enumerate(ds.scene_ids) if sid in wanted]
+
     @property
     def dt(self) -> float:
         """Sampling period (s) shared by every scene; raises if the scenes disagree (the model's labels assume one)."""
-        periods = {
-            round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values() for scene in split
-        }
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            periods = {round(d, 6): sid for ds in lazy.values() for d, sid in zip(ds.dts, ds.scene_ids, strict=True)}
+        else:
+            periods = {
+                round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values() for scene in split
+            }
         if len(periods) != 1:
             raise ValueError(
                 f"{self.hparams.source} data: scenes have several sampling periods "
@@ -389,9 +459,16 @@ class DrivingDataModule(L.LightningDataModule):
     def setup(self, stage: str | None = None) -> None:
         if stage == "test" or self.datasets:  # the closed-loop test set is built by test_scenarios()
             return
-        scenes = self.split_scenes()
         hp = self.hparams
-        base_train = SceneSampleDataset(scenes["train"], self.window)
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            bases: dict[Split, Dataset] = dict(lazy)
+            counts = {k: len(ds.paths) for k, ds in lazy.items()}
+        else:
+            scenes = self.split_scenes()
+            bases = {k: SceneSampleDataset(v, self.window) for k, v in scenes.items()}
+            counts = {k: len(v) for k, v in scenes.items()}
+        base_train = bases["train"]
         if hp.augment:
             self.datasets["train"] = SurroundAugDataset(
                 base_train,
@@ -401,18 +478,16 @@ class DrivingDataModule(L.LightningDataModule):
                 seed=hp.seed,
                 transform=self._transform(train=True),
                 progress=False,
-                cache_dir=(hp.index_cache_dir or default_index_cache_dir()) if hp.index_cache else None,
+                cache_dir=self._cache_dir() if hp.index_cache else None,
             )
             rank_zero_info(f"data: {self.datasets['train'].report()}")  # what the augmentation adds, and why not more
         else:
             self.datasets["train"] = FeaturizedDataset(base_train, self._transform(train=True))
-            rank_zero_info(
-                f"data: {len(base_train)} training samples of {len(scenes['train'])} scenes, no augmentation"
-            )
+            rank_zero_info(f"data: {len(base_train)} training samples of {counts['train']} scenes, no augmentation")
+        if lazy is not None:
+            rank_zero_info(f"data: {sum(counts.values())} scene files read lazily ({hp.scene_cache_size} per process)")
         for split in ("val", "test"):
-            self.datasets[split] = FeaturizedDataset(
-                SceneSampleDataset(scenes[split], self.window), self._transform(train=False)
-            )
+            self.datasets[split] = FeaturizedDataset(bases[split], self._transform(train=False))
 
     def set_epoch(self, epoch: int) -> None:
         """Re-draw the augmentation (and the contrastive draws) for ``epoch``; called by the module each epoch."""
@@ -425,8 +500,11 @@ class DrivingDataModule(L.LightningDataModule):
 
     def summary(self) -> dict[str, Any]:
         """Scene and item counts of each split (and the augmentation stats)."""
-        scenes = self.split_scenes()
-        out: dict[str, Any] = {f"{k}_scenes": len(v) for k, v in scenes.items()}
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            out: dict[str, Any] = {f"{k}_scenes": len(ds.paths) for k, ds in lazy.items()}
+        else:
+            out = {f"{k}_scenes": len(v) for k, v in self.split_scenes().items()}
         out.update({f"{k}_items": len(v) for k, v in self.datasets.items()})
         train = self.datasets.get("train")
         if isinstance(train, SurroundAugDataset):

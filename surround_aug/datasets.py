@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import warnings
 from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from torch.utils.data import Dataset
 
+from surround_aug.atomic import write_npz_atomic
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
 from surround_aug.io.scene_cache import read_scene
@@ -60,6 +62,31 @@ def _index_steps(steps_per_scene: Sequence[np.ndarray]) -> tuple[np.ndarray, np.
     return scene, steps
 
 
+def _write_listing(path: Path, ids: list[str], sources: list[str], dts: list[float], steps: list[np.ndarray]) -> None:
+    """A scene listing (scene id, source file, step length and sample steps of each file) as ``.npz``,
+    atomically."""
+    lengths = np.asarray([len(s) for s in steps], np.int64)
+    flat = np.concatenate([np.asarray(s, np.int64) for s in steps]) if steps else np.zeros(0, np.int64)
+    write_npz_atomic(path, {"scene_ids": np.asarray(ids, str), "source_files": np.asarray(sources, str),
+                            "dts": np.asarray(dts, np.float64), "lengths": lengths, "steps": flat})  # fmt: skip
+
+
+def _read_listing(path: Path, num_files: int) -> tuple[list[str], list[str], list[float], list[np.ndarray]] | None:
+    """The listing at ``path``, or None where there is none; an unreadable one is reported and rebuilt."""
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            ids, sources, dts = z["scene_ids"].tolist(), z["source_files"].tolist(), z["dts"].tolist()
+            lengths, flat = z["lengths"], z["steps"]
+        if len(ids) != num_files or len(lengths) != num_files or int(lengths.sum()) != len(flat):
+            raise ValueError(f"{len(ids)} files listed for {num_files}")
+    except Exception as exc:  # a corrupt listing is reported and rebuilt, as the selection index is
+        warnings.warn(f"scene listing '{path}' is unreadable ({exc}); rebuilding it", stacklevel=3)
+        return None
+    return ids, sources, dts, (np.split(flat, np.cumsum(lengths)[:-1]) if num_files else [])
+
+
 class SceneSampleDataset(Dataset):
     """Samples of in-memory scenes: item ``i`` is ``make_sample(scenes[s_i], step_i, window)``.
 
@@ -98,13 +125,24 @@ class SceneSampleDataset(Dataset):
 class CachedSceneDataset(Dataset):
     """Samples of ``.scene.npz`` files (:mod:`surround_aug.io.scene_cache`), read lazily.
 
-    Each file is read once at construction to list its sample steps; items then
-    read their scene on demand, keeping the ``cache_size`` most recently used
-    scenes in memory (per process: each DataLoader worker has its own cache).
+    Each file is read once at construction to list its sample steps (with ``listing_cache_dir``, once per (files,
+    window): the listing is kept on disk and read back); items then read their scene on demand, keeping the
+    ``cache_size`` most recently used scenes in memory (per process: each DataLoader worker has its own cache).
+    :meth:`subset` gives the dataset of some of the files without reading them again.
+
+    Attributes:
+        scene_ids: ``(F,)`` the scene id in each file.
+        source_files: ``(F,)`` the file each scene was first read from (``Scene.source_file``: a nuPlan log, a
+            CommonRoad XML; '' for generated scenes).
+        dts: ``(F,)`` each scene's step length, s.
     """
 
     def __init__(
-        self, paths: Sequence[str | os.PathLike], window: SampleWindow = DEFAULT_WINDOW, cache_size: int = 8
+        self,
+        paths: Sequence[str | os.PathLike],
+        window: SampleWindow = DEFAULT_WINDOW,
+        cache_size: int = 8,
+        listing_cache_dir: str | os.PathLike | None = None,
     ) -> None:
         if cache_size < 1:
             raise ValueError(f"cache_size must be >= 1, got {cache_size}")
@@ -112,15 +150,42 @@ class CachedSceneDataset(Dataset):
         self.window = window
         self.cache_size = int(cache_size)
         self._cache: OrderedDict[int, Scene] = OrderedDict()
-        steps, ids = [], []
-        for i, path in enumerate(self.paths):
-            scene = read_scene(path)
-            ids.append(scene.scene_id)
-            steps.append(sample_steps(scene, window))
-            self._remember(i, scene)
-        self.scene_ids = ids
-        self.scene_index, self.current_steps = _index_steps(steps)
-        self.scenes_without_samples = int(sum(len(s) == 0 for s in steps))
+        listing = None
+        if listing_cache_dir is not None:
+            listing_path = Path(listing_cache_dir) / f"scene-listing-{self.fingerprint()}.npz"
+            listing = _read_listing(listing_path, len(self.paths))
+        if listing is None:
+            ids, sources, dts, steps = [], [], [], []
+            for i, path in enumerate(self.paths):
+                scene = read_scene(path)
+                ids.append(scene.scene_id)
+                sources.append(scene.source_file)
+                dts.append(float(scene.dt))
+                steps.append(sample_steps(scene, window))
+                self._remember(i, scene)
+            listing = (ids, sources, dts, steps)
+            if listing_cache_dir is not None:
+                _write_listing(listing_path, *listing)
+        ids, sources, dts, steps = listing
+        self.scene_ids, self.source_files, self.dts = list(ids), list(sources), [float(d) for d in dts]
+        self._steps = [np.asarray(s, np.int64) for s in steps]
+        self.scene_index, self.current_steps = _index_steps(self._steps)
+        self.scenes_without_samples = int(sum(len(s) == 0 for s in self._steps))
+
+    def subset(self, files: Sequence[int]) -> CachedSceneDataset:
+        """The dataset of files ``files`` (indices into :attr:`paths`), from this listing (nothing is read)."""
+        files = [int(i) for i in files]
+        out = CachedSceneDataset.__new__(CachedSceneDataset)
+        out.paths = [self.paths[i] for i in files]
+        out.window, out.cache_size = self.window, self.cache_size
+        out._cache = OrderedDict()
+        out.scene_ids = [self.scene_ids[i] for i in files]
+        out.source_files = [self.source_files[i] for i in files]
+        out.dts = [self.dts[i] for i in files]
+        out._steps = [self._steps[i] for i in files]
+        out.scene_index, out.current_steps = _index_steps(out._steps)
+        out.scenes_without_samples = int(sum(len(s) == 0 for s in out._steps))
+        return out
 
     def _remember(self, i: int, scene: Scene) -> None:
         self._cache[i] = scene
