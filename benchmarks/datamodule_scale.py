@@ -1,0 +1,164 @@
+"""DrivingDataModule past RAM: a scene cache read lazily, against the same scenes held in memory.
+
+    python benchmarks/datamodule_scale.py --scenes 20000 --cache runs/scale_cache   # the issue's figures
+    python benchmarks/datamodule_scale.py --scenes 200 --compare-scenes 100 --batches 5  # a small check
+
+1. Writes ``--scenes`` procedural scenes (seed 0) to a scene cache under ``--cache`` (kept: a rerun reuses it).
+2. A fresh process builds ``DrivingDataModule(source="cache")`` with the augmentation on (per-scene, CIL) and an
+   empty index cache, and trains on ``--batches`` batches of its loader (1 worker): the cold start (listing and
+   selection index built), its peak RSS (the process and its loader worker).
+3. Another fresh process does the same with the listing and the index cached: the seconds to the first batch and
+   the peak RSS (the issue's goals: <= 60 s, <= 2 GiB).
+4. Loader throughput on the first ``--compare-scenes`` scenes, side by side in interleaved rounds: lazy (the scene
+   cache) against in memory (``source="procedural"``, the same scenes), items/s of ``--batches`` shuffled batches
+   after the first; the ratio lazy / memory (goal >= 0.95).
+
+Writes JSON to ``--out`` (default ``benchmarks/results/datamodule_scale.json``); medians over ``--rounds``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+#: the planner grid's data settings (examples/experiments/planner.yaml), CIL and the per-scene augmentation on
+DATA = dict(
+    stride=100, val_fraction=0.0, test_fraction=0.0, batch_size=32, num_workers=1, augment=True, contrastive=True,
+    max_agents=16, max_polygons=32, points_per_polyline=11, ref_line_spacing=2.0, max_ref_points=60, max_ref_lines=4,
+    cost_map_size=100,
+)  # fmt: skip
+
+
+def write_cache(folder: Path, scenes: int) -> float:
+    """Seconds to generate and write ``scenes`` procedural scenes (0 where the cache already holds them)."""
+    from surround_aug.io.procedural.generator import generate_scenes
+    from surround_aug.io.scene_cache import SUFFIX, write_scenes
+
+    if len(list(folder.glob(f"*{SUFFIX}"))) == scenes:
+        return 0.0
+    folder.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    write_scenes(generate_scenes(scenes, 0), folder)  # scenes are generated and written one at a time
+    return time.perf_counter() - start
+
+
+def _peak_rss_gib() -> dict[str, float]:
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # KiB -> GiB
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 2**20
+    return {"process": own, "largest_worker": children}
+
+
+def run_once(source: str, where: str, batches: int, index_dir: str) -> dict:
+    """In this process: build the DataModule, time setup and the first batch, then ``batches`` more."""
+    import torch
+
+    from planners.datamodule import DrivingDataModule
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    if source == "cache":
+        data = DrivingDataModule(source="cache", paths=[where], index_cache_dir=index_dir, **DATA)
+    else:
+        data = DrivingDataModule(source="procedural", num_scenes=int(where), index_cache=False, **DATA)
+    data.setup("fit")
+    setup_s = time.perf_counter() - start
+    loader = iter(data.train_dataloader())
+    next(loader)
+    first_s = time.perf_counter() - start
+    t0, items = time.perf_counter(), 0
+    for _ in range(batches):
+        batch = next(loader, None)
+        if batch is None:
+            break
+        items += batch.batch_size
+    steady = time.perf_counter() - t0
+    del loader  # shuts the worker down and joins it, so its peak RSS is in RUSAGE_CHILDREN
+    gc.collect()
+    return {
+        "setup_s": setup_s,
+        "first_batch_s": first_s,
+        "items_per_s": items / steady if steady > 0 else float("nan"),
+        "train_items": len(data.datasets["train"]),
+        "peak_rss_gib": _peak_rss_gib(),
+    }
+
+
+def _subprocess(source: str, where: str, batches: int, index_dir: str) -> dict:
+    out = Path(tempfile.mkstemp(suffix=".json")[1])
+    argv = [sys.executable, __file__, "--child", source, where, str(batches), index_dir, str(out)]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    subprocess.run(argv, check=True, env=env)
+    result = json.loads(out.read_text())
+    out.unlink()
+    return result
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--child":
+        source, where, batches, index_dir, out = sys.argv[2:7]
+        Path(out).write_text(json.dumps(run_once(source, where, int(batches), index_dir)))
+        return
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenes", type=int, default=20000)
+    parser.add_argument("--cache", type=Path, default=ROOT / "runs" / "scale_cache")
+    parser.add_argument("--compare-scenes", type=int, default=1000)
+    parser.add_argument("--batches", type=int, default=50)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "datamodule_scale.json")
+    args = parser.parse_args()
+
+    cache = args.cache / f"scenes{args.scenes}"
+    write_s = write_cache(cache, args.scenes)
+    index_dir = tempfile.mkdtemp(prefix="scale-index-")  # empty: the cold run builds listing and index
+    cold = _subprocess("cache", str(cache), args.batches, index_dir)
+    warm = _subprocess("cache", str(cache), args.batches, index_dir)
+    print(f"{args.scenes} scenes: cold first batch {cold['first_batch_s']:.1f} s, warm {warm['first_batch_s']:.1f} s;"
+          f" peak RSS {warm['peak_rss_gib']}")  # fmt: skip
+
+    # the first compare-scenes scenes in a folder of their own (links), against the same scenes in memory
+    subset = Path(tempfile.mkdtemp(prefix="scale-subset-"))
+    for path in sorted(cache.glob("*.scene.npz"), key=lambda p: int(p.name.split("-i")[-1].split(".")[0]))[
+        : args.compare_scenes
+    ]:
+        (subset / path.name).symlink_to(path.resolve())
+    sub_index = tempfile.mkdtemp(prefix="scale-subindex-")
+    _subprocess("cache", str(subset), 1, sub_index)  # build the subset's listing and index once
+    lazy, memory = [], []
+    for r in range(args.rounds):
+        for side in ("cache", "memory") if r % 2 == 0 else ("memory", "cache"):
+            if side == "cache":
+                lazy.append(_subprocess("cache", str(subset), args.batches, sub_index)["items_per_s"])
+            else:
+                memory.append(_subprocess("procedural", str(args.compare_scenes), args.batches, "")["items_per_s"])
+    ratio = statistics.median(lazy) / statistics.median(memory)
+    print(f"loader on {args.compare_scenes} scenes: lazy {statistics.median(lazy):.1f} items/s, in memory "
+          f"{statistics.median(memory):.1f} items/s, ratio {ratio:.3f}")  # fmt: skip
+    payload = {
+        "command": "python benchmarks/datamodule_scale.py " + " ".join(sys.argv[1:]),
+        "scenes": args.scenes,
+        "write_s": write_s,
+        "cold": cold,
+        "warm": warm,
+        "compare_scenes": args.compare_scenes,
+        "lazy_items_per_s": lazy,
+        "memory_items_per_s": memory,
+        "ratio_lazy_over_memory": ratio,
+        "goals": {"peak_rss_gib": 2.0, "warm_first_batch_s": 60.0, "ratio": 0.95},
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(payload, indent=2))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
