@@ -7,12 +7,12 @@ reference-line length are linked into the model (``data.future_steps -> model.fu
 width and the decoder horizon always match the features, and ``trainer.max_epochs -> model.max_epochs``, so the
 cosine schedule ends with the training.
 
-``test`` is the closed loop (``planners.closed_loop``). Its own options, declared in the parser (``--help`` lists
-them, the saved config holds them, ``-c`` and ``--config`` both work): ``--render K`` (the K lowest-CLS-NR
-scenarios rendered, = ``model.render``) and ``--planner pdm_closed|log_replay|constant_velocity|learned``, read
-before LightningCLI builds the model class; a config whose ``model`` section names a ``planner`` runs that
-reference planner (``ReferencePlannerModule``, no checkpoint), ``learned`` (the default) runs ``PlutoModule``.
-``fit`` and ``validate`` refuse both.
+``test`` is the closed loop (``planners.closed_loop``). The planner is the model's ``class_path``
+(``--model NAME`` or ``model: {class_path: ...}``): ``PlutoModule``, the default (a plain ``model:`` section of
+init arguments is PlutoModule's; ``--ckpt_path`` gives its weights), or a rule-based ``PDMClosedPlanner`` /
+``LogReplayPlanner`` / ``ConstantVelocityPlanner`` (no checkpoint); ``--help`` lists them. ``--render K`` (test's
+own option, declared in the parser: the K lowest-CLS-NR scenarios rendered, = ``model.render``). ``fit`` and
+``validate`` refuse a rule-based planner and ``--render``.
 
 ``--threads N`` (every subcommand): torch's intra-op threads, default 1. On a small CPU the DataLoader workers
 use the other cores, and more threads oversubscribe them (measured on 2 cores: an epoch ~10x slower with 2).
@@ -20,6 +20,7 @@ use the other cores, and more threads oversubscribe them (measured on 2 cores: a
 
 from __future__ import annotations
 
+import importlib
 import sys
 import warnings
 from pathlib import Path
@@ -28,7 +29,8 @@ import torch
 from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
 from lightning.pytorch.cli import LightningArgumentParser, LightningCLI
 
-from planners.closed_loop.planners import REFERENCE_PLANNERS, ReferencePlannerModule
+import planners.closed_loop.planners  # noqa: F401  (the rule-based planner classes --model can name)
+from planners.closed_loop.loop import PlannerModule
 from planners.datamodule import DrivingDataModule
 from planners.pluto.module import PlutoModule
 from planners.resume import RandomStateCheckpoint
@@ -77,10 +79,19 @@ class PlutoCLI(LightningCLI):
     """LightningCLI with the data -> model argument links."""
 
     def parse_arguments(self, parser: LightningArgumentParser, args) -> None:
-        """Parse, and remember the closed-loop test settings given (the checkpoint's saved ones must not win)."""
+        """Parse, and remember the closed-loop test settings given (the checkpoint's saved ones must not win). A
+        linked model argument given by hand is refused (the link would override it without a word)."""
+        if isinstance(args, list):
+            for target, source in LINKED_MODEL_ARGUMENTS.items():
+                if _sets_model_argument(args, target):
+                    usage_error(
+                        str(args[0]) if args else "fit",
+                        f'"model.{target}" is linked: give it via "{source}" (the model takes it from there)',
+                    )
         super().parse_arguments(parser, args)
         sub = self.config.get("subcommand")
-        self._test_time = {k: self.config.get(f"{sub}.model.{k}") for k in TEST_TIME_OPTIONS} if sub else {}
+        prefix = f"{sub}." if sub else ""
+        self._test_time = {k: self.config.get(f"{prefix}model.init_args.{k}") for k in TEST_TIME_OPTIONS}
 
     def before_instantiate_classes(self) -> None:
         """Put back the test-time settings that ``--ckpt_path`` replaced with the checkpoint's hyperparameters, and
@@ -88,16 +99,18 @@ class PlutoCLI(LightningCLI):
         sub = self.config.get("subcommand")
         prefix = f"{sub}." if sub else ""
         for key, value in self._test_time.items():
-            if self.config.get(f"{prefix}model.{key}", value) != value:
-                self.config[f"{prefix}model.{key}"] = value
+            if self.config.get(f"{prefix}model.init_args.{key}", value) != value:
+                self.config[f"{prefix}model.init_args.{key}"] = value
         torch.set_num_threads(max(1, int(self.config.get(f"{prefix}threads") or 1)))
+        class_path = str(self.config.get(f"{prefix}model.class_path"))
         if sub != "test":
-            for name, default in (("planner", "learned"), ("render", None)):
-                if self.config.get(f"{prefix}{name}", default) != default:
-                    usage_error(str(sub), f"--{name} is an option of `surround-aug test` (the closed loop)")
+            if self.config.get(f"{prefix}render") is not None:
+                usage_error(str(sub), "--render is an option of `surround-aug test` (the closed loop)")
+            if not issubclass(_import_class(class_path), PlutoModule):
+                usage_error(str(sub), f"the model {class_path} is a rule-based planner: it runs under `test` only")
         render = self.config.get(f"{prefix}render")
         if render is not None:
-            self.config[f"{prefix}model.render"] = render
+            self.config[f"{prefix}model.init_args.render"] = render
 
     def instantiate_classes(self) -> None:
         """Build the model, data and trainer; a setting the DataModule or the model refuses (``source 'commonroad'
@@ -111,29 +124,52 @@ class PlutoCLI(LightningCLI):
             usage_error(str(self.config.get("subcommand")), str(err))
 
     def add_arguments_to_parser(self, parser: LightningArgumentParser) -> None:
-        # Read before LightningCLI parses (they choose the model class, or torch's threads); declared here so that
-        # --help lists them. closed_loop_arguments() and lightning_main() take them off the command line.
-        parser.add_argument(
-            "--planner",
-            choices=["learned", *REFERENCE_PLANNERS],
-            default="learned",
-            help="test: the planner that drives (learned: PlutoModule from --ckpt_path; the rest need no checkpoint)",
-        )
+        parser.set_defaults({"model": {"class_path": "planners.pluto.module.PlutoModule"}})
         parser.add_argument("--render", type=int, default=None, help="test: render the K lowest-CLS-NR scenarios")
+        # read by lightning_main before the data module is built; declared here so that --help lists it
         parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
-        if not issubclass(self._model_class, PlutoModule):
-            return
-        parser.link_arguments("trainer.max_epochs", "model.max_epochs")  # the cosine schedule's length
-        parser.link_arguments("data.future_steps", "model.future_steps")
-        parser.link_arguments("data.history_steps", "model.history_steps")
-        parser.link_arguments("data.ref_line_length", "model.ref_length")
+        # PlutoModule's: a rule-based planner has none of these arguments, and the links skip it
+        for target, source in LINKED_MODEL_ARGUMENTS.items():  # max_epochs: the cosine schedule's length
+            parser.link_arguments(source, f"model.init_args.{target}")
+
+
+#: PlutoModule arguments that come from elsewhere in the config: model argument -> its source.
+LINKED_MODEL_ARGUMENTS = {
+    "max_epochs": "trainer.max_epochs",
+    "future_steps": "data.future_steps",
+    "history_steps": "data.history_steps",
+    "ref_length": "data.ref_line_length",
+}
+
+
+def _sets_model_argument(argv: list[str], name: str) -> bool:
+    """Whether ``argv`` sets ``model.<name>`` (``--model.<name>``, ``--model.init_args.<name>``, or the ``model``
+    section of a ``--config`` / ``-c`` file, directly or under ``init_args``)."""
+    import yaml
+
+    flags = (f"--model.{name}", f"--model.init_args.{name}")
+    for i, arg in enumerate(argv):
+        if arg in flags or arg.startswith(tuple(f + "=" for f in flags)):
+            return True
+        path = argv[i + 1] if arg in ("--config", "-c") and i + 1 < len(argv) else None
+        if arg.startswith(("--config=", "-c=")):
+            path = arg.split("=", 1)[1]
+        if path is not None and Path(path).is_file():
+            model = (yaml.safe_load(Path(path).read_text()) or {}).get("model")
+            if isinstance(model, dict) and (name in model or name in (model.get("init_args") or {})):
+                return True
+    return False
+
+
+def _import_class(class_path: str) -> type:
+    module, _, name = class_path.rpartition(".")
+    return getattr(importlib.import_module(module), name)
 
 
 def lightning_main(argv: list[str]) -> int:
     """LightningCLI fit / validate / test of the planner (--config FILE, --print_config; argv[0] names which).
 
     Returns the exit status."""
-    argv, planner = closed_loop_arguments(argv)
     _, threads = _pop_option(argv, "--threads")  # read now (the data module is built with it); the parser has it too
     torch.set_num_threads(max(1, int(threads)) if threads else 1)
     # The arguments come as `args`. sys.argv stays whole: Lightning's DDP launcher starts the other ranks with it
@@ -143,11 +179,12 @@ def lightning_main(argv: list[str]) -> int:
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="LightningCLI's args parameter is intended")
             PlutoCLI(
-                PlutoModule if planner == "learned" else ReferencePlannerModule,
+                PlannerModule,
                 DrivingDataModule,
                 args=argv,
                 trainer_defaults={**TRAINER_DEFAULTS, "callbacks": default_callbacks()},
                 seed_everything_default=0,
+                subclass_mode_model=True,
                 save_config_kwargs={"overwrite": True},
                 parser_kwargs={"prog": "surround-aug"},
             )
@@ -173,47 +210,3 @@ def _pop_option(argv: list[str], name: str) -> tuple[list[str], str | None]:
             out.append(arg)
         i += 1
     return out, value
-
-
-def _config_planner(argv: list[str]) -> str | None:
-    """``model.planner`` of the last ``--config`` / ``-c`` file that sets it, or a ``--model.planner`` argument."""
-    import yaml
-
-    planner = None
-    for i, arg in enumerate(argv):
-        path = (
-            argv[i + 1]
-            if arg in ("--config", "-c") and i + 1 < len(argv)
-            else (arg.split("=", 1)[1] if arg.startswith(("--config=", "-c=")) else None)
-        )
-        if path is not None:
-            doc = yaml.safe_load(Path(path).read_text()) or {}
-            model = doc.get("model") if isinstance(doc, dict) else None
-            if isinstance(model, dict) and model.get("planner"):
-                planner = str(model["planner"])
-            elif isinstance(doc, dict) and doc.get("planner") not in (None, "learned"):
-                planner = str(doc["planner"])
-        elif arg == "--model.planner" and i + 1 < len(argv):
-            planner = argv[i + 1]
-        elif arg.startswith("--model.planner="):
-            planner = arg.split("=", 1)[1]
-    return planner
-
-
-def closed_loop_arguments(argv: list[str]) -> tuple[list[str], str]:
-    """Which module ``test`` runs: ``--planner NAME`` (or a config's ``planner`` / ``model.planner``) is read
-    here, before LightningCLI builds the model class, and left on the command line (the parser declares it, so
-    ``--help`` lists it and the saved config holds it); a reference planner also gets ``--model.planner NAME``.
-    Returns the LightningCLI argv and ``learned`` or a reference planner's name."""
-    if not argv or argv[0] != "test":
-        return argv, "learned"
-    _, planner = _pop_option(argv, "--planner")
-    planner = planner or _config_planner(argv) or "learned"
-    choices = ["learned", *REFERENCE_PLANNERS]
-    if planner not in choices:
-        raise SystemExit(f"surround-aug test: --planner must be one of {choices}, got {planner!r}")
-    if planner != "learned":
-        argv = [*argv, "--model.planner", planner]
-    elif _config_planner(argv):
-        raise SystemExit("surround-aug test: --planner learned, but the config's model section names a planner")
-    return argv, planner

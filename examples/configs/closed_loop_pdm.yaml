@@ -1,7 +1,7 @@
 # Reference planners through the closed-loop test loop (no checkpoint): PDM-Closed on held-out procedural
 # scenes (another seed than training), 15 s horizon clipped to each log (procedural logs: 10 s from 2 s).
 # surround-aug test --config examples/configs/closed_loop_pdm.yaml
-# surround-aug test --config examples/configs/closed_loop_pdm.yaml --planner log_replay --render 4
+# surround-aug test --config examples/configs/closed_loop_pdm.yaml --model LogReplayPlanner --render 4
 # Hard split instead: curate-hard ... --out split.yaml, then --data.test_split split.yaml --data.test_source
 # commonroad --data.test_paths '[../shared/data/commonroad_ngsim]'
 # The shipped Test14-hard-like split (70.98 CLS-NR, docs/procedural.md):
@@ -14,10 +14,11 @@ trainer:
     - class_path: lightning.pytorch.loggers.CSVLogger
       init_args: {save_dir: runs/csv, name: closed_loop_pdm}
 model:
-  planner: pdm_closed
-  closed_loop_horizon_s: 15.0
-  replan_interval_steps: 1
-  render: 0
+  class_path: planners.closed_loop.planners.PDMClosedPlanner   # or LogReplayPlanner, ConstantVelocityPlanner
+  init_args:
+    closed_loop_horizon_s: 15.0
+    replan_interval_steps: 1
+    render: 0
 data:
   source: procedural
   test_source: procedural

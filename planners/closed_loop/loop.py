@@ -102,6 +102,14 @@ def worst_ids(rows: Sequence[dict], k: int) -> list[str]:
     return [r["scenario_id"] for r in sorted(rows, key=lambda r: (r["score"], r["scenario_id"]))[:k]]
 
 
+class PlannerModule(L.LightningModule):
+    """A planner the closed-loop test drives: ``surround-aug``'s model is one of its subclasses, chosen by
+    ``class_path`` (``model: {class_path: ...}`` in a config, ``--model NAME`` on the command line): the learned
+    :class:`~planners.pluto.module.PlutoModule` (the default) or a rule-based planner of
+    :mod:`planners.closed_loop.planners` (``PDMClosedPlanner``, ``LogReplayPlanner``,
+    ``ConstantVelocityPlanner``)."""
+
+
 class ClosedLoopTester(nn.Module):
     """Holds the metric (a child module, so it follows the LightningModule's device and syncs under DDP), this
     rank's per-scenario rows and its K worst episodes between ``step`` calls."""

@@ -1,15 +1,15 @@
 """The reference planners (log replay, constant velocity, PDM-Closed) as thin LightningModules, so they run
 through the same closed-loop test loop as the learned planner (``surround-aug test --config
-examples/configs/closed_loop_pdm.yaml``; no checkpoint needed)."""
+examples/configs/closed_loop_pdm.yaml``, or ``--model PDMClosedPlanner`` / ``LogReplayPlanner`` /
+``ConstantVelocityPlanner``; no checkpoint needed)."""
 
 from __future__ import annotations
 
 from typing import Literal
 
-import lightning as L
 import torch
 
-from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, log_batch_score
+from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, PlannerModule, log_batch_score
 from planners.rule_based import ConstantVelocityPolicy, LogReplayPolicy, PDMClosedPolicy
 from planners.sim.rollout import Policy
 from planners.sim.scenarios import ClosedLoopScenario
@@ -30,7 +30,7 @@ def make_reference_policy(planner: str) -> Policy:
     return REFERENCE_PLANNERS[planner]()
 
 
-class ReferencePlannerModule(L.LightningModule):
+class ReferencePlannerModule(PlannerModule):
     """A rule-based planner under ``trainer.test``: each test batch (a list of scenarios) is one batched rollout.
 
     Args:
@@ -49,7 +49,8 @@ class ReferencePlannerModule(L.LightningModule):
         closed_loop_out: str | None = None,
     ) -> None:
         super().__init__()
-        self.save_hyperparameters()
+        self.save_hyperparameters()  # a subclass's own arguments (its class names the planner)
+        self.planner = planner
         self.policy = make_reference_policy(planner)
         self.closed_loop = ClosedLoopTester(
             ClosedLoopConfig(
@@ -59,17 +60,66 @@ class ReferencePlannerModule(L.LightningModule):
 
     def on_test_epoch_start(self) -> None:
         self.closed_loop.reset()
-        self.policy = make_reference_policy(self.hparams.planner)
+        self.policy = make_reference_policy(self.planner)
 
     def test_step(self, batch: list[ClosedLoopScenario], batch_idx: int) -> None:
         rows = self.closed_loop.step(self.policy, batch)
         log_batch_score(self, rows)
 
     def on_test_epoch_end(self) -> None:
-        extra = {"planner": self.hparams.planner}
+        extra = {"planner": self.planner}
         if isinstance(self.policy, PDMClosedPolicy):
             extra["emergency_brakes"] = int(self.policy.num_emergency_brakes)
         self.closed_loop.finish(self, extra)
 
     def transfer_batch_to_device(self, batch, device: torch.device, dataloader_idx: int):
         return batch  # scenarios stay on the host; the simulator builds its own tensors
+
+
+class PDMClosedPlanner(ReferencePlannerModule):
+    """PDM-Closed (``--model PDMClosedPlanner``): ``ReferencePlannerModule(planner="pdm_closed")``."""
+
+    def __init__(
+        self,
+        closed_loop_horizon_s: float = 15.0,
+        replan_interval_steps: int = 1,
+        render: int = 0,
+        render_format: Literal["png", "gif"] = "png",
+        closed_loop_out: str | None = None,
+    ) -> None:
+        super().__init__(
+            "pdm_closed", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
+        )
+
+
+class LogReplayPlanner(ReferencePlannerModule):
+    """The expert's logged future (``--model LogReplayPlanner``): ``ReferencePlannerModule(planner="log_replay")``."""
+
+    def __init__(
+        self,
+        closed_loop_horizon_s: float = 15.0,
+        replan_interval_steps: int = 1,
+        render: int = 0,
+        render_format: Literal["png", "gif"] = "png",
+        closed_loop_out: str | None = None,
+    ) -> None:
+        super().__init__(
+            "log_replay", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
+        )
+
+
+class ConstantVelocityPlanner(ReferencePlannerModule):
+    """Constant velocity along the current heading (``--model ConstantVelocityPlanner``):
+    ``ReferencePlannerModule(planner="constant_velocity")``."""
+
+    def __init__(
+        self,
+        closed_loop_horizon_s: float = 15.0,
+        replan_interval_steps: int = 1,
+        render: int = 0,
+        render_format: Literal["png", "gif"] = "png",
+        closed_loop_out: str | None = None,
+    ) -> None:
+        super().__init__(
+            "constant_velocity", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
+        )

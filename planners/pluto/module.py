@@ -11,12 +11,17 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
-import lightning as L
 import torch
 from torch import nn
 from torchmetrics import MeanMetric, SumMetric
 
-from planners.closed_loop.loop import ClosedLoopConfig, ClosedLoopTester, learned_policy, log_batch_score
+from planners.closed_loop.loop import (
+    ClosedLoopConfig,
+    ClosedLoopTester,
+    PlannerModule,
+    learned_policy,
+    log_batch_score,
+)
 from planners.collate import ContrastiveBatch, PlutoBatch
 from planners.metrics.open_loop import MinADE, MinFDE, MissRate
 from planners.pluto.losses import (
@@ -62,7 +67,7 @@ def _slice_output(out: PlutoOutput, start: int, stop: int) -> PlutoOutput:
     return PlutoOutput(*(getattr(out, f)[start:stop] for f in PlutoOutput.__dataclass_fields__))
 
 
-class PlutoModule(L.LightningModule):
+class PlutoModule(PlannerModule):
     """PLUTO-like planner training module.
 
     Args:

@@ -31,4 +31,4 @@ def test_the_schedule_length_is_trainer_max_epochs(capsys) -> None:
     with pytest.raises(SystemExit) as done:
         lightning_main(["fit", "--config", str(CONFIG), "--model.max_epochs", "3", "--print_config"])
     assert done.value.code == 2
-    assert 'Linked "model.max_epochs" must be given via "trainer.max_epochs"' in capsys.readouterr().err
+    assert '"model.max_epochs" is linked: give it via "trainer.max_epochs"' in capsys.readouterr().err

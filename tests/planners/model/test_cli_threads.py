@@ -1,5 +1,5 @@
-"""`--threads` sets torch's intra-op threads before LightningCLI parses the rest; `--planner` picks the test's module
-before LightningCLI builds it. Both stay on the command line: the parser declares them (so `--help` lists them)."""
+"""`--threads` sets torch's intra-op threads before LightningCLI parses the rest (it stays on the command line: the
+parser declares it); the planner is the model's class_path; fit refuses the test's options."""
 
 import pytest
 import torch
@@ -26,21 +26,32 @@ def test_threads_option_is_applied_before_the_cli_and_kept_for_its_parser(monkey
         torch.set_num_threads(before)
 
 
-def test_the_planner_is_read_before_the_cli_from_the_command_line_or_the_config(tmp_path):
+def test_the_planner_is_the_models_class_path(tmp_path, capsys):
+    """A plain ``model:`` section is PlutoModule's; ``--model NAME`` or a config's ``class_path`` picks a rule-based
+    planner, and ``--help`` lists them."""
     config = tmp_path / "c.yaml"
-    config.write_text("model: {preset: cpu}\n")
-    argv, planner = cli.closed_loop_arguments(["test", "--config", str(config), "--render", "3"])
-    assert argv == ["test", "--config", str(config), "--render", "3"] and planner == "learned"
-    argv, planner = cli.closed_loop_arguments(["test", "-c", str(config), "--planner", "pdm_closed"])
-    assert argv == ["test", "-c", str(config), "--planner", "pdm_closed", "--model.planner", "pdm_closed"]
-    assert planner == "pdm_closed"
-    reference = tmp_path / "r.yaml"
-    reference.write_text("model: {planner: log_replay}\n")
-    assert cli.closed_loop_arguments(["test", "-c", str(reference)])[1] == "log_replay"
-    argv, planner = cli.closed_loop_arguments(["fit", "--render", "3"])
-    assert argv == ["fit", "--render", "3"] and planner == "learned"  # fit's parser refuses it (next test)
-    with pytest.raises(SystemExit, match="--planner must be one of"):
-        cli.closed_loop_arguments(["test", "--planner", "nope"])
+    config.write_text("model: {preset: cpu}\ndata: {num_scenes: 4}\n")
+    with pytest.raises(SystemExit):
+        cli.lightning_main(["test", "--config", str(config), "--print_config"])
+    printed = capsys.readouterr().out
+    assert "class_path: planners.pluto.module.PlutoModule" in printed and "preset: cpu" in printed
+    with pytest.raises(SystemExit):
+        cli.lightning_main(["test", "-c", str(config), "--model", "PDMClosedPlanner", "--print_config"])
+    assert "class_path: planners.closed_loop.planners.PDMClosedPlanner" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        cli.lightning_main(["test", "--help"])
+    helped = capsys.readouterr().out
+    for name in ("PlutoModule", "PDMClosedPlanner", "LogReplayPlanner", "ConstantVelocityPlanner"):
+        assert name in helped
+
+
+def test_fit_refuses_a_rule_based_planner(tmp_path, capsys):
+    config = tmp_path / "c.yaml"
+    config.write_text("data: {num_scenes: 4}\ntrainer: {max_epochs: 1}\n")
+    with pytest.raises(SystemExit) as done:
+        cli.lightning_main(["fit", "--config", str(config), "--model", "LogReplayPlanner"])
+    assert done.value.code == 2
+    assert "is a rule-based planner: it runs under `test` only" in capsys.readouterr().err
 
 
 def test_the_test_options_are_refused_by_fit(tmp_path, capsys):
