@@ -320,13 +320,14 @@ def test_the_transform_gives_what_the_cache_holds_key_by_key_inside_loader_worke
     assert not np.array_equal(other["map.polygon_center"], first["map.polygon_center"])  # another ego's frame
 
 
-def test_a_pluto_cache_is_a_closed_loop_test_source(cache) -> None:
+def test_a_pluto_cache_is_a_closed_loop_test_source(nuplan_sample, tmp_path) -> None:
     """``test_source: pluto_cache``: each cache entry is one closed-loop scenario from its current step (the entry
     holds 2 s of history and 8 s of future, so an episode is at most 8 s)."""
     from planners.datamodule import DrivingDataModule
 
-    root, _ = cache
-    data = DrivingDataModule(test_source="pluto_cache", test_paths=[str(root)])
+    log, kind, token = "2021.07.16.20.45.29_veh-35_01095_01486", "starting_left_turn", nuplan_sample.provenance.scene_id
+    writer.write_entry(tmp_path, log, kind, token, nuplan_sample)  # a cache of one entry
+    data = DrivingDataModule(test_source="pluto_cache", test_paths=[str(tmp_path)])
     (scenario,) = data.test_scenarios()
     assert scenario.scene.source == "pluto_cache" and scenario.scene.num_steps == 101  # 21 history + 80 future
     assert scenario.start_step == 20 and scenario.expert_row == 0  # the cache's ego, at its current step
