@@ -9,31 +9,62 @@ the module as ``{stage}/skipped``).
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
-from collections.abc import Iterator
+from collections import Counter
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
 import lightning as L
+import numpy as np
 import torch
-from lightning.pytorch.utilities import rank_zero_info
+from lightning.pytorch.utilities import rank_zero_info, rank_zero_warn
 from torch.utils.data import DataLoader, Dataset, Sampler
 
 from planners.closed_loop.data import ScenarioSet, scenario_loader, scenarios_from_scenes, scenarios_from_split
 from planners.collate import collate, collate_contrastive
+from planners.eval_shards import BatchShardSampler
 from planners.features.pluto import PlutoFeaturizer, SkipInvalid
 from planners.features.types import ContrastiveFeatures, NoReferenceLineError, PlutoFeatureConfig
 from planners.pluto.contrastive import ContrastiveAugmenter, contrastive_features
 from surround_aug.dataset import SurroundAugDataset
-from surround_aug.datasets import SceneSampleDataset
+from surround_aug.datasets import CachedSceneDataset, SceneSampleDataset
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
+from surround_aug.io.scenario_filter import ScenarioFilter
 from surround_aug.policies import Adaptive, PerEgo, PerScene
 from surround_aug.rng import DATASET_DRAW, generator_for
 from surround_aug.selection.candidates import SelectionConfig
 from surround_aug.selection.filters import FilterConfig
 
 Split = Literal["train", "val", "test"]
+
+
+def split_keys(scenes: Sequence[Scene], split_by: Literal["log", "scene"]) -> list[str]:
+    """The key each scene is split by (:func:`scene_split`): its scene id, or with ``split_by="log"`` the name of
+    the file it came from where that file holds several of the loaded scenes (a nuPlan log: its scenes are windows
+    of one drive, so they go to one split together); a file of one scene (CommonRoad, Argoverse 2) and a generated
+    scene keep their scene id, so their split does not depend on the setting."""
+    return split_keys_of([s.scene_id for s in scenes], [s.source_file for s in scenes], split_by)
+
+
+def split_keys_of(ids: Sequence[str], source_files: Sequence[str], split_by: Literal["log", "scene"]) -> list[str]:
+    """:func:`split_keys` from the scenes' ids and source files alone (a lazy dataset's listing)."""
+    if split_by not in ("log", "scene"):
+        raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
+    ids = list(ids)
+    if split_by == "scene":
+        return ids
+    logs = [Path(source).name for source in source_files]
+    shared = Counter(log for log in logs if log)
+    return [log if log and shared[log] > 1 else sid for sid, log in zip(ids, logs, strict=True)]
+
+
+def default_index_cache_dir() -> Path:
+    """``$XDG_CACHE_HOME/surround_aug/index`` (``~/.cache/surround_aug/index`` without it)."""
+    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(root) / "surround_aug" / "index"
 
 
 def scene_split(scene_id: str, val_fraction: float, test_fraction: float) -> Split:
@@ -99,6 +130,10 @@ class DrivingDataModule(L.LightningDataModule):
             ``nuplan`` / ``pluto_cache`` / ``cache`` files under ``paths`` (any format
             :func:`surround_aug.io.load.load_scenes` reads; the name documents the intent, detection is per file).
         paths: files or folders for the file sources.
+        scenario_filter: a nuPlan scenario-filter YAML (devkit / planTF / tuplan_garage: types, tokens, log names,
+            a cap per type, a time threshold; :class:`~surround_aug.io.scenario_filter.ScenarioFilter`) choosing
+            the scenarios of the nuPlan logs under ``paths`` and ``test_paths``; None: one per type every 15 s.
+            Refused where no scene comes from a nuPlan log.
         on_error: ``fail`` (the default for training: a bad file stops before training, naming itself) or ``skip``
             (bad files are left out and listed; :func:`surround_aug.io.load.load_scenes`).
         num_scenes: procedural scenes to generate.
@@ -109,6 +144,13 @@ class DrivingDataModule(L.LightningDataModule):
         seed: procedural generation, augmentation draws and contrastive draws.
         history_steps, future_steps, stride: the sample window (steps; stride between current steps).
         val_fraction, test_fraction: scene split (:func:`scene_split`).
+        split_by: ``log`` (the default: the scenes of one file of several, a nuPlan log, share a split) or
+            ``scene`` (every scene by its own id); :func:`split_keys`. Never by window.
+        index_cache: keep the selection index of the training split on disk, so it is built once per (data,
+            selection settings) and read back on the next fit (``augment`` only).
+        index_cache_dir: where (None: :func:`default_index_cache_dir`).
+        scene_cache_size: scenes each process keeps in memory where the source is read lazily (a scene cache:
+            :meth:`lazy_splits`).
         batch_size, num_workers: DataLoader settings.
         augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
         policy: ``per_scene`` (``n_s`` vehicles per sample), ``adaptive`` (beyond the paper: ``n_s`` to ``n_s_max``
@@ -131,7 +173,8 @@ class DrivingDataModule(L.LightningDataModule):
         test_source: scenes of the closed-loop test: None = the ``test`` split of ``source``; ``procedural``
             (``test_num_scenes`` generated with ``test_seed``, e.g. another seed than training), ``split`` (just
             the scenes ``test_split`` names, generated from its ``meta.generator``: a shipped split of
-            ``examples/splits/``) or files under ``test_paths``.
+            ``examples/splits/``) or files under ``test_paths`` (``commonroad``, ``argoverse2``, ``nuplan`` logs
+            with ``scenario_filter``, ``pluto_cache`` entries, a scene ``cache``; the format is detected per file).
         test_split: a ``curate-hard`` split YAML; its scenarios are looked up among the ``test_source`` scenes
             (all scenes of ``source`` when ``test_source`` is None). Without it: one scenario per test scene.
         test_batch_size: scenarios simulated together per test batch (one planner call per step for all).
@@ -141,6 +184,7 @@ class DrivingDataModule(L.LightningDataModule):
         self,
         source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache"] = "procedural",
         paths: list[str] | None = None,
+        scenario_filter: str | None = None,
         on_error: Literal["fail", "skip"] = "fail",
         num_scenes: int = 40,
         procedural: dict[str, Any] | None = None,
@@ -150,6 +194,10 @@ class DrivingDataModule(L.LightningDataModule):
         stride: int = 10,
         val_fraction: float = 0.15,
         test_fraction: float = 0.15,
+        split_by: Literal["log", "scene"] = "log",
+        index_cache: bool = True,
+        index_cache_dir: str | None = None,
+        scene_cache_size: int = 8,
         batch_size: int = 32,
         num_workers: int = 0,
         augment: bool = False,
@@ -178,7 +226,8 @@ class DrivingDataModule(L.LightningDataModule):
         mask_red_light_future: bool = True,
         cost_map_size: int = 100,
         cost_map_resolution: float = 1.0,
-        test_source: Literal["procedural", "commonroad", "argoverse2", "cache", "split"] | None = None,
+        test_source: Literal["procedural", "commonroad", "argoverse2", "nuplan", "pluto_cache", "cache", "split"]
+        | None = None,
         test_paths: list[str] | None = None,
         test_num_scenes: int = 20,
         test_seed: int = 1,
@@ -188,19 +237,27 @@ class DrivingDataModule(L.LightningDataModule):
         super().__init__()
         if source != "procedural" and not paths:
             raise ValueError(f"source '{source}' needs paths")
-        missing = [str(p) for p in [*(paths or []), *(test_paths or [])] if not Path(p).exists()]
+        missing = [
+            str(p) for p in [*(paths or []), *(test_paths or []), *([scenario_filter] if scenario_filter else [])]
+            if not Path(p).exists()
+        ]  # fmt: skip
         if missing:
             raise FileNotFoundError(f"data path(s) {missing} do not exist")
         if on_error not in ("fail", "skip"):
             raise ValueError(f"on_error must be 'fail' or 'skip', got {on_error!r}")
         if not (0 <= val_fraction and 0 <= test_fraction and val_fraction + test_fraction < 1):
             raise ValueError(f"split fractions must be >= 0 and sum below 1, got {val_fraction}, {test_fraction}")
+        if split_by not in ("log", "scene"):
+            raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
+        if scene_cache_size < 1:
+            raise ValueError(f"scene_cache_size must be >= 1, got {scene_cache_size}")
         if test_source not in (None, "procedural", "split") and not test_paths:
             raise ValueError(f"test_source '{test_source}' needs test_paths")
         if test_source == "split" and not test_split:
             raise ValueError("test_source 'split' needs test_split (the split file whose meta.generator rebuilds it)")
         self.save_hyperparameters()
         self.procedural_config = self._procedural_config()  # validated now, before any data is read
+        self.scenario_filter = ScenarioFilter.from_yaml(scenario_filter) if scenario_filter else None
         self.window = SampleWindow(history_steps, future_steps, stride)
         self.feature_config = PlutoFeatureConfig(
             max_agents=max_agents,
@@ -229,6 +286,7 @@ class DrivingDataModule(L.LightningDataModule):
             "adaptive": lambda: Adaptive(n_min=n_s, n_max=n_s_max, tau=tau),
         }[policy]()
         self._scenes: dict[Split, list[Scene]] | None = None
+        self._lazy: dict[Split, CachedSceneDataset] | None = None
         self._test_scenarios: ScenarioSet | None = None
         self.datasets: dict[Split, Dataset] = {}
 
@@ -245,31 +303,80 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.source == "procedural":
             from surround_aug.io.procedural.generator import generate_scenes
 
-            return list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
+            scenes = list(generate_scenes(hp.num_scenes, hp.seed, self.procedural_config))
+            return scenes if hp.test_source == "nuplan" else self._check_filtered(scenes, "data.source procedural")
         from surround_aug.io.load import LoadReport, load_scenes
 
         report = LoadReport()
-        scenes = list(load_scenes(hp.paths, hp.on_error, report))
+        scenes = list(load_scenes(hp.paths, hp.on_error, report, self.scenario_filter))
         if not report.ok:
             print(f"data: {report.summary()}", file=sys.stderr)
+        return self._check_filtered(scenes, "data.paths")
+
+    def _check_filtered(self, scenes: list[Scene], where: str) -> list[Scene]:
+        """``scenes``; a scenario filter on data with no nuPlan log is an error (it would have chosen nothing)."""
+        if self.scenario_filter is not None and not any(scene.source == "nuplan" for scene in scenes):
+            raise ValueError(
+                f"data.scenario_filter {self.hparams.scenario_filter} chooses scenarios of nuPlan logs, but none of "
+                f"the {len(scenes)} scenes of {where} comes from one"
+            )
         return scenes
 
+    def _check_split_counts(self, counts: dict[Split, int]) -> None:
+        hp = self.hparams
+        wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
+        empty = [k for k, v in counts.items() if wanted[k] > 0 and not v]
+        if empty:
+            raise ValueError(
+                f"{hp.source} data: split(s) {empty} have no scene ({counts} of {sum(counts.values())} scenes); "
+                "use more scenes or larger fractions"
+            )
+
+    def lazy_splits(self) -> dict[Split, CachedSceneDataset] | None:
+        """Where ``source`` is ``cache`` and every file under ``paths`` is a ``.scene.npz``: each split's files as a
+        :class:`~surround_aug.datasets.CachedSceneDataset`, which reads one scene per item from disk (an LRU of
+        ``scene_cache_size`` scenes per process), so the data need not fit in memory. Their listing (scene id,
+        source file, sample steps) is cached beside the selection index. None for every other source (its scenes
+        are loaded into memory)."""
+        hp = self.hparams
+        if self._lazy is None and hp.source == "cache":
+            from surround_aug.io.load import scan
+
+            found = scan(hp.paths)
+            if found.files and not found.broken and all(fmt == "scene_cache" for _, fmt in found.files):
+                if self.scenario_filter is not None:
+                    raise ValueError(
+                        f"data.scenario_filter {hp.scenario_filter} chooses scenarios of nuPlan logs, but data.paths "
+                        "holds a scene cache (its scenes are already cut)"
+                    )
+                listing = self._cache_dir() if hp.index_cache else None
+                every = CachedSceneDataset(
+                    [path for path, _ in found.files], self.window, hp.scene_cache_size, listing_cache_dir=listing
+                )
+                keys = split_keys_of(every.scene_ids, every.source_files, hp.split_by)
+                where = np.asarray([scene_split(k, hp.val_fraction, hp.test_fraction) for k in keys])
+                splits: tuple[Split, ...] = ("train", "val", "test")
+                self._check_split_counts({k: int((where == k).sum()) for k in splits})
+                self._lazy = {k: every.subset(np.flatnonzero(where == k)) for k in splits}
+        return self._lazy
+
+    def _cache_dir(self) -> Path:
+        return Path(self.hparams.index_cache_dir) if self.hparams.index_cache_dir else default_index_cache_dir()
+
     def split_scenes(self) -> dict[Split, list[Scene]]:
-        """Scenes of each split (loaded once); raises if a split with a positive fraction is empty."""
+        """Scenes of each split (loaded once, all in memory: a lazy source is read whole here, so the data module
+        itself never calls this for one); raises if a split with a positive fraction is empty."""
         if self._scenes is None:
             hp = self.hparams
+            lazy = self.lazy_splits()
+            if lazy is not None:
+                self._scenes = {k: [ds.scene(i) for i in range(len(ds.paths))] for k, ds in lazy.items()}
+                return self._scenes
             scenes = self._load_scenes()
             out: dict[Split, list[Scene]] = {"train": [], "val": [], "test": []}
-            for scene in scenes:
-                out[scene_split(scene.scene_id, hp.val_fraction, hp.test_fraction)].append(scene)
-            wanted = {"train": 1.0, "val": hp.val_fraction, "test": hp.test_fraction}
-            empty = [k for k, v in out.items() if wanted[k] > 0 and not v]
-            if empty:
-                counts = {k: len(v) for k, v in out.items()}
-                raise ValueError(
-                    f"{hp.source} data: split(s) {empty} have no scene ({counts} of {len(scenes)} scenes); "
-                    "use more scenes or larger fractions"
-                )
+            for scene, key in zip(scenes, split_keys(scenes, hp.split_by), strict=True):
+                out[scene_split(key, hp.val_fraction, hp.test_fraction)].append(scene)
+            self._check_split_counts({k: len(v) for k, v in out.items()})
             self._scenes = out
         return self._scenes
 
@@ -287,7 +394,11 @@ class DrivingDataModule(L.LightningDataModule):
         if hp.test_source is not None:
             from surround_aug.io.load import load_scenes
 
-            return list(load_scenes(hp.test_paths, hp.on_error))
+            scenes = list(load_scenes(hp.test_paths, hp.on_error, scenario_filter=self.scenario_filter))
+            return self._check_filtered(scenes, "data.test_paths") if hp.test_source == "nuplan" else scenes
+        lazy = self.lazy_splits()
+        if lazy is not None:  # just the test split's files
+            return [lazy["test"].scene(i) for i in range(len(lazy["test"].paths))]
         return self.split_scenes()["test"]
 
     def test_scenarios(self) -> ScenarioSet:
@@ -295,7 +406,7 @@ class DrivingDataModule(L.LightningDataModule):
         if self._test_scenarios is None:
             hp = self.hparams
             if hp.test_split:
-                pool = self.test_scenes() if hp.test_source is not None else self._load_scenes()
+                pool = self.test_scenes() if hp.test_source is not None else self._split_pool(hp.test_split)
                 self._test_scenarios = scenarios_from_split(hp.test_split, pool)
             else:
                 source = (
@@ -309,12 +420,28 @@ class DrivingDataModule(L.LightningDataModule):
                 raise ValueError(f"no closed-loop test scenario: {self._test_scenarios.describe()}")
         return self._test_scenarios
 
+    def _split_pool(self, split_file: str) -> list[Scene]:
+        """The scenes a ``test_split`` is looked up among: every scene of ``source`` (of a lazy source, just the
+        files of the scene ids the split names)."""
+        lazy = self.lazy_splits()
+        if lazy is None:
+            return self._load_scenes()
+        import yaml
+
+        wanted = {str(e.get("scene_id")) for e in (yaml.safe_load(Path(split_file).read_text()) or {}).get(
+            "scenarios", []) if isinstance(e, dict)}  # fmt: skip
+        return [ds.scene(i) for ds in lazy.values() for i, sid in enumerate(ds.scene_ids) if sid in wanted]
+
     @property
     def dt(self) -> float:
         """Sampling period (s) shared by every scene; raises if the scenes disagree (the model's labels assume one)."""
-        periods = {
-            round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values() for scene in split
-        }
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            periods = {round(d, 6): sid for ds in lazy.values() for d, sid in zip(ds.dts, ds.scene_ids, strict=True)}
+        else:
+            periods = {
+                round(float(scene.dt), 6): scene.scene_id for split in self.split_scenes().values() for scene in split
+            }
         if len(periods) != 1:
             raise ValueError(
                 f"{self.hparams.source} data: scenes have several sampling periods "
@@ -332,9 +459,16 @@ class DrivingDataModule(L.LightningDataModule):
     def setup(self, stage: str | None = None) -> None:
         if stage == "test" or self.datasets:  # the closed-loop test set is built by test_scenarios()
             return
-        scenes = self.split_scenes()
         hp = self.hparams
-        base_train = SceneSampleDataset(scenes["train"], self.window)
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            bases: dict[Split, Dataset] = dict(lazy)
+            counts = {k: len(ds.paths) for k, ds in lazy.items()}
+        else:
+            scenes = self.split_scenes()
+            bases = {k: SceneSampleDataset(v, self.window) for k, v in scenes.items()}
+            counts = {k: len(v) for k, v in scenes.items()}
+        base_train = bases["train"]
         if hp.augment:
             self.datasets["train"] = SurroundAugDataset(
                 base_train,
@@ -344,17 +478,16 @@ class DrivingDataModule(L.LightningDataModule):
                 seed=hp.seed,
                 transform=self._transform(train=True),
                 progress=False,
+                cache_dir=self._cache_dir() if hp.index_cache else None,
             )
             rank_zero_info(f"data: {self.datasets['train'].report()}")  # what the augmentation adds, and why not more
         else:
             self.datasets["train"] = FeaturizedDataset(base_train, self._transform(train=True))
-            rank_zero_info(
-                f"data: {len(base_train)} training samples of {len(scenes['train'])} scenes, no augmentation"
-            )
+            rank_zero_info(f"data: {len(base_train)} training samples of {counts['train']} scenes, no augmentation")
+        if lazy is not None:
+            rank_zero_info(f"data: {sum(counts.values())} scene files read lazily ({hp.scene_cache_size} per process)")
         for split in ("val", "test"):
-            self.datasets[split] = FeaturizedDataset(
-                SceneSampleDataset(scenes[split], self.window), self._transform(train=False)
-            )
+            self.datasets[split] = FeaturizedDataset(bases[split], self._transform(train=False))
 
     def set_epoch(self, epoch: int) -> None:
         """Re-draw the augmentation (and the contrastive draws) for ``epoch``; called by the module each epoch."""
@@ -367,8 +500,11 @@ class DrivingDataModule(L.LightningDataModule):
 
     def summary(self) -> dict[str, Any]:
         """Scene and item counts of each split (and the augmentation stats)."""
-        scenes = self.split_scenes()
-        out: dict[str, Any] = {f"{k}_scenes": len(v) for k, v in scenes.items()}
+        lazy = self.lazy_splits()
+        if lazy is not None:
+            out: dict[str, Any] = {f"{k}_scenes": len(ds.paths) for k, ds in lazy.items()}
+        else:
+            out = {f"{k}_scenes": len(v) for k, v in self.split_scenes().items()}
         out.update({f"{k}_items": len(v) for k, v in self.datasets.items()})
         train = self.datasets.get("train")
         if isinstance(train, SurroundAugDataset):
@@ -380,10 +516,20 @@ class DrivingDataModule(L.LightningDataModule):
     def _loader(self, split: Split, shuffle: bool) -> DataLoader:
         dataset = self.datasets[split]
         contrastive = split == "train" and self.hparams.contrastive
+        if shuffle:
+            sampler: Sampler | None = EpochShuffle(dataset, self.hparams.seed)
+        else:  # whole single-process batches per rank under DDP (planners/eval_shards.py)
+            sampler = BatchShardSampler(dataset, self.hparams.batch_size)
+            if not sampler.exact:
+                rank_zero_warn(
+                    f"{split}: {len(dataset)} items make fewer batches of {self.hparams.batch_size} than the "
+                    f"{sampler.num_replicas} ranks, so each rank gets one smaller batch and the {split} losses are "
+                    "not one process's (docs/scaling.md)"
+                )
         return DataLoader(
             dataset,
             batch_size=self.hparams.batch_size,
-            sampler=EpochShuffle(dataset, self.hparams.seed) if shuffle else None,
+            sampler=sampler,
             num_workers=self.hparams.num_workers,
             collate_fn=collate_contrastive if contrastive else collate,
             generator=_loader_generator(self.hparams.seed),
@@ -395,6 +541,8 @@ class DrivingDataModule(L.LightningDataModule):
         return self._loader("train", shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
+        """The validation loader; under DDP each rank takes whole batches of one process
+        (:class:`~planners.eval_shards.BatchShardSampler`), so the logged metrics are one process's."""
         return self._loader("val", shuffle=False)
 
     def test_dataloader(self) -> DataLoader:

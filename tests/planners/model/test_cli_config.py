@@ -23,7 +23,7 @@ def test_the_console_script_gives_lightningcli_its_arguments_once(monkeypatch, c
             lightning_main(argv)
     assert done.value.code in (0, None)
     assert not [w for w in caught if "args" in str(w.message) and "sys.argv" in str(w.message)]
-    assert sys.argv == ["surround-aug", *argv]  # put back
+    assert sys.argv == ["surround-aug", *argv]  # left whole: the DDP launcher starts the other ranks from it
     assert "max_epochs: 15" in capsys.readouterr().out
 
 
@@ -31,4 +31,4 @@ def test_the_schedule_length_is_trainer_max_epochs(capsys) -> None:
     with pytest.raises(SystemExit) as done:
         lightning_main(["fit", "--config", str(CONFIG), "--model.max_epochs", "3", "--print_config"])
     assert done.value.code == 2
-    assert 'Linked "model.max_epochs" must be given via "trainer.max_epochs"' in capsys.readouterr().err
+    assert '"model.max_epochs" is linked: give it via "trainer.max_epochs"' in capsys.readouterr().err
