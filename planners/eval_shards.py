@@ -19,6 +19,13 @@ import torch.distributed as dist
 from torch.utils.data import Dataset, DistributedSampler
 
 
+def world_and_rank(num_replicas: int | None, rank: int | None) -> tuple[int, int]:
+    """``(num_replicas, rank)``, each defaulting to the initialised process group's (1 and 0 without one)."""
+    ready = dist.is_available() and dist.is_initialized()
+    num_replicas = num_replicas if num_replicas is not None else (dist.get_world_size() if ready else 1)
+    return num_replicas, rank if rank is not None else (dist.get_rank() if ready else 0)
+
+
 def batch_shard_indices(num_items: int, batch_size: int, world_size: int, rank: int) -> tuple[np.ndarray, bool]:
     """``((n_rank,) int64 items of rank, exact)``: the items of chunks ``rank, rank + W, ...`` of ``batch_size``
     consecutive items, in order. ``exact`` is False where there are fewer chunks than ranks: the chunks are then
@@ -46,9 +53,7 @@ class BatchShardSampler(DistributedSampler):
     def __init__(
         self, dataset: Dataset, batch_size: int, num_replicas: int | None = None, rank: int | None = None
     ) -> None:
-        ready = dist.is_available() and dist.is_initialized()
-        num_replicas = num_replicas if num_replicas is not None else (dist.get_world_size() if ready else 1)
-        rank = rank if rank is not None else (dist.get_rank() if ready else 0)
+        num_replicas, rank = world_and_rank(num_replicas, rank)
         super().__init__(dataset, num_replicas=num_replicas, rank=rank, shuffle=False, drop_last=False)
         self.indices, self.exact = batch_shard_indices(len(dataset), batch_size, num_replicas, rank)
         self.num_samples = len(self.indices)

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch.distributed as dist
 import yaml
 from torch.utils.data import DataLoader, Dataset, DistributedSampler
 
+from planners.eval_shards import world_and_rank
 from planners.scenarios.hard_split import HISTORY_STEPS, load_split
 from planners.sim.scenarios import SIM_DT, ClosedLoopScenario
 from surround_aug.datatypes import SampleWindow, Scene
@@ -137,9 +137,7 @@ class ExactShardSampler(DistributedSampler):
     """
 
     def __init__(self, dataset: Dataset, num_replicas: int | None = None, rank: int | None = None) -> None:
-        ready = dist.is_available() and dist.is_initialized()
-        num_replicas = num_replicas if num_replicas is not None else (dist.get_world_size() if ready else 1)
-        rank = rank if rank is not None else (dist.get_rank() if ready else 0)
+        num_replicas, rank = world_and_rank(num_replicas, rank)
         super().__init__(dataset, num_replicas=num_replicas, rank=rank, shuffle=False, drop_last=False)
         self.indices = shard_indices(len(dataset), num_replicas, rank)
         if not len(self.indices) and len(dataset):  # an empty rank repeats scenario 0 (deduped by id downstream)

@@ -5,7 +5,7 @@ examples/configs/closed_loop_pdm.yaml``, or ``--model PDMClosedPlanner`` / ``Log
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import ClassVar, Literal
 
 import torch
 
@@ -76,50 +76,38 @@ class ReferencePlannerModule(PlannerModule):
         return batch  # scenarios stay on the host; the simulator builds its own tensors
 
 
-class PDMClosedPlanner(ReferencePlannerModule):
+class _NamedPlanner(ReferencePlannerModule):
+    """A reference planner fixed by its class (``planner_name``), so that ``class_path`` alone chooses it."""
+
+    planner_name: ClassVar[ReferencePlanner]
+
+    def __init__(
+        self,
+        closed_loop_horizon_s: float = 15.0,
+        replan_interval_steps: int = 1,
+        render: int = 0,
+        render_format: Literal["png", "gif"] = "png",
+        closed_loop_out: str | None = None,
+    ) -> None:
+        super().__init__(
+            self.planner_name, closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
+        )
+
+
+class PDMClosedPlanner(_NamedPlanner):
     """PDM-Closed (``--model PDMClosedPlanner``): ``ReferencePlannerModule(planner="pdm_closed")``."""
 
-    def __init__(
-        self,
-        closed_loop_horizon_s: float = 15.0,
-        replan_interval_steps: int = 1,
-        render: int = 0,
-        render_format: Literal["png", "gif"] = "png",
-        closed_loop_out: str | None = None,
-    ) -> None:
-        super().__init__(
-            "pdm_closed", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
-        )
+    planner_name = "pdm_closed"
 
 
-class LogReplayPlanner(ReferencePlannerModule):
+class LogReplayPlanner(_NamedPlanner):
     """The expert's logged future (``--model LogReplayPlanner``): ``ReferencePlannerModule(planner="log_replay")``."""
 
-    def __init__(
-        self,
-        closed_loop_horizon_s: float = 15.0,
-        replan_interval_steps: int = 1,
-        render: int = 0,
-        render_format: Literal["png", "gif"] = "png",
-        closed_loop_out: str | None = None,
-    ) -> None:
-        super().__init__(
-            "log_replay", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
-        )
+    planner_name = "log_replay"
 
 
-class ConstantVelocityPlanner(ReferencePlannerModule):
+class ConstantVelocityPlanner(_NamedPlanner):
     """Constant velocity along the current heading (``--model ConstantVelocityPlanner``):
     ``ReferencePlannerModule(planner="constant_velocity")``."""
 
-    def __init__(
-        self,
-        closed_loop_horizon_s: float = 15.0,
-        replan_interval_steps: int = 1,
-        render: int = 0,
-        render_format: Literal["png", "gif"] = "png",
-        closed_loop_out: str | None = None,
-    ) -> None:
-        super().__init__(
-            "constant_velocity", closed_loop_horizon_s, replan_interval_steps, render, render_format, closed_loop_out
-        )
+    planner_name = "constant_velocity"
