@@ -155,7 +155,8 @@ def _sets_model_argument(argv: list[str], name: str) -> bool:
         if arg.startswith(("--config=", "-c=")):
             path = arg.split("=", 1)[1]
         if path is not None and Path(path).is_file():
-            model = (yaml.safe_load(Path(path).read_text()) or {}).get("model")
+            doc = yaml.safe_load(Path(path).read_text())
+            model = doc.get("model") if isinstance(doc, dict) else None
             if isinstance(model, dict) and (name in model or name in (model.get("init_args") or {})):
                 return True
     return False

@@ -287,6 +287,7 @@ class DrivingDataModule(L.LightningDataModule):
         }[policy]()
         self._scenes: dict[Split, list[Scene]] | None = None
         self._lazy: dict[Split, CachedSceneDataset] | None = None
+        self._lazy_known = False
         self._test_scenarios: ScenarioSet | None = None
         self.datasets: dict[Split, Dataset] = {}
 
@@ -336,10 +337,10 @@ class DrivingDataModule(L.LightningDataModule):
         """Where ``source`` is ``cache`` and every file under ``paths`` is a ``.scene.npz``: each split's files as a
         :class:`~surround_aug.datasets.CachedSceneDataset`, which reads one scene per item from disk (an LRU of
         ``scene_cache_size`` scenes per process), so the data need not fit in memory. Their listing (scene id,
-        source file, sample steps) is cached beside the selection index. None for every other source (its scenes
-        are loaded into memory)."""
+        source file, step length, sample steps) is cached beside the selection index. None for every other
+        source (its scenes are loaded into memory)."""
         hp = self.hparams
-        if self._lazy is None and hp.source == "cache":
+        if not self._lazy_known and hp.source == "cache":
             from surround_aug.io.load import scan
 
             found = scan(hp.paths)
@@ -358,6 +359,7 @@ class DrivingDataModule(L.LightningDataModule):
                 splits: tuple[Split, ...] = ("train", "val", "test")
                 self._check_split_counts({k: int((where == k).sum()) for k in splits})
                 self._lazy = {k: every.subset(np.flatnonzero(where == k)) for k in splits}
+        self._lazy_known = True  # scanned once: a non-lazy source is not scanned again
         return self._lazy
 
     def _cache_dir(self) -> Path:
