@@ -428,10 +428,9 @@ class DrivingDataModule(L.LightningDataModule):
         lazy = self.lazy_splits()
         if lazy is None:
             return self._load_scenes()
-        import yaml
+        from planners.scenarios.hard_split import load_split
 
-        wanted = {str(e.get("scene_id")) for e in (yaml.safe_load(Path(split_file).read_text()) or {}).get(
-            "scenarios", []) if isinstance(e, dict)}  # fmt: skip
+        wanted = {entry.scene_id for entry in load_split(split_file)}
         return [ds.scene(i) for ds in lazy.values() for i, sid in enumerate(ds.scene_ids) if sid in wanted]
 
     @property

@@ -45,22 +45,41 @@ def batch_shard_indices(num_items: int, batch_size: int, world_size: int, rank: 
     return mine, exact
 
 
-class BatchShardSampler(DistributedSampler):
-    """This rank's :func:`batch_shard_indices` (module docstring); ``num_replicas`` / ``rank`` default to the
-    initialised process group (1 / 0 without one, where it is every item in order). ``exact`` says whether the
-    batches are one process's."""
+class FixedShardSampler(DistributedSampler):
+    """A rank's fixed item list, in order, without ``DistributedSampler``'s padding; a ``DistributedSampler``, so
+    Lightning keeps it instead of injecting its own. Subclasses give ``shard(num_items, world_size, rank)``; an
+    empty rank of a non-empty dataset takes item 0 (Lightning refuses an empty loader). ``num_replicas`` / ``rank``
+    default to the initialised process group (1 / 0 without one)."""
 
-    def __init__(
-        self, dataset: Dataset, batch_size: int, num_replicas: int | None = None, rank: int | None = None
-    ) -> None:
+    def __init__(self, dataset: Dataset, num_replicas: int | None = None, rank: int | None = None) -> None:
         num_replicas, rank = world_and_rank(num_replicas, rank)
         super().__init__(dataset, num_replicas=num_replicas, rank=rank, shuffle=False, drop_last=False)
-        self.indices, self.exact = batch_shard_indices(len(dataset), batch_size, num_replicas, rank)
+        self.indices = self.shard(len(dataset), num_replicas, rank)
+        if not len(self.indices) and len(dataset):
+            self.indices = np.zeros(1, np.int64)
         self.num_samples = len(self.indices)
         self.total_size = len(dataset)
+
+    def shard(self, num_items: int, world_size: int, rank: int) -> np.ndarray:
+        raise NotImplementedError
 
     def __iter__(self) -> Iterator[int]:
         return iter(self.indices.tolist())
 
     def __len__(self) -> int:
         return self.num_samples
+
+
+class BatchShardSampler(FixedShardSampler):
+    """This rank's :func:`batch_shard_indices` (module docstring): every item in order without a process group.
+    ``exact`` says whether the batches are one process's."""
+
+    def __init__(
+        self, dataset: Dataset, batch_size: int, num_replicas: int | None = None, rank: int | None = None
+    ) -> None:
+        self.batch_size = int(batch_size)
+        super().__init__(dataset, num_replicas, rank)
+
+    def shard(self, num_items: int, world_size: int, rank: int) -> np.ndarray:
+        indices, self.exact = batch_shard_indices(num_items, self.batch_size, world_size, rank)
+        return indices

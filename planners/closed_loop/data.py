@@ -13,15 +13,15 @@ process (``tests/distributed``).
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
-from torch.utils.data import DataLoader, Dataset, DistributedSampler
+from torch.utils.data import DataLoader, Dataset
 
-from planners.eval_shards import world_and_rank
+from planners.eval_shards import FixedShardSampler
 from planners.scenarios.hard_split import HISTORY_STEPS, load_split
 from planners.sim.scenarios import SIM_DT, ClosedLoopScenario
 from surround_aug.datatypes import SampleWindow, Scene
@@ -129,27 +129,15 @@ def shard_indices(num_items: int, world_size: int, rank: int) -> np.ndarray:
     return np.arange(rank, num_items, world_size, dtype=np.int64)
 
 
-class ExactShardSampler(DistributedSampler):
+class ExactShardSampler(FixedShardSampler):
     """Each rank's :func:`shard_indices`, in order, without the padding of ``DistributedSampler`` (an empty rank:
-    scenario 0 again, see the module docstring).
+    scenario 0 again, deduped by id downstream; see the module docstring).
 
     ``num_replicas`` / ``rank`` default to the initialised process group (1 / 0 without one).
     """
 
-    def __init__(self, dataset: Dataset, num_replicas: int | None = None, rank: int | None = None) -> None:
-        num_replicas, rank = world_and_rank(num_replicas, rank)
-        super().__init__(dataset, num_replicas=num_replicas, rank=rank, shuffle=False, drop_last=False)
-        self.indices = shard_indices(len(dataset), num_replicas, rank)
-        if not len(self.indices) and len(dataset):  # an empty rank repeats scenario 0 (deduped by id downstream)
-            self.indices = np.zeros(1, np.int64)
-        self.num_samples = len(self.indices)
-        self.total_size = len(dataset)
-
-    def __iter__(self) -> Iterator[int]:
-        return iter(self.indices.tolist())
-
-    def __len__(self) -> int:
-        return self.num_samples
+    def shard(self, num_items: int, world_size: int, rank: int) -> np.ndarray:
+        return shard_indices(num_items, world_size, rank)
 
 
 def collate_scenarios(items: Sequence[ClosedLoopScenario]) -> list[ClosedLoopScenario]:
