@@ -36,5 +36,5 @@ variants:
 - {name: random_init_heads, zero_init_heads: false, only: {size: [1000]}}
 # exploratory (not PLUTO, options of the cpu preset; docs/planner.md "Comfort"): spline plans, a speed prior
 - {name: spline_knots, trajectory_knots: 16, only: {size: [1000]}}
-# (at 1K: comfort 93.9 with state dropout on; measured at 3K as the candidate that keeps PLUTO's dropout)
-- {name: speed_prior, speed_prior: true, only: {size: [1000, 3000]}}
+# (at 1K: comfort 93.9 with state dropout on; measured at 3K and 10K as the candidate that keeps PLUTO's dropout)
+- {name: speed_prior, speed_prior: true, only: {size: [1000, 3000, 10000]}}

@@ -119,8 +119,8 @@ def test_the_planner_grid_switches_one_change_off_per_ablation():
         "speed_prior": {"speed_prior"},
     }
     # the ablations at 1K; no state dropout also at 3K and 10K (its 1K effect is measured across sizes), the speed
-    # prior at 3K (the candidate that keeps state dropout)
-    wider = {"no_state_dropout": {1000, 3000, 10000}, "speed_prior": {1000, 3000}}
+    # prior at 3K and 10K (the candidate that keeps state dropout)
+    wider = {"no_state_dropout": {1000, 3000, 10000}, "speed_prior": {1000, 3000, 10000}}
     assert sizes == {v: wider.get(v, {1000}) for v in off}
 
 
