@@ -2,10 +2,12 @@
 diagnosis found" and "Comfort" quote it).
 
     python benchmarks/planner_diagnosis.py CELL_DIR [--scenarios 38] [--pure-learning] [--post-process KEY=VALUE ...]
+        [--scoring KEY=VALUE ...]
 
 CELL_DIR is a finished ``surround-aug experiment`` cell (``cell.json`` + ``checkpoints/``). Its test split is
 rolled out again (post-processing unless ``--pure-learning``; ``--post-process brake_hard_decel=4.0`` changes a
-field of :class:`planners.sim.learned.PostProcessConfig`, docs/planner.md "Comfort"), and printed:
+field of :class:`planners.sim.learned.PostProcessConfig`, docs/planner.md "Comfort"; ``--scoring
+uncomfortable_factor=1.0`` one of its :class:`planners.rule_based.scoring.ScoringConfig`), and printed:
 - per comfort bound, the episodes that leave it (``lon_acceleration`` split into braking / accelerating);
 - CLS-NR, the at-fault-collision and TTC sub-scores, and PLUTO's emergency-brake count;
 - the plan's fitted speed at 1 s minus the ego's speed at every replan (mean, 5th / 95th percentile, m/s);
@@ -29,10 +31,26 @@ from planners.datamodule import DrivingDataModule
 from planners.experiments.cell import route_params
 from planners.metrics.functional import COMFORT_BOUNDS, comfort_signals, score_episode
 from planners.pluto.module import PlutoModule
+from planners.rule_based.scoring import ScoringConfig
 from planners.sim.learned import PostProcessConfig
 from planners.sim.rollout import rollout
 from planners.sim.tracker import reference_profiles
 from surround_aug.io.load import load_scenes
+
+
+def _key_values(parser: argparse.ArgumentParser, flag: str, items: list[str], config: type) -> dict[str, object]:
+    """``KEY=VALUE`` items to a dict of ``config``'s dataclass fields (numbers as float, else the string)."""
+    fields = {f.name for f in dataclasses.fields(config)}
+    changes: dict[str, object] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or key not in fields:
+            parser.error(f"{flag} {item!r}: expected KEY=VALUE with KEY one of {sorted(fields)}")
+        try:
+            changes[key] = float(value)
+        except ValueError:
+            changes[key] = value
+    return changes
 
 
 def main() -> None:
@@ -47,19 +65,18 @@ def main() -> None:
         metavar="KEY=VALUE",
         help="PostProcessConfig fields to change (numbers or strings), e.g. brake_hard_decel=4.0",
     )
+    parser.add_argument(
+        "--scoring",
+        nargs="+",
+        default=[],
+        metavar="KEY=VALUE",
+        help="ScoringConfig fields of the post-processing to change (numbers), e.g. uncomfortable_factor=1.0",
+    )
     args = parser.parse_args()
-    fields = {f.name: f for f in dataclasses.fields(PostProcessConfig)}
-    changes = {}
-    for item in args.post_process:
-        key, sep, value = item.partition("=")
-        if not sep or key not in fields:
-            parser.error(f"--post-process {item!r}: expected KEY=VALUE with KEY one of {sorted(fields)}")
-        try:
-            changes[key] = float(value)
-        except ValueError:
-            changes[key] = value
-    if changes and args.pure_learning:
-        parser.error("--post-process changes the post-processing; it does not apply with --pure-learning")
+    changes = _key_values(parser, "--post-process", args.post_process, PostProcessConfig)
+    scoring = _key_values(parser, "--scoring", args.scoring, ScoringConfig)
+    if (changes or scoring) and args.pure_learning:
+        parser.error("--post-process / --scoring change the post-processing; they do not apply with --pure-learning")
     torch.set_num_threads(1)
     params = json.loads((args.cell / "cell.json").read_text())["params"]
     ckpts = sorted((args.cell / "checkpoints").glob("*.ckpt"))
@@ -72,6 +89,8 @@ def main() -> None:
     split = scenarios_from_split(params["test_split"], list(load_scenes(params["test_paths"])))
     scenarios = [split[i] for i in range(min(args.scenarios, len(split)))]
     policy = learned_policy(module, dm, not args.pure_learning)
+    if scoring:
+        changes["scoring"] = dataclasses.replace(policy.post_process.scoring, **scoring)
     if changes:
         policy.post_process = dataclasses.replace(policy.post_process, **changes)
     episodes = rollout(policy, scenarios, horizon_s=15.0, keep_plans=True)

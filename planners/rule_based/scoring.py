@@ -12,7 +12,9 @@ Score per proposal = multiplicative x weighted:
   object; at-fault = the ego moving, the obstacle not behind (<= 150 deg from the heading, seen from the rear axle),
   not already overlapping now) x drivable area (every ego corner on the map's drivable area at every checked step;
   ignored when no proposal of the scenario passes) x driving direction (the longest stretch driven with the centre
-  outside the route lanes: < ``direction_thresholds[0]`` -> 1, < ``[1]`` -> 0.5, else 0);
+  outside the route lanes: < ``direction_thresholds[0]`` -> 1, < ``[1]`` -> 0.5, else 0) x PLUTO's extra
+  multipliers (``uncomfortable_factor`` if the rollout is uncomfortable, ``low_speed_limit_factor`` if its
+  speed-limit score is below 0.5; 1 = none, PDM-Closed's);
 * weighted = (progress, TTC, speed limit, comfort) weights / their sum. Progress = gain of the final centre's
   projection on the route path x multiplicative / the best proposal's (1 for every proposal with a non-zero
   multiplicative when the best is below ``min_progress``); TTC = 0 if the ego box shifted ``v x shift`` ahead
@@ -60,6 +62,9 @@ class ScoringConfig:
 
     ``ttc_shifts``: the forward shifts (s) of the TTC check (nuPlan's PDM uses {0, 0.3, 0.6, 0.9}: the 0 s shift is
     the collision itself, which already zeroes the multiplicative term, so it is not re-checked here).
+    ``uncomfortable_factor`` / ``low_speed_limit_factor``: extra multipliers of an uncomfortable rollout / one whose
+    speed-limit score is below 0.5 (PLUTO's TrajectoryEvaluator: 0.5 each, also inside the progress
+    normalisation; PDM-Closed: none, 1).
     """
 
     weights: tuple[float, float, float, float] = (5.0, 5.0, 0.0, 2.0)  # progress, TTC, speed limit, comfort
@@ -71,10 +76,15 @@ class ScoringConfig:
     min_progress: float = 0.1
     fault_max_angle_deg: float = 150.0
     ttc_max_angle_deg: float = 30.0
+    uncomfortable_factor: float = 1.0
+    low_speed_limit_factor: float = 1.0
 
     def __post_init__(self) -> None:
         if min(self.weights) < 0 or sum(self.weights) <= 0:
             raise ValueError(f"invalid scoring weights {self.weights}: >= 0 with a positive sum")
+        for name in ("uncomfortable_factor", "low_speed_limit_factor"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"ScoringConfig.{name} must be in [0, 1], got {getattr(self, name)}")
         if self.ttc_every < 1 or self.area_every < 1 or min(self.ttc_shifts, default=0.0) < 0:
             raise ValueError(f"invalid scoring config {self}: check intervals >= 1, shifts >= 0")
 
@@ -82,9 +92,13 @@ class ScoringConfig:
 #: PDM-Closed's score (tuplan_garage): progress 5, TTC 5, comfort 2, / 12; direction 2 m / 6 m.
 PDM_SCORING = ScoringConfig()
 #: PLUTO's TrajectoryEvaluator: progress 5, TTC 5, speed limit 2, comfort 2, / 14; direction 4 m / 12 m; TTC shifts
-#: 0.2 .. 0.8 s.
+#: 0.2 .. 0.8 s; x0.5 if uncomfortable, x0.5 if the speed-limit score is below 0.5.
 PLUTO_SCORING = ScoringConfig(
-    weights=(5.0, 5.0, 2.0, 2.0), ttc_shifts=(0.2, 0.4, 0.6, 0.8), direction_thresholds=(4.0, 12.0)
+    weights=(5.0, 5.0, 2.0, 2.0),
+    ttc_shifts=(0.2, 0.4, 0.6, 0.8),
+    direction_thresholds=(4.0, 12.0),
+    uncomfortable_factor=0.5,
+    low_speed_limit_factor=0.5,
 )
 
 
@@ -372,6 +386,28 @@ def score_rollouts(
     multiplicative = collision * drivable_t.to(torch.float64) * direction
     w_p, w_t, w_s, w_c = config.weights
 
+    acc, yaw = rollout[..., 4], rollout[..., 6]
+    jerk = torch.diff(acc, dim=-1) / dt
+    yaw_acc = torch.diff(yaw, dim=-1) / dt
+    comfort = (
+        (acc > LON_ACCEL_BOUNDS[0]).all(-1)
+        & (acc < LON_ACCEL_BOUNDS[1]).all(-1)
+        & (jerk.abs() < MAX_LON_JERK).all(-1)
+        & (yaw.abs() < MAX_YAW_RATE).all(-1)
+        & (yaw_acc.abs() < MAX_YAW_ACCEL).all(-1)
+    ).to(torch.float64)
+    speed_score = None
+    if w_s > 0 or config.low_speed_limit_factor < 1.0:
+        # Speed limit at the arc length reached along the path (the travelled distance added to the start).
+        s_t = s_start[:, None, None] + torch.cumsum(v.clamp(min=0) * dt, -1)
+        limit = path_speed_limit(paths, s_t.reshape(b, -1)).reshape(b, q, n)
+        over = (v - limit).clamp(min=0.0).sum(-1)
+        speed_score = (1.0 - over / (MAX_OVERSPEED * n)).clamp(min=0.0)
+    if config.uncomfortable_factor < 1.0:
+        multiplicative = multiplicative * torch.where(comfort > 0, 1.0, config.uncomfortable_factor)
+    if speed_score is not None and config.low_speed_limit_factor < 1.0:
+        multiplicative = multiplicative * torch.where(speed_score < 0.5, config.low_speed_limit_factor, 1.0)
+
     # Progress along the route path: projection of the final centre, searched ahead of the start.
     # The window is each scenario's own (a batch-wide one let a long window find a far part of a path that passes
     # near itself, so a scenario's progress changed with the batch it was scored in: benchmarks/pdm_batching.py).
@@ -384,22 +420,7 @@ def score_rollouts(
         best > config.min_progress, progress / best.clamp(min=config.min_progress), (multiplicative > 0).double()
     )
     ttc = (~ttc_bad).to(torch.float64)
-
-    acc, yaw = rollout[..., 4], rollout[..., 6]
-    jerk = torch.diff(acc, dim=-1) / dt
-    yaw_acc = torch.diff(yaw, dim=-1) / dt
-    comfort = (
-        (acc > LON_ACCEL_BOUNDS[0]).all(-1)
-        & (acc < LON_ACCEL_BOUNDS[1]).all(-1)
-        & (jerk.abs() < MAX_LON_JERK).all(-1)
-        & (yaw.abs() < MAX_YAW_RATE).all(-1)
-        & (yaw_acc.abs() < MAX_YAW_ACCEL).all(-1)
-    ).to(torch.float64)
     weighted = w_p * progress + w_t * ttc + w_c * comfort
     if w_s > 0:
-        # Speed limit at the arc length reached along the path (the travelled distance added to the start).
-        s_t = s_start[:, None, None] + torch.cumsum(v.clamp(min=0) * dt, -1)
-        limit = path_speed_limit(paths, s_t.reshape(b, -1)).reshape(b, q, n)
-        over = (v - limit).clamp(min=0.0).sum(-1)
-        weighted = weighted + w_s * (1.0 - over / (MAX_OVERSPEED * n)).clamp(min=0.0)
+        weighted = weighted + w_s * speed_score
     return multiplicative * weighted / (w_p + w_t + w_s + w_c), first

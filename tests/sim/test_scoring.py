@@ -4,6 +4,7 @@ projection, the pre-filtered collision / TTC checks, the turn-rate forecast; PDM
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,13 +12,21 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planners.rule_based.paths import project_on_path
+from planners.rule_based.paths import build_route_paths, project_on_path
 from planners.rule_based.pdm_closed import PDMClosedPolicy
-from planners.rule_based.scoring import PDM_SCORING, Obstacles, _collisions, forecast_agents
+from planners.rule_based.scoring import (
+    PDM_SCORING,
+    PLUTO_SCORING,
+    Obstacles,
+    _collisions,
+    forecast_agents,
+    score_rollouts,
+)
 from planners.sim import build_batch, rollout
 from planners.sim.state import PACIFICA
 from planners.sim.synthetic import road_scene
 from planners.sim.tracker import DEFAULT_LQR, _integration_matrix, reference_profiles
+from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
 from surround_aug.geometry.boxes import box_corners, boxes_overlap
 from surround_aug.geometry.se2_torch import wrap_angle
 
@@ -198,3 +207,51 @@ def test_pdm_keeps_pace_on_a_tight_curve():
     for ep in (ep_free, ep_traffic):
         r = np.hypot(ep.ego_center[:, 0], ep.ego_center[:, 1] - 60.0)
         assert np.abs(r - (60.0 - 3.5)).max() < 1.3  # stays in its lane (lane 1, radius 56.5 m)
+
+
+def _scored(config, speeds, spike_acceleration):
+    """Scores ``(Q,)`` of constant-speed rollouts (m/s) along lane 0 of an empty straight road (speed limit: the
+    15 m/s fallback), 4 s; ``spike_acceleration[q]`` puts a 3 m/s^2 acceleration at step 20 of rollout q."""
+    t = np.arange(60) * 0.1
+    tracks = tracks_from_positions(np.stack([10.0 * t, np.zeros_like(t)], -1)[None], 0.1, heading=np.zeros((1, 60)))
+    batch = build_batch([scene_from_tracks(tracks, straight_road(1), route_lanes=np.array([0]))], horizon_s=4.0)
+    paths = build_route_paths(batch)
+    n = 41
+    tt = torch.arange(n, dtype=torch.float64) * 0.1
+    rows = []
+    for v, spike in zip(speeds, spike_acceleration):
+        state = torch.zeros(n, 7, dtype=torch.float64)
+        state[:, 0] = batch.initial_state.pose[0, 0] + v * tt
+        state[:, 3] = v
+        state[20, 4] = 3.0 if spike else 0.0
+        rows.append(state)
+    sim = torch.stack(rows)[None]
+    obstacles = forecast_agents(batch, 0, n)
+    centre = batch.initial_state.center(PACIFICA.rear_to_center)[:, None]
+    s_start, _ = project_on_path(centre, paths.points, paths.spacing)
+    maps = [batch.scenarios[0].scene.map]
+    return score_rollouts(sim, obstacles, paths, s_start[:, 0], maps, config)[0][0]
+
+
+def test_plutos_extra_multipliers_halve_uncomfortable_and_speeding_rollouts():
+    """Three rollouts: 10 m/s, 10 m/s with an acceleration spike (uncomfortable), 20 m/s (5 m/s over the limit at
+    every step: speed-limit score 0). PLUTO's x0.5 multipliers also halve the progress that the best rollout's
+    normalises, so the comfortable one within the limit wins; without them the speeding one would."""
+    speeds, spikes = [10.0, 10.0, 20.0], [False, True, False]
+    pluto = _scored(PLUTO_SCORING, speeds, spikes)
+    # progress (normalised by the best of 40 x 1, 40 x 0.5, 80 x 0.5 m): 1, 0.5, 1
+    expected = [1.0, 0.5 * (5 * 0.5 + 5 + 2 + 0) / 14, 0.5 * (5 + 5 + 0 + 2) / 14]
+    assert pluto.tolist() == pytest.approx(expected, abs=1e-9)
+    assert int(pluto.argmax()) == 0
+    plain = replace(PLUTO_SCORING, uncomfortable_factor=1.0, low_speed_limit_factor=1.0)
+    without = _scored(plain, speeds, spikes)
+    # progress normalised by 80 m: 0.5, 0.5, 1
+    assert without.tolist() == pytest.approx([11.5 / 14, 9.5 / 14, 12 / 14], abs=1e-9)
+    assert int(without.argmax()) == 2
+    assert PDM_SCORING.uncomfortable_factor == PDM_SCORING.low_speed_limit_factor == 1.0
+
+
+@pytest.mark.parametrize("field", ["uncomfortable_factor", "low_speed_limit_factor"])
+def test_multipliers_outside_the_unit_interval_are_refused(field):
+    with pytest.raises(ValueError, match=field):
+        replace(PLUTO_SCORING, **{field: 1.5})
