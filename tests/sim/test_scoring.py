@@ -219,7 +219,7 @@ def _scored(config, speeds, spike_acceleration):
     n = 41
     tt = torch.arange(n, dtype=torch.float64) * 0.1
     rows = []
-    for v, spike in zip(speeds, spike_acceleration):
+    for v, spike in zip(speeds, spike_acceleration, strict=True):
         state = torch.zeros(n, 7, dtype=torch.float64)
         state[:, 0] = batch.initial_state.pose[0, 0] + v * tt
         state[:, 3] = v
