@@ -12,6 +12,7 @@ import hashlib
 import io
 import pickle
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +33,6 @@ from surround_aug.io.pluto_cache import (
     COST_MAP_RESOLUTION,
     COST_MAP_SIZE,
     FEATURE_FILE,
-    LEADING_CORRIDOR,
     MAP_RADIUS,
     MAX_AGENTS,
     POLYGON_POINTS,
@@ -174,6 +174,55 @@ def _cost_map(m: MapData) -> np.ndarray:
     return sdf.astype(np.float16)[..., None]
 
 
+@dataclass(frozen=True, eq=False)
+class CausalLabels:
+    """PLUTO's ``causal`` labels of a sample, per row of its tracks (row 0 = ego).
+
+    Attributes:
+        interaction_label: ``(A,)`` int64, ``ego_step - agent_step`` of the closest overlapping pair of future
+            boxes within 4 s (0 = none; positive = the agent passes the conflict point first).
+        leading: ``(A,)`` bool, agents on the ego's path ahead now.
+        leading_distance: ``(A,)`` float64, m, their arc length along the path from the ego (inf if not leading).
+        free_path_points: ``(K, 3)`` float64 (x, y, heading) in the cache's rear-axle frame, the ego path's points
+            where a leading agent may be inserted; ``(0,)`` when there is no room (PLUTO's empty value).
+        waiting_for_red_light: the ego waits (below 2 m/s) before a red lane of its path with no leading agent
+            before it.
+    """
+
+    interaction_label: np.ndarray
+    leading: np.ndarray
+    leading_distance: np.ndarray
+    free_path_points: np.ndarray
+    waiting_for_red_light: bool
+
+
+def causal_labels(centred: Sample) -> CausalLabels:
+    """The causal labels of an ego-centred sample (box centre at the origin), by the rules the contrastive
+    augmenter applies to training samples (:mod:`planners.pluto.contrastive`; PLUTO's feature builder, spec §4.2):
+    the ego path is the reference line its GT future follows best, leading agents lie on it ahead within half the
+    two widths, and the free path runs from ``v^2 / 10 + L / 2 + 3`` m to ``max(7, v^2 / 3) - 3`` m, cut at the
+    first leading agent or red lane."""
+    from planners.pluto.contrastive import ContrastiveAugmenter, ego_path, interaction_labels, leading_agents
+
+    augmenter = ContrastiveAugmenter()
+    cfg = augmenter.config
+    path = ego_path(centred, cfg)
+    labels = interaction_labels(centred.tracks, centred.current, cfg.interaction_horizon, cfg.interaction_distance)
+    leading, lead_arc = leading_agents(centred, path)
+    red = augmenter.red_lanes(centred, path, lead_arc)
+    start, end = augmenter.free_path(centred, path, lead_arc, red)
+    points = path.points
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=-1))])
+    keep = (arc >= start) & (arc <= end)
+    free = np.zeros(0)
+    if keep.any() and len(points) > 1:
+        step = np.diff(points, axis=0)
+        heading = np.arctan2(step[:, 1], step[:, 0])
+        heading = np.concatenate([heading, heading[-1:]])
+        free = np.concatenate([points[keep] + [REAR_AXLE_TO_CENTER, 0.0], heading[keep, None]], -1).astype(np.float64)
+    return CausalLabels(labels, leading, lead_arc, free, bool(len(red)))
+
+
 def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dict, np.ndarray]:
     """A Sample (any frame; row 0 = ego) -> ``(PLUTO data dict, trajectory (8, 3) float32)`` (module docstring).
 
@@ -234,13 +283,7 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
     gt_steps = np.minimum(gt_steps, tr.num_steps - 1)
     arc, lateral = project_on_lines(pos[0, gt_steps], lines.position, lines.valid)
     projection = np.where(np.isfinite(np.stack([arc, lateral], -1)), np.stack([arc, lateral], -1), 0.0)
-    # simplified causal labels
-    ahead = (pos[1:, cur, 0] > 0) & (np.abs(pos[1:, cur, 1]) < LEADING_CORRIDOR) & valid[1:, cur]
-    leading = np.zeros(len(order), bool)
-    lead_dist = np.zeros(len(order))
-    if ahead.any():
-        j = 1 + int(np.argmin(np.where(ahead, pos[1:, cur, 0], np.inf)))
-        leading[j], lead_dist[j] = True, float(np.linalg.norm(pos[j, cur]))
+    causal = causal_labels(centred)
     red_route = polys["polygon_on_route"] & (polys["polygon_tl_status"] == TrafficLight.RED)
     data = {
         "current_state": state.astype(np.float64),
@@ -271,13 +314,13 @@ def sample_to_feature(sample: Sample, max_agents: int = MAX_AGENTS) -> tuple[dic
             "future_projection": projection,
         },
         "causal": {
-            "leading_agent_mask": leading,
-            "leading_distance": lead_dist,
-            "interaction_label": np.zeros(len(order)),
+            "leading_agent_mask": causal.leading[order],
+            "leading_distance": np.where(causal.leading, causal.leading_distance, 0.0)[order],
+            "interaction_label": causal.interaction_label[order].astype(np.float64),
             "ego_care_red_light_mask": red_route,
             "fixed_ego_future_valid_mask": valid[0, cur + 1 : cur + 1 + fut].copy(),
-            "free_path_points": np.zeros(0),
-            "is_waiting_for_red_light_without_lead": False,
+            "free_path_points": causal.free_path_points,
+            "is_waiting_for_red_light_without_lead": causal.waiting_for_red_light,
         },
         "cost_maps": _cost_map(s.map),
     }

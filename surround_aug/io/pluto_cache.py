@@ -20,10 +20,13 @@ Writing lives in the planner (:mod:`planners.features.pluto_cache_writer`: ``sam
 ``PlutoFeatureTransform``), as it needs the planner's reference lines: the same keys, dtypes and shapes as PLUTO's
 table, numpy-1-loadable (global names ``numpy._core`` rewritten to ``numpy.core``; protocol 4). Map
 polygons, static objects and the cost map follow PLUTO's rules; reference lines come from
-``planners.features.reference_lines`` (imported when writing). ``causal`` is a simplified version: the
-leading agent is the nearest one ahead within 1.5 m laterally, ``interaction_label`` is 0 (none),
-``free_path_points`` is empty, ``ego_care_red_light_mask`` marks red on-route polygons. The ego keeps its
-own size (PLUTO always writes the Pacifica's).
+``planners.features.reference_lines`` (imported when writing). ``causal`` holds the labels PLUTO's contrastive
+negatives read, by the rules the project's own contrastive augmenter applies (``planners.features.
+pluto_cache_writer.causal_labels``): ``interaction_label`` from the closest overlapping pair of future boxes,
+every agent on the ego path ahead as leading (arc length as ``leading_distance``), ``free_path_points`` along the
+ego path where a leading agent may be inserted, ``is_waiting_for_red_light_without_lead``, and
+``ego_care_red_light_mask`` marking red on-route polygons. The ego keeps its own size (PLUTO always writes the
+Pacifica's).
 """
 
 from __future__ import annotations
@@ -77,8 +80,6 @@ COST_MAP_RESOLUTION = 0.2
 SUCCESSOR_GAP = 0.5
 SUCCESSOR_HEADING = np.radians(60.0)
 NEIGHBOR_GAP = 0.5
-#: Leading agent: lateral half width of the corridor ahead (m).
-LEADING_CORRIDOR = 1.5
 
 SIDES = np.array([0, 1, 2], np.int8)  # polygon sides: centre, left, right
 
