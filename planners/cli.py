@@ -58,6 +58,23 @@ TEST_TIME_OPTIONS = (
 )
 
 
+class LearningRateLog(LearningRateMonitor):
+    """Lightning's learning-rate monitor, which a trainer without a logger (``--trainer.logger false``) skips
+    instead of refusing to start."""
+
+    def on_train_start(self, trainer, *args, **kwargs) -> None:
+        if trainer.loggers:
+            super().on_train_start(trainer, *args, **kwargs)
+
+    def on_train_batch_start(self, trainer, *args, **kwargs) -> None:
+        if trainer.loggers:
+            super().on_train_batch_start(trainer, *args, **kwargs)
+
+    def on_train_epoch_start(self, trainer, *args, **kwargs) -> None:
+        if trainer.loggers:
+            super().on_train_epoch_start(trainer, *args, **kwargs)
+
+
 def default_callbacks() -> list:
     """Checkpoints (best 3 on ``val/loss`` and the last), torch's random state in each checkpoint (so
     ``fit --ckpt_path`` resumes exactly, ``planners.resume``) and the learning-rate monitor, added to every run."""
@@ -71,7 +88,7 @@ def default_callbacks() -> list:
             filename="epoch{epoch:02d}-step{step}",
             auto_insert_metric_name=False,
         ),
-        LearningRateMonitor(logging_interval="epoch"),
+        LearningRateLog(logging_interval="epoch"),
     ]
 
 

@@ -32,6 +32,7 @@ from surround_aug.dataset import SurroundAugDataset
 from surround_aug.datasets import CachedSceneDataset, SceneSampleDataset
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
+from surround_aug.io.pluto_cache import log_of
 from surround_aug.io.scenario_filter import ScenarioFilter
 from surround_aug.policies import Adaptive, PerEgo, PerScene
 from surround_aug.rng import DATASET_DRAW, generator_for
@@ -42,9 +43,10 @@ Split = Literal["train", "val", "test"]
 
 
 def split_keys(scenes: Sequence[Scene], split_by: Literal["log", "scene"]) -> list[str]:
-    """The key each scene is split by (:func:`scene_split`): its scene id, or with ``split_by="log"`` the name of
-    the file it came from where that file holds several of the loaded scenes (a nuPlan log: its scenes are windows
-    of one drive, so they go to one split together); a file of one scene (CommonRoad, Argoverse 2) and a generated
+    """The key each scene is split by (:func:`scene_split`): its scene id, or with ``split_by="log"`` the log it
+    came from where that log holds several of the loaded scenes (a nuPlan log: its scenes are windows of one drive,
+    so they go to one split together): the file's name, or for a PLUTO cache entry its ``<log>`` folder
+    (:func:`surround_aug.io.pluto_cache.log_of`); a file of one scene (CommonRoad, Argoverse 2) and a generated
     scene keep their scene id, so their split does not depend on the setting."""
     return split_keys_of([s.scene_id for s in scenes], [s.source_file for s in scenes], split_by)
 
@@ -56,7 +58,7 @@ def split_keys_of(ids: Sequence[str], source_files: Sequence[str], split_by: Lit
     ids = list(ids)
     if split_by == "scene":
         return ids
-    logs = [Path(source).name for source in source_files]
+    logs = [log_of(source) if source else "" for source in source_files]
     shared = Counter(log for log in logs if log)
     return [log if log and shared[log] > 1 else sid for sid, log in zip(ids, logs, strict=True)]
 

@@ -259,6 +259,13 @@ def _entry_names(path: Path) -> tuple[str, str, str]:
     return path.parent.parent.parent.name, path.parent.parent.name, path.parent.name
 
 
+def log_of(path: str | Path) -> str:
+    """The log a source file holds scenes of: the ``<log>`` folder of a cache entry ``<log>/<type>/<token>/
+    feature.gz`` (every entry's file has the same name), else the file's name (a nuPlan ``.db`` is one log)."""
+    path = Path(path)
+    return _entry_names(path)[0] if path.name == FEATURE_FILE and len(path.parts) >= 4 else path.name
+
+
 def read_entry(path: str | Path) -> Sample:
     """The Sample of one ``feature.gz``."""
     path = Path(path)

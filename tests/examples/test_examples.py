@@ -28,6 +28,10 @@ def test_the_example_runs(script: Path, tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr[-3000:]
     if script.stem == "wrap_your_dataset":
         assert "surrounding vehicles), mean loss" in proc.stdout  # trained on drawn vehicles
+    if script.stem == "train_from_pluto_cache":  # the drop-in item is PLUTO's dict, then the fit ran
+        assert "PLUTO's feature dict (agent, angle, causal" in proc.stdout
+        assert "ego row at the origin: True" in proc.stdout
+        assert "trained 1 epoch(s)" in proc.stdout
     if script.stem == "train_side_by_side":  # a row per metric: baseline, augmented, both finite
         (row,) = [line.split() for line in proc.stdout.splitlines() if line.startswith("val/min_ade")]
         assert len(row) == 3 and all(math.isfinite(float(v)) for v in row[1:])

@@ -31,6 +31,19 @@ def test_split_keys_group_the_scenes_of_a_file_of_several() -> None:
         split_keys(scenes, "window")  # type: ignore[arg-type]
 
 
+def test_the_entries_of_a_pluto_cache_split_by_their_log_folder() -> None:
+    """Every cache entry's file is ``feature.gz``: the log is the ``<log>`` folder of
+    ``<log>/<type>/<token>/feature.gz``, not the file name (which would put the whole cache in one split)."""
+    scenes = [
+        _scene("a1", "/cache/log-a/stopping/0011/feature.gz"),
+        _scene("a2", "/cache/log-a/following/0012/feature.gz"),
+        _scene("b1", "/cache/log-b/stopping/0021/feature.gz"),
+        _scene("b2", "/cache/log-b/stopping/0022/feature.gz"),
+        _scene("c1", "/cache/log-c/stopping/0031/feature.gz"),  # the only entry of its log: its own id
+    ]
+    assert split_keys(scenes, "log") == ["log-a", "log-a", "log-b", "log-b", "c1"]
+
+
 def test_every_log_lands_in_one_split_and_single_scene_files_keep_their_split(monkeypatch) -> None:
     logs = [[_scene(f"log{i}_token{j}", f"/db/log{i}.db") for j in range(4)] for i in range(30)]
     singles = [_scene(f"single{i}", f"/xml/single{i}.xml") for i in range(20)]
