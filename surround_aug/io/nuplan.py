@@ -34,6 +34,7 @@ A missing table or column, a token of the wrong length or an unknown category ra
 from __future__ import annotations
 
 import logging
+import os
 import sqlite3
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -460,14 +461,26 @@ def build_scene(
     return scene
 
 
+#: nuplan-devkit's environment variable naming the maps folder.
+MAPS_ROOT_ENV = "NUPLAN_MAPS_ROOT"
+
+
 def default_maps_root(db_path: str | Path) -> Path:
-    """The ``maps`` folder of nuPlan's layout (``<dataset>/maps`` beside ``<dataset>/nuplan-v1.1/...``): the first
-    ``maps`` folder found walking up from the database. ``FileNotFoundError`` if there is none."""
+    """nuPlan's maps folder for a database: ``$NUPLAN_MAPS_ROOT`` where it is set (nuplan-devkit's variable),
+    else the ``maps`` folder of nuPlan's layout (``<dataset>/maps`` beside ``<dataset>/nuplan-v1.1/...``), the
+    first one found walking up from the database. ``FileNotFoundError`` if there is none."""
+    env = os.environ.get(MAPS_ROOT_ENV)
+    if env:
+        if not Path(env).is_dir():
+            raise FileNotFoundError(f"{MAPS_ROOT_ENV}={env} is not a folder (nuPlan's dataset/maps)")
+        return Path(env)
     here = Path(db_path).resolve().parent
     for folder in (here, *here.parents):
         if (folder / "maps").is_dir():
             return folder / "maps"
-    raise FileNotFoundError(f"no 'maps' folder above '{db_path}': pass maps_root (nuPlan's dataset/maps)")
+    raise FileNotFoundError(
+        f"no 'maps' folder above '{db_path}': set {MAPS_ROOT_ENV} or pass maps_root (nuPlan's dataset/maps)"
+    )
 
 
 def load_nuplan(
