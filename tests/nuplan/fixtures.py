@@ -2,7 +2,8 @@
 
 :func:`write_log_and_map` converts a :class:`Scene` (a real NGSIM scene in the tests) into a nuPlan log
 database at 20 Hz (10 Hz steps at even rows, linear interpolation at odd rows) with one vehicle as the ego,
-and the scene's lanes into a GeoPackage map in UTM (EPSG:32611) or lon/lat (EPSG:4326). Test code: plain
+and the scene's lanes into a GeoPackage map in the city's UTM zone (EPSG:32611 for Las Vegas; :data:`CITIES` has
+nuPlan's four) or lon/lat (EPSG:4326). Test code: plain
 loops are fine here.
 """
 
@@ -21,11 +22,32 @@ from surround_aug.datatypes import Scene, TrafficLight
 from surround_aug.io.nuplan import REAR_AXLE_TO_CENTER
 from surround_aug.io.nuplan_map import utm_forward
 
-MAP_NAME = "us-nv-las-vegas-strip"
-MAP_VERSION = "9.15.1915"
-UTM_ZONE = 11
+
+@dataclass(frozen=True)
+class City:
+    """One of nuPlan's four map locations (NUPLAN_SCHEMA.md §2.1-2.2): map name and version, the ``log.location``
+    label, its UTM zone and a UTM offset inside the city for the scene frame's origin (m)."""
+
+    name: str
+    version: str
+    location: str
+    zone: int
+    offset: tuple[float, float]
+
+    @property
+    def epsg(self) -> int:
+        return 32600 + self.zone
+
+
+CITIES = {
+    "las_vegas": City("us-nv-las-vegas-strip", "9.15.1915", "las_vegas", 11, (664450.0, 3998216.0)),
+    "boston": City("us-ma-boston", "9.12.1817", "boston", 19, (330150.0, 4690890.0)),
+    "pittsburgh": City("us-pa-pittsburgh-hazelwood", "9.17.1937", "pittsburgh", 17, (587350.0, 4474580.0)),
+    "singapore": City("sg-one-north", "9.17.1964", "singapore", 48, (365520.0, 143320.0)),
+}
+LAS_VEGAS = CITIES["las_vegas"]
 #: UTM offset of the scene frame's origin (near the Las Vegas Strip), m.
-UTM_OFFSET = np.array([664450.0, 3998216.0])
+UTM_OFFSET = np.array(LAS_VEGAS.offset)
 T0_US = 1_626_469_658_900_000
 
 LOG_DDL = """
@@ -51,6 +73,11 @@ CREATE TABLE scenario_tag (token BLOB NOT NULL, lidar_pc_token BLOB NOT NULL, ty
   PRIMARY KEY (token));
 CREATE TABLE traffic_light_status (token BLOB NOT NULL, lidar_pc_token BLOB NOT NULL, lane_connector_id INTEGER,
   status VARCHAR(8), PRIMARY KEY (token));
+CREATE TABLE camera (token BLOB NOT NULL, log_token BLOB NOT NULL, channel VARCHAR(64), model VARCHAR(64),
+  translation BLOB, rotation BLOB, intrinsic BLOB, distortion BLOB, width INTEGER, height INTEGER,
+  PRIMARY KEY (token));
+CREATE TABLE image (token BLOB NOT NULL, next_token BLOB, prev_token BLOB, ego_pose_token BLOB NOT NULL,
+  camera_token BLOB NOT NULL, filename_jpg VARCHAR(128), timestamp INTEGER, PRIMARY KEY (token));
 """
 
 
@@ -120,15 +147,61 @@ def _write_layer(con, name, geom_type, srs, columns: dict[str, str], rows: list[
     con.executemany(f"INSERT INTO {name} VALUES ({marks})", rows)
 
 
-def write_gpkg(path: Path, scene: Scene, srs: int = 32611, omit: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
-    """Write the scene's lanes as a nuPlan map; returns ``(lane_fid, roadblock_fid)`` per scene lane."""
+#: Where :func:`extra_areas` puts one square (8 m) of each optional drivable layer: off every lane and drivable
+#: area of the scene, at this distance (m) from the anchor point.
+EXTRA_RING = 35.0
+
+
+def anchor_lane(scene: Scene, near: np.ndarray) -> int:
+    """The lane whose centreline passes nearest to ``near`` ``(2,)`` (scene frame)."""
+    m = scene.map
+    return int(np.argmin([np.linalg.norm(m.centerlines[i] - near, axis=-1).min() for i in range(m.num_lanes)]))
+
+
+def extra_areas(scene: Scene, near: np.ndarray) -> dict[str, np.ndarray]:
+    """Centres ``(2,)`` (scene frame, m) of one square of each of ``road_segments``, ``generic_drivable_areas``,
+    ``carpark_areas`` and ``walkways``: points on a ring of :data:`EXTRA_RING` m around ``near`` whose 8 m square
+    touches no lane or drivable area of the scene (so each is drivable only through its own layer)."""
+    m = scene.map
+    taken = shapely.union_all([shapely.Polygon(m.lane_polygon(i)).buffer(0) for i in range(m.num_lanes)])
+    for area in m.drivable_areas:
+        if len(area) >= 3:
+            taken = taken.union(shapely.Polygon(area).buffer(0))
+    start = np.asarray(near, float)
+    angles = np.linspace(0.0, 2 * np.pi, 72, endpoint=False)
+    ring = start + EXTRA_RING * np.stack([np.cos(angles), np.sin(angles)], -1)
+    free = [p for p in ring if not taken.intersects(shapely.box(*(p - 6.0), *(p + 6.0)))]
+    names = ("road_segments", "generic_drivable_areas", "carpark_areas", "walkways")
+    if len(free) < 2 * len(names):
+        raise ValueError(f"scene {scene.scene_id}: no room for the extra layers {EXTRA_RING} m from {near}")
+    return {name: free[2 * k] for k, name in enumerate(names)}
+
+
+def write_gpkg(
+    path: Path,
+    scene: Scene,
+    srs: int | None = None,
+    omit: tuple[str, ...] = (),
+    city: City = LAS_VEGAS,
+    all_layers: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Write the scene's lanes as ``city``'s nuPlan map, its layers in EPSG ``srs`` (the city's UTM code by default,
+    or 4326 lon/lat as 3P writers store them); returns ``(lane_fid, roadblock_fid)`` per scene lane.
+
+    ``all_layers``: a point ``(2,)`` (scene frame) near which to add every other layer of nuPlan's 16
+    (NUPLAN_SCHEMA.md §2.3): a crosswalk across the middle of :func:`anchor_lane`, a traffic-light stop polygon on
+    it at a third of its length, one square of each of ``road_segments`` / ``generic_drivable_areas`` /
+    ``carpark_areas`` / ``walkways`` at :func:`extra_areas`, and the layers the devkit has but the reader does not
+    read (``lane_groups_polygons``, ``lane_group_connectors``, ``traffic_lights``, ``dubins_nodes``)."""
     m = scene.map
     n = m.num_lanes
+    srs = city.epsg if srs is None else srs
+    offset = np.asarray(city.offset)
 
     def world(xy: np.ndarray) -> np.ndarray:
-        xy = np.asarray(xy, float) + UTM_OFFSET
+        xy = np.asarray(xy, float) + offset
         if srs == 4326:
-            lon, lat = utm_inverse(xy[:, 0], xy[:, 1], UTM_ZONE)
+            lon, lat = utm_inverse(xy[:, 0], xy[:, 1], city.zone)
             return np.stack([lon, lat], -1)
         return xy
 
@@ -164,10 +237,13 @@ def write_gpkg(path: Path, scene: Scene, srs: int = 32611, omit: tuple[str, ...]
         "CREATE TABLE meta (key TEXT, value TEXT);"
     )
     con.execute("INSERT INTO gpkg_spatial_ref_sys VALUES ('WGS 84', 4326, 'EPSG', 4326, '', '')")
-    con.execute("INSERT INTO gpkg_spatial_ref_sys VALUES ('UTM 11N', 32611, 'EPSG', 32611, '', '')")
+    con.execute(
+        "INSERT INTO gpkg_spatial_ref_sys VALUES (?, ?, 'EPSG', ?, '', '')",
+        (f"WGS 84 / UTM zone {city.zone}N", city.epsg, city.epsg),
+    )
     con.executemany(
         "INSERT INTO meta VALUES (?, ?)",
-        [("projectedCoordSystem", "EPSG:32611"), ("geographicCoordSystem", "epsg:4326")],
+        [("projectedCoordSystem", f"EPSG:{city.epsg}"), ("geographicCoordSystem", "epsg:4326")],
     )
     bounds, lanes, conns, cpolys, paths = [], [], [], [], []
     for i in range(n):
@@ -253,6 +329,11 @@ def write_gpkg(path: Path, scene: Scene, srs: int = 32611, omit: tuple[str, ...]
             ],
         ),
     }
+    if all_layers is not None:
+        extra = _other_layers(scene, world, srs, roadblock, np.asarray(all_layers, float))
+        gtype, cols, rows = layers["crosswalks"]
+        layers["crosswalks"] = (gtype, cols, rows + extra.pop("crosswalks")[2])
+        layers.update(extra)
     for name, (gtype, cols, rows) in layers.items():
         if name in omit:
             continue
@@ -260,6 +341,78 @@ def write_gpkg(path: Path, scene: Scene, srs: int = 32611, omit: tuple[str, ...]
     con.commit()
     con.close()
     return lane_fid.astype(np.int64), roadblock.astype(np.int64)
+
+
+def extra_crosswalk(scene: Scene, near: np.ndarray) -> np.ndarray:
+    """The ``all_layers`` crosswalk: a 4 m x 12 m rectangle across :func:`anchor_lane` at its middle, ``(4, 2)``
+    scene frame."""
+    line = scene.map.centerlines[anchor_lane(scene, near)]
+    mid = line[len(line) // 2]
+    d = line[len(line) // 2 + 1] - line[len(line) // 2 - 1]
+    d = d / np.linalg.norm(d)
+    n = np.array([-d[1], d[0]])
+    return np.stack([mid - 2 * d - 6 * n, mid + 2 * d - 6 * n, mid + 2 * d + 6 * n, mid - 2 * d + 6 * n])
+
+
+def extra_stop_polygon(scene: Scene, near: np.ndarray) -> np.ndarray:
+    """The ``all_layers`` stop polygon: 1 m deep across :func:`anchor_lane` at a third of its centreline, ``(4, 2)``."""
+    line = scene.map.centerlines[anchor_lane(scene, near)]
+    k = len(line) // 3
+    d = line[k + 1] - line[k]
+    d = d / np.linalg.norm(d)
+    n = np.array([-d[1], d[0]])
+    p = line[k]
+    return np.stack([p - 0.5 * d - 1.7 * n, p + 0.5 * d - 1.7 * n, p + 0.5 * d + 1.7 * n, p - 0.5 * d + 1.7 * n])
+
+
+def _square(centre: np.ndarray, half: float) -> np.ndarray:
+    """``(4, 2)`` corners of the axis-aligned square of half side ``half`` around ``centre``."""
+    return centre + half * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+
+
+def _other_layers(
+    scene: Scene, world, srs: int, roadblock: np.ndarray, near: np.ndarray
+) -> dict[str, tuple[str, dict, list]]:
+    """The layers :func:`write_gpkg` adds with ``all_layers`` (see there)."""
+    m = scene.map
+    squares = {
+        name: (
+            "POLYGON",
+            {},
+            [(80000 + k, gpkg_blob(shapely.Polygon(world(_square(c, 4.0))), srs))],
+        )
+        for k, (name, c) in enumerate(extra_areas(scene, near).items())
+    }
+    groups = sorted(set(roadblock[~m.is_connector].tolist()))
+    hulls = [
+        shapely.union_all([shapely.Polygon(m.lane_polygon(i)).buffer(0) for i in np.flatnonzero(roadblock == g)])
+        for g in groups
+    ]
+    conn_groups = sorted(set(roadblock[m.is_connector].tolist()))
+    return {
+        "crosswalks": ("POLYGON", {}, [(60000, gpkg_blob(shapely.Polygon(world(extra_crosswalk(scene, near))), srs))]),
+        "stop_polygons": (
+            "POLYGON",
+            {"stop_polygon_type_fid": "INTEGER"},
+            [(65000, 2, gpkg_blob(shapely.Polygon(world(extra_stop_polygon(scene, near))), srs))],
+        ),
+        **squares,
+        "lane_groups_polygons": (
+            "POLYGON",
+            {},
+            [(g, gpkg_blob(shapely.Polygon(world(np.asarray(h.convex_hull.exterior.coords))), srs))
+             for g, h in zip(groups, hulls, strict=True)],
+        ),
+        "lane_group_connectors": (
+            "POLYGON",
+            {"from_lane_group_fid": "INTEGER", "to_lane_group_fid": "INTEGER", "intersection_fid": "INTEGER"},
+            [(g, None, None, None,
+              gpkg_blob(shapely.Polygon(world(m.lane_polygon(int(np.flatnonzero(roadblock == g)[0])))), srs))
+             for g in conn_groups],
+        ),
+        "traffic_lights": ("POINT", {}, [(90000, gpkg_blob(shapely.Point(world(m.centerlines[0][-1:])[0]), srs))]),
+        "dubins_nodes": ("POINT", {}, [(95000, gpkg_blob(shapely.Point(world(m.centerlines[0][:1])[0]), srs))]),
+    }  # fmt: skip
 
 
 # ---- log database ---------------------------------------------------------------------------------------------
@@ -287,10 +440,14 @@ def write_log(
     route_lanes: np.ndarray,
     drop_column: tuple[str, str] | None = None,
     token_seed: int = 7,
+    city: City = LAS_VEGAS,
 ) -> Fixture:
-    """Write the nuPlan log of ``scene`` with agent ``ego`` as the ego; the main tag is at scene step 20. Logs of
-    other ``token_seed`` have other tokens (a second log of the same drive)."""
+    """Write the nuPlan log of ``scene`` with agent ``ego`` as the ego, driven in ``city`` (its map name, location
+    and UTM frame); the main tag is at scene step 20. Every one of the 12 tables is there: ``camera`` and ``image``
+    (10 Hz, one camera) as the devkit's test databases hold them, though planning never reads them. Logs of other
+    ``token_seed`` have other tokens (a second log of the same drive)."""
     tok = Tokens(token_seed)
+    offset = np.asarray(city.offset)
     tr = scene.tracks
     steps = np.flatnonzero(tr.valid[ego])
     t0, t1 = steps[0], steps[-1]
@@ -299,7 +456,8 @@ def write_log(
     con.executescript(LOG_DDL)
     log_tok, lidar_tok = tok(), tok()
     con.execute(
-        "INSERT INTO log VALUES (?, 'veh-35', '2021.07.16', ?, 'fixture', 'las_vegas', ?)", (log_tok, T0_US, MAP_NAME)
+        "INSERT INTO log VALUES (?, 'veh-35', '2021.07.16', ?, 'fixture', ?, ?)",
+        (log_tok, T0_US, city.location, city.name),
     )
     con.execute("INSERT INTO lidar VALUES (?, ?, 'MergedPointCloud', 'fixture', NULL, NULL)", (lidar_tok, log_tok))
     cats = {
@@ -320,17 +478,19 @@ def write_log(
     pos, _ = _upsample(tr.position[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1])
     yaw, _ = _upsample(tr.heading[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1], angle=True)
     vel, _ = _upsample(tr.velocity[ego, t0 : t1 + 1], tr.valid[ego, t0 : t1 + 1])
-    rear = pos - REAR_AXLE_TO_CENTER * np.stack([np.cos(yaw), np.sin(yaw)], -1) + UTM_OFFSET
+    rear = pos - REAR_AXLE_TO_CENTER * np.stack([np.cos(yaw), np.sin(yaw)], -1) + offset
     body = np.stack(
         [np.cos(yaw) * vel[:, 0] + np.sin(yaw) * vel[:, 1], -np.sin(yaw) * vel[:, 0] + np.cos(yaw) * vel[:, 1]], -1
     )
     frame_toks = [tok() for _ in range(n_rows)]
     ts = T0_US + np.arange(n_rows) * 50_000 + rng.integers(-800, 800, n_rows)  # jittered 20 Hz
+    pose_toks = []
     for r in range(n_rows):
         pose_tok = tok()
+        pose_toks.append(pose_tok)
         scene_k = int(np.searchsorted(bounds, r, side="right") - 1)
         con.execute(
-            "INSERT INTO ego_pose VALUES (?,?,?,?,0,?,0,0,?,?,?,0,0,0,0,0,0,0,32611,?)",
+            "INSERT INTO ego_pose VALUES (?,?,?,?,0,?,0,0,?,?,?,0,0,0,0,0,0,0,?,?)",
             (
                 pose_tok,
                 int(ts[r]) + 317,
@@ -340,6 +500,7 @@ def write_log(
                 float(np.sin(yaw[r] / 2)),
                 float(body[r, 0]),
                 float(body[r, 1]),
+                city.epsg,
                 log_tok,
             ),
         )
@@ -370,8 +531,8 @@ def write_log(
                 track_tok,
                 None,
                 None,
-                float(p[r, 0] + UTM_OFFSET[0]),
-                float(p[r, 1] + UTM_OFFSET[1]),
+                float(p[r, 0] + offset[0]),
+                float(p[r, 1] + offset[1]),
                 0.0,
                 float(sz[r, 1]),
                 float(sz[r, 0]),
@@ -393,7 +554,7 @@ def write_log(
     for r in range(tag_row - 4, tag_row + 5, 2):
         con.execute(
             "INSERT INTO lidar_box VALUES (?,?,?,NULL,NULL,?,?,0,0.4,0.5,0.7,0,0,0,0.3,0.9)",
-            (tok(), frame_toks[r], cone_tok, float(cone_xy[0] + UTM_OFFSET[0]), float(cone_xy[1] + UTM_OFFSET[1])),
+            (tok(), frame_toks[r], cone_tok, float(cone_xy[0] + offset[0]), float(cone_xy[1] + offset[1])),
         )
     # traffic lights on connectors, every frame (10 Hz states held over the odd rows)
     names = {TrafficLight.GREEN: "green", TrafficLight.YELLOW: "yellow", TrafficLight.RED: "red"}
@@ -415,6 +576,19 @@ def write_log(
         (4, "changing_lane"),
     ]
     con.executemany("INSERT INTO scenario_tag VALUES (?,?,?,NULL)", [(tok(), frame_toks[r], k) for r, k in tags])
+    cam_tok = tok()
+    con.execute(
+        "INSERT INTO camera VALUES (?, ?, 'CAM_F0', 'fixture', NULL, NULL, NULL, NULL, 1920, 1080)", (cam_tok, log_tok)
+    )
+    images = [tok() for _ in range(0, n_rows, 2)]
+    con.executemany(
+        "INSERT INTO image VALUES (?,?,?,?,?,?,?)",
+        [
+            (t, images[k + 1] if k + 1 < len(images) else None, images[k - 1] if k else None, pose_toks[2 * k],
+             cam_tok, f"CAM_F0/{k:06d}.jpg", int(ts[2 * k]) + 1_000)
+            for k, t in enumerate(images)
+        ],
+    )  # fmt: skip
     if drop_column is not None:
         table, col = drop_column
         con.execute(f"ALTER TABLE {table} DROP COLUMN {col}")
@@ -440,19 +614,31 @@ def write_log_and_map(
     scene: Scene,
     ego: int,
     route_lanes: np.ndarray,
-    srs: int = 32611,
+    srs: int | None = None,
     drop_column: tuple[str, str] | None = None,
     omit_layers: tuple[str, ...] = (),
+    city: City = LAS_VEGAS,
+    all_layers: bool = False,
 ) -> Fixture:
-    """A nuPlan dataset tree under ``folder``: ``maps/`` (json + gpkg) and ``nuplan-v1.1/splits/mini/<log>.db``."""
+    """A nuPlan dataset tree under ``folder``: ``maps/`` (json + ``city``'s gpkg, its layers in EPSG ``srs``, the
+    city's UTM code by default; with ``all_layers`` every layer of nuPlan's 16, the extras near the ego's first
+    position, :func:`write_gpkg`) and ``nuplan-v1.1/splits/mini/<log>.db`` driven there."""
     maps = folder / "maps"
-    gpkg = maps / MAP_NAME / MAP_VERSION / "map.gpkg"
-    lane_fid, roadblock = write_gpkg(gpkg, scene, srs, omit_layers)
-    (maps / "nuplan-maps-v1.0.json").write_text(json.dumps({MAP_NAME: {"version": MAP_VERSION}}))
+    gpkg = maps / city.name / city.version / "map.gpkg"
+    near = scene.tracks.position[ego, np.flatnonzero(scene.tracks.valid[ego])[0]] if all_layers else None
+    lane_fid, roadblock = write_gpkg(gpkg, scene, srs, omit_layers, city, near)
+    (maps / "nuplan-maps-v1.0.json").write_text(json.dumps({city.name: {"version": city.version}}))
     db_dir = folder / "nuplan-v1.1" / "splits" / "mini"
     db_dir.mkdir(parents=True, exist_ok=True)
     fx = write_log(
-        db_dir / "2021.07.16.20.45.29_veh-35_01095_01486.db", scene, ego, lane_fid, roadblock, route_lanes, drop_column
+        db_dir / "2021.07.16.20.45.29_veh-35_01095_01486.db",
+        scene,
+        ego,
+        lane_fid,
+        roadblock,
+        route_lanes,
+        drop_column,
+        city=city,
     )
     fx.maps_root, fx.gpkg = maps, gpkg
     return fx
