@@ -16,6 +16,7 @@ without touching this module.
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import re
 import typing
@@ -144,25 +145,25 @@ def read_scene(path: str | Path) -> Scene:
     """
     path = Path(path)
     file = str(path)
+    data = path.read_bytes()  # FileNotFoundError as it is
+    if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
+        raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
     try:
-        npz = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise
+        archive = zipfile.ZipFile(io.BytesIO(data))
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
         raise DataFormatError(file, "npz", f"not a readable numpy archive ({type(exc).__name__}: {exc})") from exc
-    if not isinstance(npz, np.lib.npyio.NpzFile):  # np.load gives an ndarray for a .npy renamed .scene.npz
-        raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
-    with npz:
-        if _HEADER not in npz.files:
+    with archive:
+        arrays = _LoadedArrays(archive, file)
+        if _HEADER not in arrays:
             raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
+        header_bytes = arrays[_HEADER]
         try:
-            header = json.loads(bytes(npz[_HEADER]).decode("utf-8"))
-        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+            header = json.loads(bytes(header_bytes).decode("utf-8"))
+        except ValueError as exc:
             raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
         if header.get("version") != FORMAT_VERSION:
             msg = f"cache format version {header.get('version')}, expected {FORMAT_VERSION}"
             raise DataFormatError(file, _HEADER, msg)
-        arrays = _LoadedArrays(npz, file)
         scalars = dict(header.get("scalars", {}))
         try:
             return scene_from_arrays(arrays, scalars, file)
@@ -175,17 +176,52 @@ def read_scene(path: str | Path) -> Scene:
             raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
 
 
-class _LoadedArrays:
-    """Mapping over an open ``NpzFile`` that turns read failures into :class:`DataFormatError`."""
+_NPY_MAGIC = b"\x93NUMPY"
+#: The header numpy's ``savez`` writes for a plain array (``numpy.lib.format``): dtype string, order and shape.
+_NPY_HEADER = re.compile(
+    r"\{'descr': '([<>|=][a-zA-Z][0-9]*)', 'fortran_order': (True|False), 'shape': \(([0-9, ]*)\), \} *\n?"
+)
 
-    def __init__(self, npz, file: str) -> None:
-        self._npz, self._file = npz, file
+
+def _read_npy(member: bytes) -> np.ndarray:
+    """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval`` (most of a
+    read's time): a plain dtype and shape parsed by :data:`_NPY_HEADER`, the data viewed from a writable copy. Any
+    other header (structured dtypes) goes through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are
+    refused as ``allow_pickle=False`` refuses them."""
+    if member[:6] != _NPY_MAGIC:
+        raise ValueError("not a .npy member (bad magic)")
+    major = member[6]
+    size_bytes = 2 if major == 1 else 4
+    start = 8 + size_bytes
+    length = int.from_bytes(member[8:start], "little")
+    header = member[start : start + length].decode("latin1")
+    m = _NPY_HEADER.fullmatch(header)
+    if m is None:
+        return np.lib.format.read_array(io.BytesIO(member), allow_pickle=False)
+    dtype = np.dtype(m.group(1))
+    if dtype.hasobject:
+        raise ValueError("object arrays cannot be read without pickle")
+    shape = tuple(int(x) for x in m.group(3).replace(" ", "").split(",") if x)
+    count = int(np.prod(shape, dtype=np.int64))
+    offset = start + length
+    if len(member) - offset < count * dtype.itemsize:
+        raise EOFError(f"array data truncated: {len(member) - offset} of {count * dtype.itemsize} bytes")
+    flat = np.frombuffer(bytearray(member[offset : offset + count * dtype.itemsize]), dtype=dtype, count=count)
+    return flat.reshape(shape, order="F" if m.group(2) == "True" else "C")
+
+
+class _LoadedArrays:
+    """Mapping over the members of an open cache archive that turns read failures into :class:`DataFormatError`."""
+
+    def __init__(self, archive: zipfile.ZipFile, file: str) -> None:
+        self._archive, self._file = archive, file
+        self._names = {name[:-4] for name in archive.namelist() if name.endswith(".npy")}
 
     def __contains__(self, key: str) -> bool:
-        return key in self._npz.files
+        return key in self._names
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:
-            return self._npz[key]
+            return _read_npy(self._archive.read(f"{key}.npy"))
         except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
             raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc

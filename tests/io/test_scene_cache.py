@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from surround_aug.datatypes import AgentType, Polylines, StaticObjects, TrafficLight
 from surround_aug.datatypes.builders import scene_from_tracks, straight_road, tracks_from_positions
 from surround_aug.errors import DataFormatError
-from surround_aug.io.scene_cache import SUFFIX, read_scene, scene_to_arrays, write_scene, write_scenes
+from surround_aug.io.scene_cache import SUFFIX, _read_npy, read_scene, scene_to_arrays, write_scene, write_scenes
 
 
 def rich_scene(scene_id: str = "rich/scene 1"):
@@ -154,3 +157,46 @@ def test_fields_follow_the_dataclasses():
     arrays, scalars = scene_to_arrays(scene)
     n_leaf = sum(1 for f in dataclasses.fields(scene) if f.name not in ("tracks", "map"))
     assert len(scalars) + sum(1 for k in arrays if "." not in k) == n_leaf
+
+
+_DTYPES = ["<f8", "<f4", "<i8", "|i1", "|b1", "<U7", ">f8", "<u2"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    dtype=st.sampled_from(_DTYPES),
+    shape=st.lists(st.integers(0, 4), min_size=0, max_size=3).map(tuple),
+    fortran=st.booleans(),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_the_fast_member_reader_equals_numpys(dtype, shape, fortran, seed):
+    """Every array ``np.save`` writes (any plain dtype and byte order, empty and 0-d shapes, C or Fortran order)
+    reads back equal, with its dtype and shape, and writable, as ``np.load`` gives it."""
+    rng = np.random.default_rng(seed)
+    raw = rng.integers(0, 100, size=shape)
+    array = raw.astype(str).astype(dtype) if dtype.startswith("<U") else raw.astype(dtype)
+    if fortran:
+        array = np.asfortranarray(array)
+    buffer = io.BytesIO()
+    np.save(buffer, array, allow_pickle=False)
+    got = _read_npy(buffer.getvalue())
+    want = np.load(io.BytesIO(buffer.getvalue()), allow_pickle=False)
+    assert got.dtype == want.dtype and got.shape == want.shape and got.flags.writeable
+    np.testing.assert_array_equal(got, want)
+
+
+def test_the_fast_member_reader_refuses_object_and_truncated_arrays_and_reads_structured_ones():
+    buffer = io.BytesIO()
+    np.lib.format.write_array(buffer, np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    with pytest.raises(ValueError, match="pickle"):
+        _read_npy(buffer.getvalue())
+    buffer = io.BytesIO()
+    np.save(buffer, np.arange(10.0))
+    with pytest.raises(EOFError, match="truncated"):
+        _read_npy(buffer.getvalue()[:-8])
+    with pytest.raises(ValueError, match="magic"):
+        _read_npy(b"not an array")
+    structured = np.array([(1, 2.5)], dtype=[("a", "<i4"), ("b", "<f8")])
+    buffer = io.BytesIO()
+    np.save(buffer, structured)
+    np.testing.assert_array_equal(_read_npy(buffer.getvalue()), structured)  # numpy's own reader for the rest
