@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 
 from surround_aug.datatypes import TrafficLight
 from surround_aug.io.procedural.generator import _poses_from_sim
@@ -308,6 +309,26 @@ def test_a_permissive_plan_lets_lefts_yield_only_to_oncoming_through_and_right_m
     assert (permissive.yield_s[yielding] < permissive.lane_length[yielding]).all()
     with pytest.raises(ValueError, match="permissive_left needs a signalized kind"):
         build_network("straight", 2, 13.9, 300.0, permissive_left=True)
+
+
+@pytest.mark.parametrize("lanes", [2, 3])
+@pytest.mark.parametrize("permissive_left", [False, True])
+def test_opposing_lefts_pass_nose_to_nose(lanes, permissive_left):
+    """The two left turns of one road (E and W, or N and S) are green together in both plans; their centrelines stay
+    more than 3 m apart (two half widths and a margin), so neither waits for the other (no conflict, no yield), while
+    each still conflicts with the oncoming through movement."""
+    net = build_network("intersection", lanes, 13.9, 140.0, permissive_left=permissive_left)
+    ids = [str(i) for i in net.map.lane_ids]
+    lefts = ((0, 3), (2, 1), (1, 0), (3, 2))  # (arm, exit arm) of each left turn: connector conn<arm>_0_to<exit>_0
+    conn = {pair: ids.index(f"conn{pair[0]}_0_to{pair[1]}_0") for pair in lefts}
+    for first, second in (((0, 3), (2, 1)), ((1, 0), (3, 2))):
+        x, y = conn[first], conn[second]
+        assert net.lane_phase[x] == net.lane_phase[y]
+        assert not net.connector_conflict[x, y] and not net.connector_yield[x, y] and not net.connector_yield[y, x]
+        gap = shapely.LineString(net.map.centerlines[x]).distance(shapely.LineString(net.map.centerlines[y]))
+        assert gap > 3.0
+    through = [i for i, name in enumerate(ids) if name.startswith("conn2_") and "_to0_" in name]  # W -> E
+    assert through and net.connector_conflict[conn[(0, 3)], through].all()
 
 
 def _left_against_oncoming(net):
