@@ -83,7 +83,7 @@ class PointsEncoder(nn.Module):
 
     MLP C->dim->2dim (BatchNorm), concat with the max-pooled feature, MLP 4dim->2dim->dim, max-pool over points.
     Only valid points enter the layers (BatchNorm statistics included); polylines with no valid point give zeros.
-    The valid points are gathered once into a ``(V, C)`` table and pooled per polyline with ``segment_reduce``, and
+    The valid points are gathered once into a ``(V, C)`` table and pooled per polyline with ``scatter_reduce``, and
     the first Linear of the second MLP is split: its half on the pooled feature runs once per polyline instead of
     once per point (the same function, ~1.6x faster forward + backward on the map polygons than dense masking).
     """
@@ -108,8 +108,7 @@ class PointsEncoder(nn.Module):
             return points.new_zeros(*lead, self.dim)
         valid_points = points.reshape(num_lines, num_points, points.shape[-1])[line, point]  # (V, C)
         feat = self.first(valid_points)  # (V, 2dim)
-        counts = torch.bincount(line, minlength=num_lines)  # (L,) valid points per line
-        pooled = _max_per_line(feat, counts)  # (L, 2dim)
+        pooled = _max_per_line(feat, line, num_lines)  # (L, 2dim)
         # Linear([feat ; pooled]) = W_feat feat + W_pool pooled: the pooled half once per line, not once per point.
         project = self.second[0]
         weight_feat, weight_pool = project.weight.split(2 * self.dim, dim=1)
@@ -117,15 +116,14 @@ class PointsEncoder(nn.Module):
         hidden = hidden + nn.functional.linear(pooled, weight_pool)[line]
         for layer in self.second[1:]:
             hidden = layer(hidden)
-        return _max_per_line(hidden, counts).reshape(*lead, self.dim)
+        return _max_per_line(hidden, line, num_lines).reshape(*lead, self.dim)
 
 
-def _max_per_line(feat: torch.Tensor, counts: torch.Tensor) -> torch.Tensor:
-    """``(L, C)``: the max of each line's rows of ``feat (V, C)``, whose rows come line by line (``counts (L,)``
-    rows per line, as ``nonzero`` of a line-major mask orders them); lines with no row give 0. ``segment_reduce``
-    is ~3x faster forward + backward than ``scatter_reduce`` here (its backward needs no scatter)."""
-    pooled = torch.segment_reduce(feat, "max", lengths=counts, axis=0)
-    return torch.where(counts[:, None] > 0, pooled, torch.zeros((), dtype=feat.dtype, device=feat.device))
+def _max_per_line(feat: torch.Tensor, line: torch.Tensor, num_lines: int) -> torch.Tensor:
+    """``(L, C)``: the max of the rows of ``feat (V, C)`` that belong to each line (``line (V,)`` int64);
+    lines with no row give 0."""
+    out = feat.new_zeros(num_lines, feat.shape[-1])
+    return out.scatter_reduce(0, line[:, None].expand_as(feat), feat, "amax", include_self=False)
 
 
 class DropPath(nn.Module):
