@@ -12,6 +12,7 @@ equal one process's to float summation order (docs/scaling.md).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Iterator
 
 import numpy as np
@@ -45,7 +46,7 @@ def batch_shard_indices(num_items: int, batch_size: int, world_size: int, rank: 
     return mine, exact
 
 
-class FixedShardSampler(DistributedSampler):
+class FixedShardSampler(DistributedSampler, ABC):
     """A rank's fixed item list, in order, without ``DistributedSampler``'s padding; a ``DistributedSampler``, so
     Lightning keeps it instead of injecting its own. Subclasses give ``shard(num_items, world_size, rank)``; an
     empty rank of a non-empty dataset takes item 0 (Lightning refuses an empty loader). ``num_replicas`` / ``rank``
@@ -60,8 +61,9 @@ class FixedShardSampler(DistributedSampler):
         self.num_samples = len(self.indices)
         self.total_size = len(dataset)
 
+    @abstractmethod
     def shard(self, num_items: int, world_size: int, rank: int) -> np.ndarray:
-        raise NotImplementedError
+        """``(n,) int64`` the items of ``rank`` among ``world_size`` ranks, in order."""
 
     def __iter__(self) -> Iterator[int]:
         return iter(self.indices.tolist())

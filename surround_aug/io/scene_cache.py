@@ -184,8 +184,8 @@ _NPY_HEADER = re.compile(
 
 
 def _read_npy(member: bytes) -> np.ndarray:
-    """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval`` (most of a
-    read's time): a plain dtype and shape parsed by :data:`_NPY_HEADER`, the data viewed from a writable copy. Any
+    """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval``: a plain
+    dtype and shape parsed by :data:`_NPY_HEADER`, the data viewed from a writable copy. Any
     other header (structured dtypes) goes through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are
     refused as ``allow_pickle=False`` refuses them."""
     if member[:6] != _NPY_MAGIC:

@@ -183,12 +183,12 @@ def write_gpkg(
     srs: int | None = None,
     omit: tuple[str, ...] = (),
     city: City = LAS_VEGAS,
-    all_layers: np.ndarray | None = None,
+    extras_near: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Write the scene's lanes as ``city``'s nuPlan map, its layers in EPSG ``srs`` (the city's UTM code by default,
     or 4326 lon/lat as 3P writers store them); returns ``(lane_fid, roadblock_fid)`` per scene lane.
 
-    ``all_layers``: a point ``(2,)`` (scene frame) near which to add every other layer of nuPlan's 16
+    ``extras_near``: a point ``(2,)`` (scene frame) near which to add every other layer of nuPlan's 16
     (NUPLAN_SCHEMA.md §2.3): a crosswalk across the middle of :func:`anchor_lane`, a traffic-light stop polygon on
     it at a third of its length, one square of each of ``road_segments`` / ``generic_drivable_areas`` /
     ``carpark_areas`` / ``walkways`` at :func:`extra_areas`, and the layers the devkit has but the reader does not
@@ -329,8 +329,8 @@ def write_gpkg(
             ],
         ),
     }
-    if all_layers is not None:
-        extra = _other_layers(scene, world, srs, roadblock, np.asarray(all_layers, float))
+    if extras_near is not None:
+        extra = _other_layers(scene, world, srs, roadblock, np.asarray(extras_near, float))
         gtype, cols, rows = layers["crosswalks"]
         layers["crosswalks"] = (gtype, cols, rows + extra.pop("crosswalks")[2])
         layers.update(extra)
@@ -343,26 +343,31 @@ def write_gpkg(
     return lane_fid.astype(np.int64), roadblock.astype(np.int64)
 
 
-def extra_crosswalk(scene: Scene, near: np.ndarray) -> np.ndarray:
-    """The ``all_layers`` crosswalk: a 4 m x 12 m rectangle across :func:`anchor_lane` at its middle, ``(4, 2)``
-    scene frame."""
+def ego_start(scene: Scene, ego: int) -> np.ndarray:
+    """``(2,)`` the ego row's first valid position (scene frame): where ``all_layers`` puts its extra layers."""
+    return scene.tracks.position[ego, np.flatnonzero(scene.tracks.valid[ego])[0]]
+
+
+def _across_lane(scene: Scene, near: np.ndarray, part: int, depth: float, width: float) -> np.ndarray:
+    """``(4, 2)`` a rectangle ``depth`` m along and ``width`` m across :func:`anchor_lane`, centred on its
+    centreline vertex ``len // part`` (scene frame)."""
     line = scene.map.centerlines[anchor_lane(scene, near)]
-    mid = line[len(line) // 2]
-    d = line[len(line) // 2 + 1] - line[len(line) // 2 - 1]
+    k = min(len(line) // part, len(line) - 2)
+    d = line[k + 1] - line[max(k - 1, 0)]
     d = d / np.linalg.norm(d)
     n = np.array([-d[1], d[0]])
-    return np.stack([mid - 2 * d - 6 * n, mid + 2 * d - 6 * n, mid + 2 * d + 6 * n, mid - 2 * d + 6 * n])
+    a, b = 0.5 * depth * d, 0.5 * width * n
+    return np.stack([line[k] - a - b, line[k] + a - b, line[k] + a + b, line[k] - a + b])
+
+
+def extra_crosswalk(scene: Scene, near: np.ndarray) -> np.ndarray:
+    """The ``all_layers`` crosswalk: 4 m x 12 m across :func:`anchor_lane` at its middle, ``(4, 2)`` scene frame."""
+    return _across_lane(scene, near, 2, 4.0, 12.0)
 
 
 def extra_stop_polygon(scene: Scene, near: np.ndarray) -> np.ndarray:
-    """The ``all_layers`` stop polygon: 1 m deep across :func:`anchor_lane` at a third of its centreline, ``(4, 2)``."""
-    line = scene.map.centerlines[anchor_lane(scene, near)]
-    k = len(line) // 3
-    d = line[k + 1] - line[k]
-    d = d / np.linalg.norm(d)
-    n = np.array([-d[1], d[0]])
-    p = line[k]
-    return np.stack([p - 0.5 * d - 1.7 * n, p + 0.5 * d - 1.7 * n, p + 0.5 * d + 1.7 * n, p - 0.5 * d + 1.7 * n])
+    """The ``all_layers`` stop polygon: 1 m deep, 3.4 m across :func:`anchor_lane` at a third of it, ``(4, 2)``."""
+    return _across_lane(scene, near, 3, 1.0, 3.4)
 
 
 def _square(centre: np.ndarray, half: float) -> np.ndarray:
@@ -373,7 +378,7 @@ def _square(centre: np.ndarray, half: float) -> np.ndarray:
 def _other_layers(
     scene: Scene, world, srs: int, roadblock: np.ndarray, near: np.ndarray
 ) -> dict[str, tuple[str, dict, list]]:
-    """The layers :func:`write_gpkg` adds with ``all_layers`` (see there)."""
+    """The layers :func:`write_gpkg` adds with ``extras_near`` (see there)."""
     m = scene.map
     squares = {
         name: (
@@ -621,11 +626,11 @@ def write_log_and_map(
     all_layers: bool = False,
 ) -> Fixture:
     """A nuPlan dataset tree under ``folder``: ``maps/`` (json + ``city``'s gpkg, its layers in EPSG ``srs``, the
-    city's UTM code by default; with ``all_layers`` every layer of nuPlan's 16, the extras near the ego's first
-    position, :func:`write_gpkg`) and ``nuplan-v1.1/splits/mini/<log>.db`` driven there."""
+    city's UTM code by default; with ``all_layers`` every layer of nuPlan's 16, the extras near
+    :func:`ego_start`, :func:`write_gpkg`) and ``nuplan-v1.1/splits/mini/<log>.db`` driven there."""
     maps = folder / "maps"
     gpkg = maps / city.name / city.version / "map.gpkg"
-    near = scene.tracks.position[ego, np.flatnonzero(scene.tracks.valid[ego])[0]] if all_layers else None
+    near = ego_start(scene, ego) if all_layers else None
     lane_fid, roadblock = write_gpkg(gpkg, scene, srs, omit_layers, city, near)
     (maps / "nuplan-maps-v1.0.json").write_text(json.dumps({city.name: {"version": city.version}}))
     db_dir = folder / "nuplan-v1.1" / "splits" / "mini"

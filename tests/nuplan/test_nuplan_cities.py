@@ -12,6 +12,7 @@ from fixtures import (
     CITIES,
     LAS_VEGAS,
     anchor_lane,
+    ego_start,
     extra_areas,
     extra_crosswalk,
     extra_stop_polygon,
@@ -97,7 +98,7 @@ def test_every_layer_of_a_full_map_is_read(ngsim_scene, tmp_path) -> None:
     a walkway is not drivable."""
     scene, ego, route = ngsim_scene
     city = CITIES["pittsburgh"]
-    near = scene.tracks.position[ego, np.flatnonzero(scene.tracks.valid[ego])[0]]
+    near = ego_start(scene, ego)
     fx = write_log_and_map(tmp_path / "full", scene, ego, route, srs=4326, city=city, all_layers=True)
     with sqlite3.connect(fx.gpkg) as con:
         assert {row[0] for row in con.execute("SELECT table_name FROM gpkg_contents")} == LAYERS
