@@ -103,15 +103,20 @@ class AgentTracks:
             arr = getattr(self, name)
             if not np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.complexfloating):
                 fail(name, f"expected real numbers, got dtype {arr.dtype}")
+            if np.isfinite(arr).all():  # fast path: every entry finite, so every valid one is
+                continue
             bad = ~np.isfinite(arr[v])
             if bad.any():
                 agent, step = np.argwhere(v)[np.argwhere(bad.reshape(bad.shape[0], -1).any(-1))[0, 0]]
                 fail(name, f"non-finite value where valid (agent {agent}, track '{self.track_id[agent]}', step {step})")
-        if v.any():
-            worst = float(np.abs(self.heading[v]).max())
-            if worst > MAX_ABS_HEADING:
-                fail("heading", f"|heading| reaches {worst:.3g}, beyond 2*pi: headings must be radians, not degrees")
-            if (self.size[v] <= 0).any():
+        if v.any():  # each check on the whole array first: where it passes there, it passes where valid
+            if not (np.abs(self.heading) <= MAX_ABS_HEADING).all():  # NaN where invalid: the masked check
+                worst = float(np.abs(self.heading[v]).max())
+                if worst > MAX_ABS_HEADING:
+                    fail(
+                        "heading", f"|heading| reaches {worst:.3g}, beyond 2*pi: headings must be radians, not degrees"
+                    )
+            if not (self.size > 0).all() and (self.size[v] <= 0).any():
                 fail("size", "length and width must be positive where valid")
         if len(self.track_id) != len(set(self.track_id.tolist())):
             fail("track_id", "track ids must be unique within a scene")

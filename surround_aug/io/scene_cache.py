@@ -19,8 +19,10 @@ import dataclasses
 import io
 import json
 import re
+import struct
 import typing
 import zipfile
+import zlib
 from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
@@ -145,7 +147,8 @@ def read_scene(path: str | Path) -> Scene:
     """
     path = Path(path)
     file = str(path)
-    data = path.read_bytes()  # FileNotFoundError as it is
+    with open(path, "rb") as fh:  # FileNotFoundError as it is
+        data = bytearray(fh.read())  # writable: the arrays are views of it (one buffer per scene)
     if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
         raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
     try:
@@ -153,7 +156,7 @@ def read_scene(path: str | Path) -> Scene:
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
         raise DataFormatError(file, "npz", f"not a readable numpy archive ({type(exc).__name__}: {exc})") from exc
     with archive:
-        arrays = _LoadedArrays(archive, file)
+        arrays = _LoadedArrays(archive, data, file)
         if _HEADER not in arrays:
             raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
         header_bytes = arrays[_HEADER]
@@ -183,18 +186,20 @@ _NPY_HEADER = re.compile(
 )
 
 
-def _read_npy(member: bytes) -> np.ndarray:
+def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval``: a plain
-    dtype and shape parsed by :data:`_NPY_HEADER`, the data viewed from a writable copy. Any
-    other header (structured dtypes) goes through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are
-    refused as ``allow_pickle=False`` refuses them."""
+    dtype and shape parsed by :data:`_NPY_HEADER`; the data is a view of ``member`` where that is writable (a
+    ``bytearray`` or a view of one: no copy), else of a writable copy. Any other header (structured dtypes) goes
+    through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are refused as ``allow_pickle=False``
+    refuses them."""
+    member = memoryview(member)
     if member[:6] != _NPY_MAGIC:
         raise ValueError("not a .npy member (bad magic)")
     major = member[6]
     size_bytes = 2 if major == 1 else 4
     start = 8 + size_bytes
     length = int.from_bytes(member[8:start], "little")
-    header = member[start : start + length].decode("latin1")
+    header = bytes(member[start : start + length]).decode("latin1")
     m = _NPY_HEADER.fullmatch(header)
     if m is None:
         return np.lib.format.read_array(io.BytesIO(member), allow_pickle=False)
@@ -206,22 +211,52 @@ def _read_npy(member: bytes) -> np.ndarray:
     offset = start + length
     if len(member) - offset < count * dtype.itemsize:
         raise EOFError(f"array data truncated: {len(member) - offset} of {count * dtype.itemsize} bytes")
-    flat = np.frombuffer(bytearray(member[offset : offset + count * dtype.itemsize]), dtype=dtype, count=count)
+    body = member[offset : offset + count * dtype.itemsize]
+    flat = np.frombuffer(bytearray(body) if member.readonly else body, dtype=dtype, count=count)
     return flat.reshape(shape, order="F" if m.group(2) == "True" else "C")
 
 
-class _LoadedArrays:
-    """Mapping over the members of an open cache archive that turns read failures into :class:`DataFormatError`."""
+#: A zip local file header (``struct``): signature, version, flags, method, time, date, CRC-32, sizes, name length,
+#: extra length (the member's data follows the name and the extra field).
+_LOCAL_HEADER = struct.Struct("<4sHHHHHIIIHH")
+_LOCAL_MAGIC = b"PK\x03\x04"
 
-    def __init__(self, archive: zipfile.ZipFile, file: str) -> None:
-        self._archive, self._file = archive, file
-        self._names = {name[:-4] for name in archive.namelist() if name.endswith(".npy")}
+
+class _LoadedArrays:
+    """Mapping over the members of an open cache archive that turns read failures into :class:`DataFormatError`.
+
+    A stored (uncompressed) member, as ``np.savez`` writes them, is sliced out of ``data`` (the archive's bytes)
+    at the offset its local header gives and checked against the central directory's CRC-32, without the
+    per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes, the same checks, no copy); any other
+    member is read through ``zipfile``."""
+
+    def __init__(self, archive: zipfile.ZipFile, data: bytearray, file: str) -> None:
+        self._archive, self._data, self._file = archive, memoryview(data), file
+        self._members = {info.filename[:-4]: info for info in archive.infolist() if info.filename.endswith(".npy")}
 
     def __contains__(self, key: str) -> bool:
-        return key in self._names
+        return key in self._members
+
+    def _member(self, info: zipfile.ZipInfo) -> memoryview | bytes:
+        if info.compress_type != zipfile.ZIP_STORED or info.flag_bits & 0x1:  # compressed or encrypted
+            return self._archive.read(info)
+        offset = info.header_offset
+        local = self._data[offset : offset + _LOCAL_HEADER.size]
+        if len(local) < _LOCAL_HEADER.size:
+            raise EOFError("local header truncated")
+        magic, *_, name_length, extra_length = _LOCAL_HEADER.unpack(local)
+        if magic != _LOCAL_MAGIC:
+            raise zipfile.BadZipFile(f"bad local header magic at offset {offset}")
+        start = offset + _LOCAL_HEADER.size + name_length + extra_length
+        body = self._data[start : start + info.file_size]
+        if len(body) != info.file_size:
+            raise EOFError(f"member data truncated: {len(body)} of {info.file_size} bytes")
+        if zlib.crc32(body) != info.CRC:
+            raise zipfile.BadZipFile(f"bad CRC-32 for file '{info.filename}'")
+        return body
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:
-            return _read_npy(self._archive.read(f"{key}.npy"))
+            return _read_npy(self._member(self._members[key]))
         except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
             raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc

@@ -83,6 +83,27 @@ def test_headings_in_degrees():
         base.replace(tracks=base.tracks.replace(heading=heading))
 
 
+@pytest.mark.parametrize("padding", [np.nan, 0.0, -5.0, 1e4])
+def test_checks_ignore_invalid_entries_and_still_catch_valid_ones(padding):
+    """Whatever the invalid entries hold (NaN, zero or negative sizes, huge headings), a valid heading in degrees
+    and a valid zero size are still caught, and a scene with only its invalid entries odd builds."""
+    base = good_scene()
+    valid = base.tracks.valid.copy()
+    valid[1, 4:] = False
+    heading, size = base.tracks.heading.copy(), base.tracks.size.copy()
+    heading[1, 4:], size[1, 4:] = padding, padding
+    tracks = base.tracks.replace(valid=valid, heading=heading, size=size)
+    assert base.replace(tracks=tracks).num_agents == 2  # builds
+    degrees = heading.copy()
+    degrees[0, 2] = 90.0
+    with expect("tracks.heading", r"beyond 2\*pi"):
+        base.replace(tracks=tracks.replace(heading=degrees))
+    flat = size.copy()
+    flat[0, 1] = 0.0
+    with expect("tracks.size", "must be positive where valid"):
+        base.replace(tracks=tracks.replace(size=flat))
+
+
 @settings(deadline=None)
 @given(st.floats(0.01, 1.0), st.sampled_from([1e3, 1e6]))
 def test_dt_disagreeing_with_timestamps(dt, unit):

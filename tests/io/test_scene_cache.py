@@ -145,6 +145,25 @@ def test_corrupt_member_is_named(tmp_path):
         read_scene(path)
 
 
+def test_a_compressed_archive_reads_through_zipfile_and_arrays_are_writable_views(tmp_path):
+    """The stored members of ``np.savez`` are sliced from the file's bytes; a deflated archive (``np.savez_compressed``
+    or a re-zip) goes through ``zipfile`` and reads the same scene. The arrays are writable and writing one leaves
+    the others as they were."""
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    deflated = tmp_path / f"deflated{SUFFIX}"
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(deflated, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            dst.writestr(item.filename, src.read(item.filename))
+    stored, compressed = read_scene(path), read_scene(deflated)
+    for got in (stored, compressed):
+        np.testing.assert_array_equal(got.tracks.position, scene.tracks.position)
+        np.testing.assert_array_equal(got.map.centerlines.points, scene.map.centerlines.points)
+    heading = stored.tracks.heading.copy()
+    stored.tracks.position[...] = 1e6
+    np.testing.assert_array_equal(stored.tracks.heading, heading)
+
+
 def test_foreign_npz(tmp_path):
     path = tmp_path / f"foreign{SUFFIX}"
     np.savez(path, a=np.zeros(3))
