@@ -11,7 +11,9 @@
    the peak RSS (the issue's goals: <= 60 s, <= 2 GiB).
 4. Loader throughput on the first ``--compare-scenes`` scenes, side by side in interleaved rounds: lazy (the scene
    cache) against in memory (``source="procedural"``, the same scenes), items/s of ``--batches`` shuffled batches
-   after the first; the ratio lazy / memory (goal >= 0.95).
+   after the first; the ratio lazy / memory (goal >= 0.95). ``--shuffle-scene-window K`` trains every side in
+   the DataModule's scene-window order (runs of K scenes, each scene read once per epoch where K <= the scene
+   cache's 8).
 
 Writes JSON to ``--out`` (default ``benchmarks/results/datamodule_scale.json``); medians over ``--rounds``.
 """
@@ -58,8 +60,9 @@ def _peak_rss_gib() -> dict[str, float]:
     return {"process": own, "largest_worker": children}
 
 
-def run_once(source: str, where: str, batches: int, index_dir: str) -> dict:
-    """In this process: build the DataModule, time setup and the first batch, then ``batches`` more."""
+def run_once(source: str, where: str, batches: int, index_dir: str, scene_window: int = 0) -> dict:
+    """In this process: build the DataModule, time setup and the first batch, then ``batches`` more
+    (``scene_window``: ``shuffle_scene_window``)."""
     import torch
 
     from planners.datamodule import DrivingDataModule
@@ -67,9 +70,13 @@ def run_once(source: str, where: str, batches: int, index_dir: str) -> dict:
     torch.set_num_threads(1)
     start = time.perf_counter()
     if source == "cache":
-        data = DrivingDataModule(source="cache", paths=[where], index_cache_dir=index_dir, **DATA)
+        data = DrivingDataModule(
+            source="cache", paths=[where], index_cache_dir=index_dir, shuffle_scene_window=scene_window, **DATA
+        )
     else:
-        data = DrivingDataModule(source="procedural", num_scenes=int(where), index_cache=False, **DATA)
+        data = DrivingDataModule(
+            source="procedural", num_scenes=int(where), index_cache=False, shuffle_scene_window=scene_window, **DATA
+        )
     data.setup("fit")
     setup_s = time.perf_counter() - start
     loader = iter(data.train_dataloader())
@@ -93,9 +100,9 @@ def run_once(source: str, where: str, batches: int, index_dir: str) -> dict:
     }
 
 
-def _subprocess(source: str, where: str, batches: int, index_dir: str) -> dict:
+def _subprocess(source: str, where: str, batches: int, index_dir: str, scene_window: int = 0) -> dict:
     out = Path(tempfile.mkstemp(suffix=".json")[1])
-    argv = [sys.executable, __file__, "--child", source, where, str(batches), index_dir, str(out)]
+    argv = [sys.executable, __file__, "--child", source, where, str(batches), index_dir, str(out), str(scene_window)]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     subprocess.run(argv, check=True, env=env)
     result = json.loads(out.read_text())
@@ -105,8 +112,8 @@ def _subprocess(source: str, where: str, batches: int, index_dir: str) -> dict:
 
 def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "--child":
-        source, where, batches, index_dir, out = sys.argv[2:7]
-        Path(out).write_text(json.dumps(run_once(source, where, int(batches), index_dir)))
+        source, where, batches, index_dir, out, scene_window = sys.argv[2:8]
+        Path(out).write_text(json.dumps(run_once(source, where, int(batches), index_dir, int(scene_window))))
         return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=20000)
@@ -114,14 +121,21 @@ def main() -> None:
     parser.add_argument("--compare-scenes", type=int, default=1000)
     parser.add_argument("--batches", type=int, default=50)
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument(
+        "--shuffle-scene-window",
+        type=int,
+        default=0,
+        help="the DataModule's shuffle_scene_window on every side (0: items in a random order)",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "datamodule_scale.json")
     args = parser.parse_args()
 
     cache = args.cache / f"scenes{args.scenes}"
     write_s = write_cache(cache, args.scenes)
     index_dir = tempfile.mkdtemp(prefix="scale-index-")  # empty: the cold run builds listing and index
-    cold = _subprocess("cache", str(cache), args.batches, index_dir)
-    warm = _subprocess("cache", str(cache), args.batches, index_dir)
+    window = args.shuffle_scene_window
+    cold = _subprocess("cache", str(cache), args.batches, index_dir, window)
+    warm = _subprocess("cache", str(cache), args.batches, index_dir, window)
     print(f"{args.scenes} scenes: cold first batch {cold['first_batch_s']:.1f} s, warm {warm['first_batch_s']:.1f} s;"
           f" peak RSS {warm['peak_rss_gib']}")  # fmt: skip
 
@@ -137,15 +151,18 @@ def main() -> None:
     for r in range(args.rounds):
         for side in ("cache", "memory") if r % 2 == 0 else ("memory", "cache"):
             if side == "cache":
-                lazy.append(_subprocess("cache", str(subset), args.batches, sub_index)["items_per_s"])
+                lazy.append(_subprocess("cache", str(subset), args.batches, sub_index, window)["items_per_s"])
             else:
-                memory.append(_subprocess("procedural", str(args.compare_scenes), args.batches, "")["items_per_s"])
+                memory.append(
+                    _subprocess("procedural", str(args.compare_scenes), args.batches, "", window)["items_per_s"]
+                )
     ratio = statistics.median(lazy) / statistics.median(memory)
     print(f"loader on {args.compare_scenes} scenes: lazy {statistics.median(lazy):.1f} items/s, in memory "
           f"{statistics.median(memory):.1f} items/s, ratio {ratio:.3f}")  # fmt: skip
     payload = {
         "command": "python benchmarks/datamodule_scale.py " + " ".join(sys.argv[1:]),
         "scenes": args.scenes,
+        "shuffle_scene_window": window,
         "write_s": write_s,
         "cold": cold,
         "warm": warm,

@@ -91,6 +91,10 @@ class FeaturizedDataset(Dataset):
     def __getitem__(self, index: int):
         return self.transform(self.base[index])
 
+    def scene_id_of(self, index: int) -> str:
+        """The scene id of item ``index`` (the base's)."""
+        return self.base.scene_id_of(index)
+
 
 def _sample_key(sample: Sample) -> int:
     """Stable 63-bit integer of (scene id, current step, ego track id) for per-item random draws."""
@@ -153,6 +157,12 @@ class DrivingDataModule(L.LightningDataModule):
         index_cache_dir: where (None: :func:`default_index_cache_dir`).
         scene_cache_size: scenes each process keeps in memory where the source is read lazily (a scene cache:
             :meth:`lazy_splits`).
+        shuffle_scene_window: the training order (:class:`EpochShuffle`). 0 (the default): every item in a random
+            order. ``K > 0``: the scenes in a random order, ``K`` at a time, and the items of those ``K`` scenes
+            (their windows and augmented copies) in a random order, so a lazy split with ``scene_cache_size >= K``
+            reads each scene once per epoch instead of once per item. A batch then holds items of fewer scenes
+            (about ``batch_size / items per scene`` at ``K <= batch_size``); with ``contrastive_negatives:
+            in_batch`` an item's own scene's other items become its negatives (docs/planner.md).
         batch_size, num_workers: DataLoader settings.
         augment: wrap the training split in ``SurroundAugDataset`` (originals kept, ``include_original=True``).
         policy: ``per_scene`` (``n_s`` vehicles per sample), ``adaptive`` (beyond the paper: ``n_s`` to ``n_s_max``
@@ -200,6 +210,7 @@ class DrivingDataModule(L.LightningDataModule):
         index_cache: bool = True,
         index_cache_dir: str | None = None,
         scene_cache_size: int = 8,
+        shuffle_scene_window: int = 0,
         batch_size: int = 32,
         num_workers: int = 0,
         augment: bool = False,
@@ -253,6 +264,10 @@ class DrivingDataModule(L.LightningDataModule):
             raise ValueError(f"split_by must be 'log' or 'scene', got {split_by!r}")
         if scene_cache_size < 1:
             raise ValueError(f"scene_cache_size must be >= 1, got {scene_cache_size}")
+        if shuffle_scene_window < 0:
+            raise ValueError(
+                f"shuffle_scene_window must be >= 0 (0: items in a random order), got {shuffle_scene_window}"
+            )
         if test_source not in (None, "procedural", "split") and not test_paths:
             raise ValueError(f"test_source '{test_source}' needs test_paths")
         if test_source == "split" and not test_split:
@@ -489,6 +504,11 @@ class DrivingDataModule(L.LightningDataModule):
             rank_zero_info(f"data: {len(base_train)} training samples of {counts['train']} scenes, no augmentation")
         if lazy is not None:
             rank_zero_info(f"data: {sum(counts.values())} scene files read lazily ({hp.scene_cache_size} per process)")
+            if hp.shuffle_scene_window > hp.scene_cache_size:
+                rank_zero_warn(
+                    f"shuffle_scene_window {hp.shuffle_scene_window} > scene_cache_size {hp.scene_cache_size}: the "
+                    "scenes of one run do not fit the cache, so some are read more than once per epoch"
+                )
         for split in ("val", "test"):
             self.datasets[split] = FeaturizedDataset(bases[split], self._transform(train=False))
 
@@ -520,7 +540,7 @@ class DrivingDataModule(L.LightningDataModule):
         dataset = self.datasets[split]
         contrastive = split == "train" and self.hparams.contrastive
         if shuffle:
-            sampler: Sampler | None = EpochShuffle(dataset, self.hparams.seed)
+            sampler: Sampler | None = EpochShuffle(dataset, self.hparams.seed, self.hparams.shuffle_scene_window)
         else:  # whole single-process batches per rank under DDP (planners/eval_shards.py)
             sampler = BatchShardSampler(dataset, self.hparams.batch_size)
             if not sampler.exact:
@@ -563,15 +583,21 @@ SHUFFLE_DRAW = DATASET_DRAW - 2
 
 
 class EpochShuffle(Sampler[int]):
-    """A random permutation of a dataset's items per epoch, from ``generator_for(seed, epoch, SHUFFLE_DRAW)``.
+    """A random order of a dataset's items per epoch, from ``generator_for(seed, epoch, SHUFFLE_DRAW)``.
+
+    ``scene_window`` 0: a permutation of the items. ``K > 0``: :func:`scene_window_order` over the items' scenes
+    (``dataset.item_scene_ids()`` where the dataset has it, as :class:`~surround_aug.SurroundAugDataset` does,
+    else ``dataset.scene_id_of(i)`` per item), so each run of ``K`` scenes' items is contiguous.
 
     The order depends on (seed, epoch) only, never on how far earlier epochs were iterated, so a fit resumed at
     epoch ``E`` sees epoch ``E``'s order. Lightning calls :meth:`set_epoch` at every epoch start (and wraps the
     sampler for distributed training), as it does for ``DistributedSampler``.
     """
 
-    def __init__(self, dataset: Dataset, seed: int) -> None:
-        self.dataset, self.seed, self.epoch = dataset, int(seed), 0
+    def __init__(self, dataset: Dataset, seed: int, scene_window: int = 0) -> None:
+        if scene_window < 0:
+            raise ValueError(f"scene_window must be >= 0, got {scene_window}")
+        self.dataset, self.seed, self.epoch, self.scene_window = dataset, int(seed), 0, int(scene_window)
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
@@ -581,4 +607,25 @@ class EpochShuffle(Sampler[int]):
 
     def __iter__(self) -> Iterator[int]:
         rng = generator_for(self.seed, self.epoch, SHUFFLE_DRAW)
-        return iter(rng.permutation(len(self.dataset)).tolist())
+        if not self.scene_window:
+            return iter(rng.permutation(len(self.dataset)).tolist())
+        return iter(scene_window_order(item_scene_ids(self.dataset), self.scene_window, rng).tolist())
+
+
+def item_scene_ids(dataset: Dataset) -> np.ndarray:
+    """``(N,)`` the scene id of every item of ``dataset`` (its current epoch)."""
+    if hasattr(dataset, "item_scene_ids"):
+        return np.asarray(dataset.item_scene_ids())
+    if hasattr(dataset, "scene_id_of"):
+        return np.asarray([dataset.scene_id_of(i) for i in range(len(dataset))])
+    raise TypeError(f"{type(dataset).__name__} has no item_scene_ids() or scene_id_of(): cannot group its items")
+
+
+def scene_window_order(scene_of: np.ndarray, window: int, rng: np.random.Generator) -> np.ndarray:
+    """``(N,)`` int64 a permutation of the items ``scene_of (N,)`` (each item's scene key): the scenes in a random
+    order, cut into runs of ``window`` scenes; each run's items contiguous and in a random order among themselves."""
+    if len(scene_of) == 0:
+        return np.zeros(0, np.int64)
+    _, scene = np.unique(scene_of, return_inverse=True)
+    position = rng.permutation(int(scene.max()) + 1)[scene]  # each item's scene's place in the scene order
+    return np.lexsort((rng.random(len(scene)), position // window)).astype(np.int64)

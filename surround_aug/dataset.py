@@ -160,6 +160,13 @@ class SurroundAugDataset(Dataset):
         k = item - self.num_originals
         return int(plan.base_index[k]), int(plan.row[k]), float(plan.probability[k])
 
+    def item_scene_ids(self, epoch: int | None = None) -> np.ndarray:
+        """``(N,)`` the scene id of every item of ``epoch`` (None: the current one), vectorized (an augmented
+        item's scene is its base sample's)."""
+        plan = self.plan if epoch is None else self.plan_for(epoch)
+        base = np.concatenate([np.arange(self.num_originals, dtype=np.int64), np.asarray(plan.base_index, np.int64)])
+        return np.asarray(self.index.scene_ids)[base]
+
     def scene_id_of(self, item: int) -> str:
         """Scene id of ``item`` (for splitting by scene)."""
         return str(self.index.scene_ids[self.describe(item)[0]])

@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 
 from surround_aug.errors import SceneValidationError
+from surround_aug.geometry.components import min_label_components
 from surround_aug.geometry.polylines import ragged_arc_length
 
 
@@ -189,18 +190,8 @@ class MapData:
     def roadblocks(self) -> np.ndarray:
         """``(L,)`` int64 roadblock of each lane: lanes joined by same-direction left/right neighbour edges
         (transitively) form one, labelled by its smallest lane index. nuPlan's roadblocks are the same groups."""
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-
-        n = self.num_lanes
         edges = np.concatenate([self.left_neighbors, self.right_neighbors]).reshape(-1, 2)
-        if n == 0:
-            return np.zeros(0, np.int64)
-        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-        _, component = connected_components(graph, directed=False)
-        # components are numbered in order of their first lane, so that lane is the smallest of each
-        _, first = np.unique(component, return_index=True)
-        return first[component].astype(np.int64)
+        return min_label_components(self.num_lanes, edges)
 
     @cached_property
     def centerline_arc(self) -> np.ndarray:

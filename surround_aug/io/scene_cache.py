@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import math
 import re
 import struct
 import typing
@@ -207,7 +208,7 @@ def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     if dtype.hasobject:
         raise ValueError("object arrays cannot be read without pickle")
     shape = tuple(int(x) for x in m.group(3).replace(" ", "").split(",") if x)
-    count = int(np.prod(shape, dtype=np.int64))
+    count = math.prod(shape)
     offset = start + length
     if len(member) - offset < count * dtype.itemsize:
         raise EOFError(f"array data truncated: {len(member) - offset} of {count * dtype.itemsize} bytes")

@@ -74,3 +74,41 @@ def test_a_corrupt_listing_is_reported_and_rebuilt(cache, tmp_path) -> None:
             source="cache", paths=[str(cache)], index_cache_dir=str(tmp_path), **SMALL
         ).lazy_splits()
     assert sum(len(ds.paths) for ds in splits.values()) == 12
+
+
+def _reads_in_order(data: DrivingDataModule, monkeypatch) -> tuple[int, int, int]:
+    """Scene files read while the training items are taken in the loader sampler's order (one process), the
+    number of training items and of training scenes."""
+    train = data.datasets["train"]
+    reads = []
+    real = datasets.read_scene
+    monkeypatch.setattr(datasets, "read_scene", lambda path: reads.append(path) or real(path))
+    train.base._cache.clear()
+    for item in data.train_dataloader().sampler:
+        train.base[train.describe(item)[0]]  # the base sample an item reads (features are not needed here)
+    return len(reads), len(train), len(set(train.item_scene_ids().tolist()))
+
+
+def test_a_scene_window_order_reads_each_scene_once_per_epoch(cache, tmp_path, monkeypatch) -> None:
+    """With ``shuffle_scene_window`` <= ``scene_cache_size`` each training scene is read once for all of its
+    items (windows and augmented copies); the plain shuffle of the same items reads more."""
+    common = dict(source="cache", paths=[str(cache)], index_cache_dir=str(tmp_path), scene_cache_size=2, **SMALL)
+    windowed = DrivingDataModule(shuffle_scene_window=2, **common)
+    windowed.setup("fit")
+    reads, items, scenes = _reads_in_order(windowed, monkeypatch)
+    assert reads == scenes < items
+    plain = DrivingDataModule(**common)
+    plain.setup("fit")
+    plain_reads, plain_items, _ = _reads_in_order(plain, monkeypatch)
+    assert plain_items == items and plain_reads > reads
+
+
+def test_a_scene_window_wider_than_the_cache_warns_and_a_negative_one_is_refused(cache, tmp_path) -> None:
+    with pytest.raises(ValueError, match="shuffle_scene_window must be >= 0"):
+        DrivingDataModule(source="cache", paths=[str(cache)], shuffle_scene_window=-1, **SMALL)
+    data = DrivingDataModule(
+        source="cache", paths=[str(cache)], index_cache_dir=str(tmp_path), scene_cache_size=2,
+        shuffle_scene_window=3, **SMALL,
+    )  # fmt: skip
+    with pytest.warns(UserWarning, match="shuffle_scene_window 3 > scene_cache_size 2"):
+        data.setup("fit")
