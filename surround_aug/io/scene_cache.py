@@ -149,7 +149,7 @@ def read_scene(path: str | Path) -> Scene:
     path = Path(path)
     file = str(path)
     with open(path, "rb") as fh:  # FileNotFoundError as it is
-        data = bytearray(fh.read())  # writable: the arrays are views of it (one buffer per scene)
+        data = bytearray(fh.read())  # writable: aligned arrays are views of it
     if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
         raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
     try:
@@ -190,9 +190,9 @@ _NPY_HEADER = re.compile(
 def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval``: a plain
     dtype and shape parsed by :data:`_NPY_HEADER`; the data is a view of ``member`` where that is writable (a
-    ``bytearray`` or a view of one: no copy), else of a writable copy. Any other header (structured dtypes) goes
-    through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are refused as ``allow_pickle=False``
-    refuses them."""
+    ``bytearray`` or a view of one) and aligned for its dtype, else an aligned, writable copy. Any other header
+    (structured dtypes) goes through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are refused as
+    ``allow_pickle=False`` refuses them."""
     member = memoryview(member)
     if member[:6] != _NPY_MAGIC:
         raise ValueError("not a .npy member (bad magic)")
@@ -212,8 +212,9 @@ def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     offset = start + length
     if len(member) - offset < count * dtype.itemsize:
         raise EOFError(f"array data truncated: {len(member) - offset} of {count * dtype.itemsize} bytes")
-    body = member[offset : offset + count * dtype.itemsize]
-    flat = np.frombuffer(bytearray(body) if member.readonly else body, dtype=dtype, count=count)
+    flat = np.frombuffer(member[offset : offset + count * dtype.itemsize], dtype=dtype, count=count)
+    if member.readonly or not flat.flags.aligned:  # a member at an odd offset of the file: an aligned copy
+        flat = flat.copy()
     return flat.reshape(shape, order="F" if m.group(2) == "True" else "C")
 
 
@@ -228,8 +229,8 @@ class _LoadedArrays:
 
     A stored (uncompressed) member, as ``np.savez`` writes them, is sliced out of ``data`` (the archive's bytes)
     at the offset its local header gives and checked against the central directory's CRC-32, without the
-    per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes, the same checks, no copy); any other
-    member is read through ``zipfile``."""
+    per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes, the same checks); any other member is
+    read through ``zipfile``."""
 
     def __init__(self, archive: zipfile.ZipFile, data: bytearray, file: str) -> None:
         self._archive, self._data, self._file = archive, memoryview(data), file

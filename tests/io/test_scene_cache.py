@@ -147,8 +147,8 @@ def test_corrupt_member_is_named(tmp_path):
 
 def test_a_compressed_archive_reads_through_zipfile_and_arrays_are_writable_views(tmp_path):
     """The stored members of ``np.savez`` are sliced from the file's bytes; a deflated archive (``np.savez_compressed``
-    or a re-zip) goes through ``zipfile`` and reads the same scene. The arrays are writable and writing one leaves
-    the others as they were."""
+    or a re-zip) goes through ``zipfile`` and reads the same scene. The arrays are aligned and writable, and writing
+    one leaves the others as they were."""
     scene = rich_scene()
     path = write_scene(scene, tmp_path / f"s{SUFFIX}")
     deflated = tmp_path / f"deflated{SUFFIX}"
@@ -159,6 +159,9 @@ def test_a_compressed_archive_reads_through_zipfile_and_arrays_are_writable_view
     for got in (stored, compressed):
         np.testing.assert_array_equal(got.tracks.position, scene.tracks.position)
         np.testing.assert_array_equal(got.map.centerlines.points, scene.map.centerlines.points)
+    for got in (stored, compressed):
+        for arr in (got.tracks.position, got.tracks.heading, got.map.centerlines.points, got.tracks.valid):
+            assert arr.flags.aligned and arr.flags.writeable
     heading = stored.tracks.heading.copy()
     stored.tracks.position[...] = 1e6
     np.testing.assert_array_equal(stored.tracks.heading, heading)
