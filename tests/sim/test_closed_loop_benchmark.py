@@ -15,15 +15,17 @@ BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "closed_loop.py"
 
 
 @pytest.fixture(scope="module")
-def bench():
-    """The benchmark as the module ``closed_loop`` from benchmarks/ on ``sys.path``: spawned shards get the
-    parent's path and import ``run_shard`` from it."""
-    sys.path.insert(0, str(BENCH.parent))
+def bench(tmp_path_factory):
+    """The benchmark under a module name of its own (a link in a folder put on ``sys.path``): spawned shards get
+    the parent's path and import ``run_shard`` by that name (``closed_loop`` itself may name a test package)."""
+    folder = tmp_path_factory.mktemp("bench")
+    (folder / "bench_closed_loop_sharded.py").symlink_to(BENCH)
+    sys.path.insert(0, str(folder))
     try:
-        yield importlib.import_module("closed_loop")
+        yield importlib.import_module("bench_closed_loop_sharded")
     finally:
-        sys.path.remove(str(BENCH.parent))
-        sys.modules.pop("closed_loop", None)
+        sys.path.remove(str(folder))
+        sys.modules.pop("bench_closed_loop_sharded", None)
 
 
 @pytest.mark.parametrize(
