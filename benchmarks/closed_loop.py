@@ -185,7 +185,7 @@ def sharded_rollout(
                 k,
             ),
             daemon=True,
-        )  # fmt: skip
+        )
         for k, (lo, hi) in enumerate(shard_bounds(len(scenarios), args.processes))
     ]
     for proc in procs:
