@@ -146,14 +146,14 @@ def run_shard(
         results.put((index, "error", f"{type(err).__name__}: {err}"))
 
 
-def _next_message(results, procs, reported: set[int]) -> tuple:
-    """The next shard message; a shard that died without reporting raises (with its exit code) instead of
-    leaving the parent waiting."""
+def _next_message(results, procs, finished: set[int]) -> tuple:
+    """The next shard message; a shard not in ``finished`` (its episodes received) that died, before or after
+    it was ready, raises (with its exit code) instead of leaving the parent waiting."""
     while True:
         try:
             return results.get(timeout=1.0)
         except queue.Empty:
-            dead = [k for k, proc in enumerate(procs) if proc.exitcode not in (None, 0) and k not in reported]
+            dead = [k for k, proc in enumerate(procs) if proc.exitcode not in (None, 0) and k not in finished]
             if dead:
                 codes = ", ".join(f"shard {k} exit code {procs[k].exitcode}" for k in dead)
                 raise RuntimeError(f"--processes: a shard process died without a result ({codes})") from None
@@ -196,7 +196,7 @@ def sharded_rollout(
     startup = 0.0
     try:
         while len(done) + len(errors) < len(procs):
-            index, kind, *payload = _next_message(results, procs, ready | set(done))
+            index, kind, *payload = _next_message(results, procs, set(done))  # ready is not done: it may die
             if kind == "ready":
                 ready.add(index)
                 if len(ready) == len(procs):

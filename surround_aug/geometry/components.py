@@ -10,9 +10,10 @@ def min_label_components(num_nodes: int, edges: np.ndarray) -> np.ndarray:
     labelled by the smallest node index in it (an isolated node is its own label).
 
     Min-label propagation with pointer jumping: each round gives both ends of every edge the smaller of their
-    labels, then each node its label's label; labels only fall and stop at each component's minimum, in about
-    log(diameter) rounds (the same partition as ``scipy.sparse.csgraph.connected_components``, without building
-    a sparse matrix or validating it, which dominate for a map's few hundred lanes).
+    labels, then each node its label's label; labels only fall and stop at each component's minimum, in at most
+    about the component's diameter of rounds, fewer with the jumps (the same partition as
+    ``scipy.sparse.csgraph.connected_components``, without building a sparse matrix or validating it, which
+    dominate for a map's few hundred lanes).
     """
     label = np.arange(num_nodes, dtype=np.int64)
     edges = np.asarray(edges, np.int64).reshape(-1, 2)

@@ -150,34 +150,39 @@ def read_scene(path: str | Path) -> Scene:
     file = str(path)
     with open(path, "rb") as fh:  # FileNotFoundError as it is
         data = bytearray(fh.read())  # writable: aligned arrays are views of it
-    if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
-        raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
+        if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
+            raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
+        try:
+            archive = zipfile.ZipFile(fh)  # the directory from the file, not a second copy of its bytes
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+            msg = f"not a readable numpy archive ({type(exc).__name__}: {exc})"
+            raise DataFormatError(file, "npz", msg) from exc
+        with archive:
+            return _scene_from_archive(_LoadedArrays(archive, data, file), file)
+
+
+def _scene_from_archive(arrays: _LoadedArrays, file: str) -> Scene:
+    """The scene of an open cache archive's arrays (header checked, the scene validated)."""
+    if _HEADER not in arrays:
+        raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
+    header_bytes = arrays[_HEADER]
     try:
-        archive = zipfile.ZipFile(io.BytesIO(data))
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
-        raise DataFormatError(file, "npz", f"not a readable numpy archive ({type(exc).__name__}: {exc})") from exc
-    with archive:
-        arrays = _LoadedArrays(archive, data, file)
-        if _HEADER not in arrays:
-            raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
-        header_bytes = arrays[_HEADER]
-        try:
-            header = json.loads(bytes(header_bytes).decode("utf-8"))
-        except ValueError as exc:
-            raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
-        if header.get("version") != FORMAT_VERSION:
-            msg = f"cache format version {header.get('version')}, expected {FORMAT_VERSION}"
-            raise DataFormatError(file, _HEADER, msg)
-        scalars = dict(header.get("scalars", {}))
-        try:
-            return scene_from_arrays(arrays, scalars, file)
-        except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
-            if exc.file == file:
-                raise
-            origin = f" (the scene was cached from '{exc.file}')" if exc.file else ""
-            raise SceneValidationError(exc.scene_id, exc.field, exc.message + origin, file) from exc
-        except TypeError as exc:
-            raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
+        header = json.loads(bytes(header_bytes).decode("utf-8"))
+    except ValueError as exc:
+        raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
+    if header.get("version") != FORMAT_VERSION:
+        msg = f"cache format version {header.get('version')}, expected {FORMAT_VERSION}"
+        raise DataFormatError(file, _HEADER, msg)
+    scalars = dict(header.get("scalars", {}))
+    try:
+        return scene_from_arrays(arrays, scalars, file)
+    except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
+        if exc.file == file:
+            raise
+        origin = f" (the scene was cached from '{exc.file}')" if exc.file else ""
+        raise SceneValidationError(exc.scene_id, exc.field, exc.message + origin, file) from exc
+    except TypeError as exc:
+        raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
 
 
 _NPY_MAGIC = b"\x93NUMPY"

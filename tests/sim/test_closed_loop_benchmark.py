@@ -76,3 +76,17 @@ def test_a_failing_shard_is_reported_with_its_index(bench, tmp_path):
     )
     with pytest.raises(RuntimeError, match=r"shard [01]: .*missing\.ckpt"):
         bench.sharded_rollout("learned", args, scenarios, 0.5)
+
+
+def test_a_shard_that_dies_after_it_was_ready_is_reported(bench):
+    """Waiting for results, a shard whose process exited with an error before its episodes arrived raises,
+    naming it and its exit code, whether or not it had said it was ready; a finished one does not count."""
+    import queue as queue_module
+    from types import SimpleNamespace
+
+    empty = queue_module.Queue()
+    procs = [SimpleNamespace(exitcode=0), SimpleNamespace(exitcode=-9)]
+    with pytest.raises(RuntimeError, match=r"shard 1 exit code -9"):
+        bench._next_message(empty, procs, finished={0})
+    empty.put((1, "done", None))
+    assert bench._next_message(empty, procs, finished={0}) == (1, "done", None)
