@@ -30,7 +30,7 @@ from pathlib import Path
 import torch
 
 from planners.datamodule import DrivingDataModule
-from planners.pluto.module import PlutoModule, decay_groups
+from planners.pluto.module import PlutoModule, adamw
 
 
 def _data(args: argparse.Namespace, augment: bool, contrastive: bool = False) -> DrivingDataModule:
@@ -63,7 +63,7 @@ class _Stepper:
     def __init__(self, preset: str, device: str, bf16: bool, with_cost_map: bool = True) -> None:
         torch.manual_seed(0)
         self.module = PlutoModule(preset=preset, collision_weight=1.0 if with_cost_map else 0.0).to(device).train()
-        self.optimizer = torch.optim.AdamW(decay_groups(self.module.net, 1e-4), lr=1e-3)
+        self.optimizer = adamw(self.module.net, 1e-3, 1e-4)  # as PlutoModule.configure_optimizers
         self.device = device
         self.autocast = (lambda: torch.autocast(device, dtype=torch.bfloat16)) if bf16 else contextlib.nullcontext
 

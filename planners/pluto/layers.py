@@ -83,9 +83,11 @@ class PointsEncoder(nn.Module):
 
     MLP C->dim->2dim (BatchNorm), concat with the max-pooled feature, MLP 4dim->2dim->dim, max-pool over points.
     Only valid points enter the layers (BatchNorm statistics included); polylines with no valid point give zeros.
-    The valid points are gathered once into a ``(V, C)`` table and pooled per polyline with ``scatter_reduce``, and
-    the first Linear of the second MLP is split: its half on the pooled feature runs once per polyline instead of
-    once per point (the same function, ~1.6x faster forward + backward on the map polygons than dense masking).
+    The valid points are gathered once into a line-major ``(V, C)`` table and max-pooled per polyline with
+    ``torch.segment_reduce`` (its backward routes each gradient to the arg-max row, where ``scatter_reduce(...,
+    "amax")``'s builds equality masks over the whole table), and the first Linear of the second MLP is split: its half
+    on the pooled feature runs once per polyline instead of once per point (the same function, ~1.6x faster
+    forward + backward on the map polygons than dense masking).
     """
 
     def __init__(self, in_dim: int, dim: int) -> None:
@@ -107,8 +109,9 @@ class PointsEncoder(nn.Module):
         if line.numel() == 0:
             return points.new_zeros(*lead, self.dim)
         valid_points = points.reshape(num_lines, num_points, points.shape[-1])[line, point]  # (V, C)
+        lengths = flat_mask.sum(-1)  # (L,) valid points per line; the table is line-major
         feat = self.first(valid_points)  # (V, 2dim)
-        pooled = _max_per_line(feat, line, num_lines)  # (L, 2dim)
+        pooled = _max_per_line(feat, lengths)  # (L, 2dim)
         # Linear([feat ; pooled]) = W_feat feat + W_pool pooled: the pooled half once per line, not once per point.
         project = self.second[0]
         weight_feat, weight_pool = project.weight.split(2 * self.dim, dim=1)
@@ -116,14 +119,14 @@ class PointsEncoder(nn.Module):
         hidden = hidden + nn.functional.linear(pooled, weight_pool)[line]
         for layer in self.second[1:]:
             hidden = layer(hidden)
-        return _max_per_line(hidden, line, num_lines).reshape(*lead, self.dim)
+        return _max_per_line(hidden, lengths).reshape(*lead, self.dim)
 
 
-def _max_per_line(feat: torch.Tensor, line: torch.Tensor, num_lines: int) -> torch.Tensor:
-    """``(L, C)``: the max of the rows of ``feat (V, C)`` that belong to each line (``line (V,)`` int64);
-    lines with no row give 0."""
-    out = feat.new_zeros(num_lines, feat.shape[-1])
-    return out.scatter_reduce(0, line[:, None].expand_as(feat), feat, "amax", include_self=False)
+def _max_per_line(feat: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
+    """``(L, C)``: the max over each line's consecutive rows of ``feat (V, C)`` (line-major; ``lengths (L,)``
+    int64 rows per line, summing to V); lines with no row give 0."""
+    pooled = torch.segment_reduce(feat, "max", lengths=lengths, unsafe=True)
+    return torch.where((lengths > 0).unsqueeze(-1), pooled, pooled.new_zeros(()))
 
 
 class DropPath(nn.Module):

@@ -16,7 +16,7 @@ from planners.pluto.losses import (
     planning_losses,
     prediction_loss,
 )
-from planners.pluto.module import decay_groups, warmup_cosine_factor
+from planners.pluto.module import adamw, decay_groups, warmup_cosine_factor
 
 
 def test_contrastive_loss_hand_computed() -> None:
@@ -130,6 +130,27 @@ def test_decay_groups_split() -> None:
     expected = {id(net[0].weight), id(net[3].in_proj_weight), id(net[3].out_proj.weight)}
     assert decay_ids == expected and decay["weight_decay"] == 1e-4 and no_decay["weight_decay"] == 0.0
     assert len(decay["params"]) + len(no_decay["params"]) == len(list(net.parameters()))
+
+
+def test_adamw_fused_on_cpu_matches_the_per_tensor_update() -> None:
+    """The fused AdamW takes the same steps as torch's per-tensor loop (decay groups included); with an fp16 gradient
+    scaler it is not fused."""
+    torch.manual_seed(0)
+    nets = [nn.Sequential(nn.Linear(5, 7), nn.LayerNorm(7), nn.Linear(7, 3)) for _ in range(2)]
+    nets[1].load_state_dict(nets[0].state_dict())
+    start = nets[0][0].weight.detach().clone()
+    fused = adamw(nets[0], 1e-2, 0.1)
+    plain = torch.optim.AdamW(decay_groups(nets[1], 0.1), lr=1e-2)
+    assert fused.defaults["fused"] and not adamw(nets[0], 1e-2, 0.1, fp16_scaler=True).defaults["fused"]
+    for step in range(5):
+        x = torch.randn(8, 5, generator=torch.Generator().manual_seed(step))
+        for net, optimizer in zip(nets, (fused, plain), strict=True):
+            optimizer.zero_grad()
+            net(x).square().sum().backward()
+            optimizer.step()
+    for a, b in zip(nets[0].parameters(), nets[1].parameters(), strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
+    assert (nets[0][0].weight - start).abs().min() > 1e-3  # every weight moved: the comparison is not vacuous
 
 
 def test_open_loop_metrics_hand_case() -> None:
