@@ -4,7 +4,10 @@ Grid: ``size x size`` pixels of ``resolution`` m centred on the ego frame's orig
 along the ego frame: pixel ``[i, j]`` has its centre at ``x_j = (j - (size - 1) / 2) * resolution``,
 ``y_i = (i - (size - 1) / 2) * resolution`` (row = y, column = x, the layout ``torch.nn.functional.grid_sample``
 reads with ``align_corners=True``). Drivable = the lane polygons ∪ the map's extra drivable areas; a pixel is
-drivable when its centre is (``shapely.contains_xy``).
+drivable when its centre lies inside one of their outlines by the even-odd rule (a self-intersecting outline on a
+tight curve counts as ``shapely.make_valid`` repairs it), by a vectorized scanline fill (:func:`ring_interiors`;
+tests: equal to ``shapely.contains_xy`` on the union of the repaired polygons at every pixel centre off their
+boundaries, for random rings with distinct vertices and on real samples).
 
 SDF (m) = EDT(inside) - EDT(outside) with scipy's Euclidean distance transform, each shifted by half a pixel
 towards the boundary (so the zero level lies on the boundary between a drivable and a non-drivable pixel and the
@@ -69,26 +72,65 @@ def _near(points: np.ndarray, offsets: np.ndarray, half: float) -> np.ndarray:
     return np.flatnonzero((lo <= half).all(-1) & (hi >= -half).all(-1))
 
 
-def drivable_geometry(map_data: MapData, half: float):
-    """Prepared union (shapely) of the lane polygons and drivable areas that meet ``[-half, half]^2``, or None."""
-    parts = []
+def drivable_outlines(map_data: MapData, half: float) -> tuple[np.ndarray, np.ndarray]:
+    """The outlines of the lane polygons and drivable areas that meet ``[-half, half]^2`` (m, the map's frame) as
+    ragged rings: ``(P, 2)`` points and ``(K + 1,)`` offsets (K = 0: none)."""
+    points, offsets = [np.zeros((0, 2))], [np.zeros(1, np.int64)]
     if map_data.num_lanes:
         left, right = map_data.left_boundaries, map_data.right_boundaries
         lanes = np.union1d(_near(left.points, left.offsets, half), _near(right.points, right.offsets, half))
         if len(lanes):
-            parts.append(ring_polygons(*lane_outlines(map_data, lanes)))
+            lane_points, lane_offsets = lane_outlines(map_data, lanes)
+            points.append(lane_points)
+            offsets.append(lane_offsets[1:])
     areas = map_data.drivable_areas
     if len(areas):
         keep = _near(areas.points, areas.offsets, half)
         keep = keep[np.diff(areas.offsets)[keep] >= 3]
         if len(keep):
-            index, offsets = ragged_rows(areas.offsets, keep)
-            parts.append(ring_polygons(areas.points[index], offsets))
-    if not parts:
-        return None
-    union = shapely.union_all(np.concatenate(parts))
-    shapely.prepare(union)
-    return union
+            index, area_offsets = ragged_rows(areas.offsets, keep)
+            points.append(areas.points[index])
+            offsets.append(area_offsets[1:] + sum(len(p) for p in points[:-1]))
+    return np.concatenate(points), np.concatenate(offsets)
+
+
+def ring_interiors(points: np.ndarray, offsets: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """``(S, S)`` bool: pixel centre ``(axis[j], axis[i])`` lies inside the even-odd interior of one of the ragged
+    rings ``points (P, 2)`` / ``offsets (K + 1,)`` (each closed from its last point to its first; m). ``axis``
+    ``(S,)``: evenly spaced pixel-centre coordinates, the same along x and y.
+
+    A scanline fill, vectorized over every (edge, pixel row) crossing: an edge crosses the rows whose centre ``y``
+    lies in ``[min(y1, y2), max(y1, y2))`` (half-open, so a vertex on a row counts once); per (ring, row) the sorted
+    crossings pair up into spans ``[x_2k, x_2k+1)`` of inside pixels (a closed ring crosses every row an even
+    number of times), and the spans of all rings are summed as +1 / -1 marks whose running sum along the row is
+    positive inside their union."""
+    size = len(axis)
+    if len(offsets) < 2 or size == 0:
+        return np.zeros((size, size), bool)
+    origin, spacing = float(axis[0]), float(axis[1] - axis[0]) if size > 1 else 1.0
+    counts = np.diff(offsets)
+    following = np.arange(1, len(points) + 1)
+    following[offsets[1:] - 1] = offsets[:-1]  # each ring's last point joins its first
+    ring = np.repeat(np.arange(len(counts)), counts)
+    start, end = points, points[following]
+    low, high = np.minimum(start[:, 1], end[:, 1]), np.maximum(start[:, 1], end[:, 1])
+    first_row = np.clip(np.ceil((low - origin) / spacing), 0, size).astype(np.int64)
+    row_count = np.clip(np.ceil((high - origin) / spacing), 0, size).astype(np.int64) - first_row
+    edge = np.flatnonzero(row_count > 0)  # horizontal edges and edges off the grid cross no row
+    if len(edge) == 0:
+        return np.zeros((size, size), bool)
+    row_count = row_count[edge]
+    run_start = np.cumsum(row_count) - row_count
+    crossing_edge = np.repeat(edge, row_count)
+    row = np.repeat(first_row[edge] - run_start, row_count) + np.arange(int(row_count.sum()))
+    a, b = start[crossing_edge], end[crossing_edge]
+    x = a[:, 0] + (origin + row * spacing - a[:, 1]) / (b[:, 1] - a[:, 1]) * (b[:, 0] - a[:, 0])
+    order = np.lexsort((x, row, ring[crossing_edge]))
+    column = np.clip(np.ceil((x[order] - origin) / spacing), 0, size).astype(np.int64)  # first centre >= x
+    mark = row[order] * (size + 1) + column
+    cells = size * (size + 1)
+    cover = np.bincount(mark[0::2], minlength=cells) - np.bincount(mark[1::2], minlength=cells)
+    return cover.reshape(size, size + 1)[:, :size].cumsum(-1) > 0
 
 
 def drivable_sdf(map_data: MapData, size: int, resolution: float) -> np.ndarray:
@@ -97,12 +139,8 @@ def drivable_sdf(map_data: MapData, size: int, resolution: float) -> np.ndarray:
     if size < 2 or resolution <= 0:
         raise ValueError(f"cost map needs size >= 2 and resolution > 0, got {size}, {resolution}")
     axis = pixel_centres(size, resolution)
-    geometry = drivable_geometry(map_data, float(axis[-1]) + resolution)
+    inside = ring_interiors(*drivable_outlines(map_data, float(axis[-1]) + resolution), axis)  # [i, j]: (x_j, y_i)
     far = np.float32(size * resolution)  # beyond any distance measurable on the grid
-    if geometry is None:
-        return np.full((size, size), -far, _F32)
-    xs, ys = np.meshgrid(axis, axis)  # (size, size): [i, j] -> (x_j, y_i)
-    inside = shapely.contains_xy(geometry, xs, ys)
     if inside.all():
         return np.full((size, size), far, _F32)
     if not inside.any():

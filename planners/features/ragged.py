@@ -61,17 +61,20 @@ def project_on_lines(points: np.ndarray, lines: np.ndarray, valid: np.ndarray) -
     """
     a, ab = lines[:, :-1], np.diff(lines, axis=1)  # (R, Q-1, 2)
     seg_ok = valid[:, :-1] & valid[:, 1:]
-    seg_len = np.linalg.norm(ab, axis=-1)
+    abx, aby = ab[..., 0][:, None], ab[..., 1][:, None]  # (R, 1, Q-1); x and y apart: no reduction over an axis of 2
+    seg_len2 = abx * abx + aby * aby
+    seg_len = np.sqrt(seg_len2[:, 0])
     s0 = np.concatenate([np.zeros((len(lines), 1)), np.cumsum(np.where(seg_ok, seg_len, 0.0), axis=1)], 1)[:, :-1]
-    ap = points[None, :, None, :] - a[:, None]  # (R, K, Q-1, 2)
-    u = np.clip((ap * ab[:, None]).sum(-1) / np.maximum(seg_len**2, 1e-12)[:, None], 0.0, 1.0)
-    diff = ap - u[..., None] * ab[:, None]
-    d2 = np.where(seg_ok[:, None], (diff**2).sum(-1), np.inf)
+    apx = points[None, :, None, 0] - a[:, None, :, 0]  # (R, K, Q-1)
+    apy = points[None, :, None, 1] - a[:, None, :, 1]
+    u = np.clip((apx * abx + apy * aby) / np.maximum(seg_len2, 1e-12), 0.0, 1.0)
+    dx, dy = apx - u * abx, apy - u * aby
+    d2 = np.where(seg_ok[:, None], dx * dx + dy * dy, np.inf)
     k = d2.argmin(-1)  # (R, K)
     r_idx = np.arange(len(lines))[:, None]
     k_idx = np.arange(len(points))[None, :]
     arc = s0[r_idx, k] + u[r_idx, k_idx, k] * seg_len[r_idx, k]
-    cross = ab[r_idx, k, 0] * ap[r_idx, k_idx, k, 1] - ab[r_idx, k, 1] * ap[r_idx, k_idx, k, 0]
+    cross = ab[r_idx, k, 0] * apy[r_idx, k_idx, k] - ab[r_idx, k, 1] * apx[r_idx, k_idx, k]
     lateral = np.sign(cross) * np.sqrt(d2[r_idx, k_idx, k])
     none = ~seg_ok.any(-1)
     arc[none], lateral[none] = np.nan, np.nan

@@ -100,3 +100,23 @@ def test_real_samples_contrastive_items(samples):
             check_invariants(it.negative, featurizer.config)
     batch = collate_contrastive(items)
     assert batch.concatenated().batch_size == 3 * len(items)
+
+
+def test_cost_map_fill_matches_shapely_on_real_maps(samples):
+    """The scanline fill of the drivable outlines (lane polygons, drivable areas) equals shapely's ``contains_xy``
+    on the union of the same outlines repaired by ``make_valid``, at every pixel centre of a 100 m cost map."""
+    import shapely
+
+    from planners.features.cost_map import drivable_outlines, pixel_centres, ring_interiors, ring_polygons
+
+    axis = pixel_centres(100, 1.0)
+    xs, ys = np.meshgrid(axis, axis)
+    filled = 0
+    for sample in samples:
+        points, offsets = drivable_outlines(ego_centred(sample).map, float(axis[-1]) + 1.0)
+        expected = np.zeros(xs.shape, bool)
+        if len(offsets) > 1:
+            expected = shapely.contains_xy(shapely.union_all(ring_polygons(points, offsets)), xs, ys)
+        np.testing.assert_array_equal(ring_interiors(points, offsets, axis), expected)
+        filled += int(expected.sum())
+    assert filled > 0.1 * len(samples) * xs.size  # the maps do hold drivable area
