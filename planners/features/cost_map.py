@@ -152,16 +152,20 @@ def drivable_sdf(map_data: MapData, size: int, resolution: float) -> np.ndarray:
 def resample_sdf(sdf: np.ndarray, resolution: float, pose: np.ndarray) -> np.ndarray:
     """The cost map ``sdf (C, C)`` of one frame seen from a frame whose pose in it is ``pose (3,)`` (x m, y m,
     yaw rad): pixel centre ``q`` of the new grid samples the old one at ``R(yaw) q + (x, y)``, bilinearly, edge
-    pixels repeated beyond the old grid. PLUTO shifts and rotates the anchor's cost map the same way for a CIL
-    positive instead of rasterising the map again (its fill value -200 only ever lands in the border it crops)."""
-    from scipy.ndimage import map_coordinates
-
+    pixels repeated beyond the old grid (``scipy.ndimage.map_coordinates(order=1, mode="nearest")``, here in numpy
+    on the 4 neighbours: tests). PLUTO shifts and rotates the anchor's cost map the same way for a CIL positive
+    instead of rasterising the map again (its fill value -200 only ever lands in the border it crops)."""
     size = sdf.shape[-1]
     axis = pixel_centres(size, resolution)
-    xs, ys = np.meshgrid(axis, axis)
     c, s = np.cos(pose[2]), np.sin(pose[2])
-    x = c * xs - s * ys + pose[0]
-    y = s * xs + c * ys + pose[1]
     centre = (size - 1) / 2.0
-    rows, cols = y / resolution + centre, x / resolution + centre
-    return map_coordinates(sdf, [rows, cols], order=1, mode="nearest").astype(_F32)
+    # pixel coordinates (row, column) in the old grid of every new pixel centre, clamped to the grid (edge repeat)
+    rows = np.clip((s * axis[None, :] + c * axis[:, None] + pose[1]) / resolution + centre, 0.0, size - 1.0)
+    cols = np.clip((c * axis[None, :] - s * axis[:, None] + pose[0]) / resolution + centre, 0.0, size - 1.0)
+    r0 = np.minimum(rows.astype(np.int64), size - 2)
+    c0 = np.minimum(cols.astype(np.int64), size - 2)
+    wr, wc = rows - r0, cols - c0
+    field = sdf.astype(np.float64, copy=False)
+    top = field[r0, c0] * (1.0 - wc) + field[r0, c0 + 1] * wc
+    bottom = field[r0 + 1, c0] * (1.0 - wc) + field[r0 + 1, c0 + 1] * wc
+    return (top * (1.0 - wr) + bottom * wr).astype(_F32)

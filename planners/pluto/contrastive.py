@@ -24,7 +24,6 @@ the ego box centre is the frame origin (no rear-axle offset).
 from __future__ import annotations
 
 import dataclasses
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -175,21 +174,20 @@ def interaction_labels(tracks: AgentTracks, current: int, horizon: int, distance
     labels = np.zeros(tracks.num_agents, np.int64)
     if h == 0 or tracks.num_agents < 2 or not valid[0].any():
         return labels
-    # coarse pre-filter: bounding boxes of the futures closer than `distance`
-    inf_pos = np.where(valid[..., None], pos, np.nan)
-    with np.errstate(invalid="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows: agents with no valid future
-        lo, hi = np.nanmin(inf_pos, axis=1), np.nanmax(inf_pos, axis=1)
+    # coarse pre-filter: bounding boxes of the futures closer than `distance` (the ego's are finite; an agent with no
+    # valid future has lo = +inf, hi = -inf, so its gap is +inf)
+    lo = np.where(valid[..., None], pos, np.inf).min(axis=1)
+    hi = np.where(valid[..., None], pos, -np.inf).max(axis=1)
     gap = np.maximum(lo[1:] - hi[0], lo[0] - hi[1:]).max(-1)
-    rows = np.flatnonzero(gap < distance) + 1  # NaN (no valid future) compares False
+    rows = np.flatnonzero(gap < distance) + 1
     if len(rows) == 0:
         return labels
-    diff = pos[0][None, :, None] - pos[rows, None, :]
-    d = np.sqrt((diff**2).sum(-1))  # (K, ego step, agent step)
-    d = np.where(valid[0][None, :, None] & valid[rows, None, :], d, np.inf)
-    flat = d.reshape(len(d), -1).argmin(-1)
+    dx = pos[0, None, :, None, 0] - pos[rows, None, :, 0]  # (K, ego step, agent step); x and y apart
+    dy = pos[0, None, :, None, 1] - pos[rows, None, :, 1]
+    d2 = np.where(valid[0][None, :, None] & valid[rows, None, :], dx * dx + dy * dy, np.inf)
+    flat = d2.reshape(len(d2), -1).argmin(-1)
     ei, ai = np.unravel_index(flat, (h, h))
-    close = d[np.arange(len(rows)), ei, ai] < distance
+    close = d2[np.arange(len(rows)), ei, ai] < distance * distance
     te, ta = current + 1 + ei, current + 1 + ai
     ego_box = box_corners(tracks.position[0, te], tracks.heading[0, te], *tracks.size[0, te].T)
     agent_box = box_corners(tracks.position[rows, ta], tracks.heading[rows, ta], *tracks.size[rows, ta].T)

@@ -233,6 +233,27 @@ def test_the_positive_cost_map_is_the_anchor_map_resampled_into_the_perturbed_fr
     assert not np.array_equal(item.positive.cost_map, item.anchor.cost_map)
 
 
+@pytest.mark.parametrize("pose", [(0.0, 0.0, 0.0), (2.5, -1.3, 0.4), (-30.0, 45.0, -2.9), (0.25, 0.5, np.pi / 2)])
+def test_resample_sdf_equals_scipy_map_coordinates(pose):
+    """The numpy bilinear resampling against scipy's ``map_coordinates(order=1, mode="nearest")`` on the same sample
+    points, including poses that push most of the grid past the old one's edge; the identity pose returns the map."""
+    from scipy.ndimage import map_coordinates
+
+    from planners.features.cost_map import pixel_centres, resample_sdf
+
+    sdf = np.random.default_rng(3).normal(0.0, 5.0, (40, 40)).astype(np.float32)
+    axis = pixel_centres(40, 0.5)
+    xs, ys = np.meshgrid(axis, axis)
+    x, y, yaw = pose
+    c, s = np.cos(yaw), np.sin(yaw)
+    rows = (s * xs + c * ys + y) / 0.5 + 19.5
+    cols = (c * xs - s * ys + x) / 0.5 + 19.5
+    expected = map_coordinates(sdf.astype(np.float64), [rows, cols], order=1, mode="nearest")
+    np.testing.assert_allclose(resample_sdf(sdf, 0.5, np.asarray(pose)), expected, rtol=0, atol=1e-5)
+    if pose == (0.0, 0.0, 0.0):
+        np.testing.assert_array_equal(resample_sdf(sdf, 0.5, np.zeros(3)), sdf)
+
+
 #: Fields a re-framing must reproduce exactly when nothing is cropped: a second featurization of the positive sample
 #: gives the same agents (nearest first may reorder them), map, static objects, ego state and target.
 _FRAME_FIELDS = (
