@@ -9,7 +9,7 @@ are real: ``agent_mask (B, N)``, ``map_mask (B, M)``, ``static_mask (B, S)``, ``
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 import torch
@@ -149,12 +149,38 @@ class ContrastiveBatch:
     """Anchors, positives and negatives padded to the same sizes, so they concatenate along B.
 
     ``negative_valid (B,)`` bool: False where the negative is a copy of the anchor (no generator applied).
+    ``joint``: the ``3B`` batch ``[anchors | positives | negatives]`` whose views the three parts are, when the
+    batch was built that way (:func:`collate_contrastive`): :meth:`concatenated` returns it without a copy, and a
+    batch sent from a DataLoader worker pickles it alone (one shared tensor per field, not three views).
     """
 
     anchor: PlutoBatch
     positive: PlutoBatch
     negative: PlutoBatch
     negative_valid: torch.Tensor
+    joint: PlutoBatch | None = field(default=None, repr=False)
+
+    @staticmethod
+    def from_joint(joint: PlutoBatch, negative_valid: torch.Tensor) -> ContrastiveBatch:
+        """The batch whose parts are the thirds of ``joint`` (``3B``; its ``num_skipped`` counts the anchors')."""
+        b = joint.batch_size // 3
+        if joint.batch_size != 3 * b or len(negative_valid) != b:
+            raise ValueError(
+                f"a joint batch holds 3 x B items and B negative flags, got {joint.batch_size}, {len(negative_valid)}"
+            )
+        anchor = joint.slice(0, b)
+        return ContrastiveBatch(
+            anchor=PlutoBatch(**anchor.tensors(), scene_id=anchor.scene_id, num_skipped=joint.num_skipped),
+            positive=joint.slice(b, 2 * b),
+            negative=joint.slice(2 * b, 3 * b),
+            negative_valid=negative_valid,
+            joint=joint,
+        )
+
+    def __reduce__(self):
+        if self.joint is None:
+            return (ContrastiveBatch, (self.anchor, self.positive, self.negative, self.negative_valid))
+        return (ContrastiveBatch.from_joint, (self.joint, self.negative_valid))
 
     @property
     def batch_size(self) -> int:
@@ -165,14 +191,19 @@ class ContrastiveBatch:
         return self.anchor.num_skipped
 
     def to(self, device: torch.device | str, non_blocking: bool = False) -> ContrastiveBatch:
+        valid = self.negative_valid.to(device, non_blocking=non_blocking)
+        if self.joint is not None:
+            return ContrastiveBatch.from_joint(self.joint.to(device, non_blocking), valid)
         return ContrastiveBatch(
             anchor=self.anchor.to(device, non_blocking),
             positive=self.positive.to(device, non_blocking),
             negative=self.negative.to(device, non_blocking),
-            negative_valid=self.negative_valid.to(device, non_blocking=non_blocking),
+            negative_valid=valid,
         )
 
     def pin_memory(self) -> ContrastiveBatch:
+        if self.joint is not None:
+            return ContrastiveBatch.from_joint(self.joint.pin_memory(), self.negative_valid.pin_memory())
         return ContrastiveBatch(
             self.anchor.pin_memory(),
             self.positive.pin_memory(),
@@ -182,6 +213,8 @@ class ContrastiveBatch:
 
     def concatenated(self) -> PlutoBatch:
         """``[anchors | positives | negatives]`` as one ``3B`` batch (PLUTO's CIL order)."""
+        if self.joint is not None:
+            return self.joint
         return PlutoBatch.concat([self.anchor, self.positive, self.negative])
 
 
@@ -190,13 +223,6 @@ def collate_contrastive(items: Sequence[ContrastiveFeatures | None]) -> Contrast
     real = [it for it in items if it is not None]
     if not real:
         raise ValueError(f"collate_contrastive: all {len(items)} items are invalid (None); nothing to batch")
-    b = len(real)
     joint = collate([it.anchor for it in real] + [it.positive for it in real] + [it.negative for it in real])
-    skipped = len(items) - b
-    anchor = joint.slice(0, b)
-    return ContrastiveBatch(
-        anchor=PlutoBatch(**anchor.tensors(), scene_id=anchor.scene_id, num_skipped=skipped),
-        positive=joint.slice(b, 2 * b),
-        negative=joint.slice(2 * b, 3 * b),
-        negative_valid=torch.as_tensor([bool(it.negative_valid) for it in real]),
-    )
+    joint = PlutoBatch(**joint.tensors(), scene_id=joint.scene_id, num_skipped=len(items) - len(real))
+    return ContrastiveBatch.from_joint(joint, torch.as_tensor([bool(it.negative_valid) for it in real]))

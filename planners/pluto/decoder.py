@@ -98,6 +98,8 @@ def along_reference(
         heading and velocity rotated by the tangent. Differentiable in ``local``.
     """
     b, r, k, f, _ = local.shape
+    # one split, not four slices: the backward of a slice allocates a zero tensor of the whole input per slice
+    along, lateral, heading, velocity = local.split([1, 1, 2, 2], dim=-1)
     pos = reference_position.to(local.dtype)
     seg = pos[:, :, 1:] - pos[:, :, :-1]  # (B, R, Q-1, 2)
     seg_valid = reference_valid[:, :, 1:] & reference_valid[:, :, :-1]
@@ -106,7 +108,7 @@ def along_reference(
     num_seg = seg_valid.sum(-1)  # (B, R)
     # Invalid segments sort after every arc length, so the search only lands on valid ones.
     start = torch.where(seg_valid, start, torch.full_like(start, torch.finfo(start.dtype).max))
-    arc = local[..., 0].reshape(b, r, k * f)
+    arc = along.reshape(b, r, k * f)
     index = torch.searchsorted(start.contiguous(), arc.contiguous(), right=True) - 1
     index = torch.minimum(index.clamp(min=0), (num_seg - 1).clamp(min=0)[..., None])  # (B, R, K*F)
     fallback = torch.tensor([1.0, 0.0], dtype=local.dtype, device=local.device)
@@ -118,12 +120,13 @@ def along_reference(
     normal = torch.stack([-tangent[..., 1], tangent[..., 0]], -1)
     tangent, normal, origin = (x.reshape(b, r, k, f, 2) for x in (tangent, normal, origin))
     offset = offset.reshape(b, r, k, f, 1)
-    xy = origin + offset * tangent + local[..., 1:2] * normal
+    xy = origin + offset * tangent + lateral * normal
 
     def rotate(v: torch.Tensor) -> torch.Tensor:
-        return v[..., :1] * tangent + v[..., 1:2] * normal
+        first, second = v.split(1, dim=-1)
+        return first * tangent + second * normal
 
-    return torch.cat([xy, rotate(local[..., 2:4]), rotate(local[..., 4:6])], -1)
+    return torch.cat([xy, rotate(heading), rotate(velocity)], -1)
 
 
 class DecoderLayer(nn.Module):

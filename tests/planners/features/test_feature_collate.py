@@ -12,7 +12,7 @@ from feature_scenes import constant_velocity, highway_sample, sample_from, t_jun
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planners.collate import PlutoBatch, collate, collate_contrastive
+from planners.collate import ContrastiveBatch, PlutoBatch, collate, collate_contrastive
 from planners.features import ContrastiveFeatures, PlutoFeatureConfig, PlutoFeaturizer, SkipInvalid
 from planners.features.types import ARRAY_FIELDS, FIELD_GROUP
 from surround_aug.datatypes.builders import map_from_centerlines
@@ -91,6 +91,37 @@ def test_contrastive_parts_share_padded_sizes_and_concatenate_in_order(items):
     assert torch.equal(joint.reference_position[4:], batch.negative.reference_position)
     np.testing.assert_array_equal(batch.anchor.agent_mask.numpy(), [[True] * 3, [False] * 3])
     np.testing.assert_array_equal(batch.negative.agent_mask.numpy(), [[False] * 3, [False] * 3])
+
+
+def test_a_contrastive_batch_crosses_a_worker_as_its_joint_batch_and_concatenates_without_a_copy(items):
+    """Pickled as a DataLoader worker sends it (shared-memory tensors), the batch arrives with the same parts, its
+    three parts still views of one tensor per field, and ``concatenated`` is that tensor (no copy); a batch built
+    from separate parts concatenates them."""
+    import io
+    import pickle
+    from multiprocessing.reduction import ForkingPickler
+
+    import torch.multiprocessing  # noqa: F401  (registers torch's shared-memory reducers)
+
+    a, b = items
+    batch = collate_contrastive([ContrastiveFeatures(a, b, b, True), ContrastiveFeatures(b, a, a, False), None])
+    buffer = io.BytesIO()
+    ForkingPickler(buffer, pickle.HIGHEST_PROTOCOL).dump(batch)
+    sent = pickle.loads(buffer.getvalue())
+    assert sent.batch_size == 2 and sent.num_skipped == 1 and sent.concatenated().num_skipped == 1
+    np.testing.assert_array_equal(sent.negative_valid.numpy(), [True, False])
+    for part in ("anchor", "positive", "negative"):
+        for name, value in getattr(batch, part).tensors().items():
+            assert torch.equal(getattr(getattr(sent, part), name), value), (part, name)
+    joint = sent.concatenated()
+    assert joint.map_point_position.data_ptr() == sent.anchor.map_point_position.data_ptr()
+    assert sent.negative.agent_history.data_ptr() == joint.agent_history[4:].data_ptr()
+    assert sent.to("cpu").concatenated().ego_state.data_ptr() == joint.ego_state.data_ptr()
+    separate = ContrastiveBatch(batch.anchor, batch.positive, batch.negative, batch.negative_valid)
+    for name, value in separate.concatenated().tensors().items():
+        assert torch.equal(value, joint.tensors()[name]), name
+    with pytest.raises(ValueError, match="3 x B items"):
+        ContrastiveBatch.from_joint(batch.anchor, batch.negative_valid)
 
 
 @settings(max_examples=25, deadline=None)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from planners.features.cost_map import pixel_centres, ring_interiors
@@ -75,10 +75,14 @@ def test_no_ring_or_a_ring_off_the_grid_fills_nothing() -> None:
     st.floats(0.3, 1.1),
 )
 def test_random_rings_match_shapely_off_the_boundaries(raw: list, resolution: float) -> None:
-    """Random (often self-intersecting) rings against shapely's union of the repaired polygons. The vertices of a
-    ring are distinct: a ring that retraces its own edges (a triangle walked twice) is empty by the even-odd rule,
-    where ``make_valid`` merges the doubled edges and keeps the triangle; no map outline does that."""
+    """Random (often self-intersecting) rings against shapely's union of the repaired polygons. No two edges of a
+    ring overlap: where a ring retraces a stretch of itself (a triangle walked twice), each pass flips the even-odd
+    parity, while ``make_valid`` first merges the doubled stretch into one line; a lane outline retraces only
+    zero-width spikes (a taper), which bound no area either way."""
     rings = [np.asarray(r, float) for r in raw]
+    for r in rings:
+        edges = shapely.linestrings(np.stack([r, np.roll(r, -1, axis=0)], 1))
+        assume(shapely.union_all(edges).length > shapely.length(edges).sum() - 1e-9)
     axis = pixel_centres(30, resolution)
     rings = [r for r in rings if shapely.make_valid(shapely.Polygon(r)).area > 1e-6]
     if rings:
