@@ -62,6 +62,12 @@ def _index_steps(steps_per_scene: Sequence[np.ndarray]) -> tuple[np.ndarray, np.
     return scene, steps
 
 
+def _file_stat(path: Path) -> tuple[int, int]:
+    """``(size, mtime_ns)`` of a file: what a listing's fingerprint keys it by."""
+    st = path.stat()
+    return st.st_size, st.st_mtime_ns
+
+
 def _write_listing(path: Path, ids: list[str], sources: list[str], dts: list[float], steps: list[np.ndarray]) -> None:
     """A scene listing (scene id, source file, step length and sample steps of each file) as ``.npz``,
     atomically."""
@@ -130,6 +136,10 @@ class CachedSceneDataset(Dataset):
     ``cache_size`` most recently used scenes in memory (per process: each DataLoader worker has its own cache).
     :meth:`subset` gives the dataset of some of the files without reading them again.
 
+    Listing validates every scene; an item reads its file again without :meth:`Scene.validate` where the file's
+    size and modification time are still those of the listing (the archive's CRC-32 checks stay on), and with it
+    where the file changed since, so a file rewritten under a running job is reported as any other.
+
     Attributes:
         scene_ids: ``(F,)`` the scene id in each file.
         source_files: ``(F,)`` the file each scene was first read from (``Scene.source_file``: a nuPlan log, a
@@ -150,6 +160,7 @@ class CachedSceneDataset(Dataset):
         self.window = window
         self.cache_size = int(cache_size)
         self._cache: OrderedDict[int, Scene] = OrderedDict()
+        self._file_stats = [_file_stat(p) for p in self.paths]  # before the listing reads (or is keyed by) them
         listing = None
         if listing_cache_dir is not None:
             listing_path = Path(listing_cache_dir) / f"scene-listing-{self.fingerprint()}.npz"
@@ -179,6 +190,7 @@ class CachedSceneDataset(Dataset):
         out.paths = [self.paths[i] for i in files]
         out.window, out.cache_size = self.window, self.cache_size
         out._cache = OrderedDict()
+        out._file_stats = [self._file_stats[i] for i in files]
         out.scene_ids = [self.scene_ids[i] for i in files]
         out.source_files = [self.source_files[i] for i in files]
         out.dts = [self.dts[i] for i in files]
@@ -197,7 +209,8 @@ class CachedSceneDataset(Dataset):
         """Scene of file ``i`` (from the LRU cache or read from disk)."""
         scene = self._cache.get(i)
         if scene is None:
-            scene = read_scene(self.paths[i])
+            path = self.paths[i]
+            scene = read_scene(path, validate=_file_stat(path) != self._file_stats[i])  # validated when listed
         self._remember(i, scene)
         return scene
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import MISSING, dataclass, field, fields, replace
 
 import numpy as np
 
@@ -49,6 +49,27 @@ class Scene:
 
     def __post_init__(self) -> None:
         self.validate()
+
+    @classmethod
+    def unvalidated(cls, **values) -> Scene:
+        """The scene of these field values without :meth:`validate`: only for arrays already validated as this
+        scene, such as a cache file read again unchanged since it was listed
+        (:class:`~surround_aug.datasets.CachedSceneDataset`). Defaults and unknown names as the constructor."""
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise TypeError(f"Scene has no field(s) {sorted(unknown)}")
+        scene = object.__new__(cls)
+        for f in fields(cls):
+            if f.name in values:
+                value = values[f.name]
+            elif f.default is not MISSING:
+                value = f.default
+            elif f.default_factory is not MISSING:
+                value = f.default_factory()
+            else:
+                raise TypeError(f"Scene needs the field '{f.name}'")
+            object.__setattr__(scene, f.name, value)
+        return scene
 
     @property
     def num_steps(self) -> int:

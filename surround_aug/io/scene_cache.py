@@ -16,6 +16,7 @@ without touching this module.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import io
 import json
 import math
@@ -75,7 +76,7 @@ def scene_to_arrays(scene: Scene) -> tuple[dict[str, np.ndarray], dict[str, obje
     return arrays, scalars
 
 
-def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str):
+def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str, validate: bool = True):
     nested = _nested_types(cls)
     kwargs = {}
     for f in dataclasses.fields(cls):
@@ -89,12 +90,13 @@ def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str
             if key not in arrays:
                 raise DataFormatError(file, key, "array missing from the scene cache (truncated or foreign file?)")
             kwargs[f.name] = arrays[key]
-    return cls(**kwargs)
+    return cls(**kwargs) if validate or cls is not Scene else Scene.unvalidated(**kwargs)
 
 
-def scene_from_arrays(arrays, scalars: dict[str, object], file: str = "<memory>") -> Scene:
-    """Inverse of :func:`scene_to_arrays`; ``arrays`` is any mapping (dict or ``NpzFile``)."""
-    return _build(Scene, "", arrays, scalars, file)
+def scene_from_arrays(arrays, scalars: dict[str, object], file: str = "<memory>", validate: bool = True) -> Scene:
+    """Inverse of :func:`scene_to_arrays`; ``arrays`` is any mapping (dict or ``NpzFile``). ``validate=False``:
+    :meth:`Scene.unvalidated` (arrays validated as this scene before)."""
+    return _build(Scene, "", arrays, scalars, file, validate)
 
 
 def cache_name(scene_id: str) -> str:
@@ -139,12 +141,14 @@ def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:
     return paths
 
 
-def read_scene(path: str | Path) -> Scene:
+def read_scene(path: str | Path, validate: bool = True) -> Scene:
     """Read a scene written by :func:`write_scene`.
 
     Raises :class:`DataFormatError` naming the file and the missing or unreadable
     array (or ``__header__``) for a truncated, corrupt or foreign file. The scene
-    is validated on construction like any other.
+    is validated on construction like any other; ``validate=False`` skips that (not the
+    archive's checks: the CRC-32 of every member, the header) for a file validated
+    before and unchanged since (:class:`~surround_aug.datasets.CachedSceneDataset`).
     """
     path = Path(path)
     file = str(path)
@@ -152,16 +156,26 @@ def read_scene(path: str | Path) -> Scene:
         data = bytearray(fh.read())  # writable: aligned arrays are views of it
         if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
             raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
+        members = _stored_members(memoryview(data))
+        if members is not None:  # a plain archive as np.savez writes it: no zipfile objects at all
+            return _scene_from_archive(_LoadedArrays(members, None, data, file), file, validate)
         try:
             archive = zipfile.ZipFile(fh)  # the directory from the file, not a second copy of its bytes
         except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
             msg = f"not a readable numpy archive ({type(exc).__name__}: {exc})"
             raise DataFormatError(file, "npz", msg) from exc
         with archive:
-            return _scene_from_archive(_LoadedArrays(archive, data, file), file)
+            members = {
+                info.filename[:-4]: _Member(
+                    info.CRC, info.file_size, info.header_offset, info.compress_type, info.flag_bits, info
+                )
+                for info in archive.infolist()
+                if info.filename.endswith(".npy")
+            }
+            return _scene_from_archive(_LoadedArrays(members, archive, data, file), file, validate)
 
 
-def _scene_from_archive(arrays: _LoadedArrays, file: str) -> Scene:
+def _scene_from_archive(arrays: _LoadedArrays, file: str, validate: bool = True) -> Scene:
     """The scene of an open cache archive's arrays (header checked, the scene validated)."""
     if _HEADER not in arrays:
         raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
@@ -175,7 +189,7 @@ def _scene_from_archive(arrays: _LoadedArrays, file: str) -> Scene:
         raise DataFormatError(file, _HEADER, msg)
     scalars = dict(header.get("scalars", {}))
     try:
-        return scene_from_arrays(arrays, scalars, file)
+        return scene_from_arrays(arrays, scalars, file, validate)
     except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
         if exc.file == file:
             raise
@@ -192,6 +206,17 @@ _NPY_HEADER = re.compile(
 )
 
 
+@functools.lru_cache(maxsize=4096)
+def _npy_layout(header: bytes) -> tuple[np.dtype, tuple[int, ...], str] | None:
+    """``(dtype, shape, order)`` of a plain ``.npy`` header (:data:`_NPY_HEADER`), or None for any other header;
+    cached, since the arrays of scenes of one kind repeat their headers."""
+    m = _NPY_HEADER.fullmatch(header.decode("latin1"))
+    if m is None:
+        return None
+    shape = tuple(int(x) for x in m.group(3).replace(" ", "").split(",") if x)
+    return np.dtype(m.group(1)), shape, "F" if m.group(2) == "True" else "C"
+
+
 def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval``: a plain
     dtype and shape parsed by :data:`_NPY_HEADER`; the data is a view of ``member`` where that is writable (a
@@ -201,18 +226,15 @@ def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     member = memoryview(member)
     if member[:6] != _NPY_MAGIC:
         raise ValueError("not a .npy member (bad magic)")
-    major = member[6]
-    size_bytes = 2 if major == 1 else 4
+    size_bytes = 2 if member[6] == 1 else 4
     start = 8 + size_bytes
     length = int.from_bytes(member[8:start], "little")
-    header = bytes(member[start : start + length]).decode("latin1")
-    m = _NPY_HEADER.fullmatch(header)
-    if m is None:
+    layout = _npy_layout(bytes(member[start : start + length]))
+    if layout is None:
         return np.lib.format.read_array(io.BytesIO(member), allow_pickle=False)
-    dtype = np.dtype(m.group(1))
+    dtype, shape, order = layout
     if dtype.hasobject:
         raise ValueError("object arrays cannot be read without pickle")
-    shape = tuple(int(x) for x in m.group(3).replace(" ", "").split(",") if x)
     count = math.prod(shape)
     offset = start + length
     if len(member) - offset < count * dtype.itemsize:
@@ -220,13 +242,66 @@ def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
     flat = np.frombuffer(member[offset : offset + count * dtype.itemsize], dtype=dtype, count=count)
     if member.readonly or not flat.flags.aligned:  # a member at an odd offset of the file: an aligned copy
         flat = flat.copy()
-    return flat.reshape(shape, order="F" if m.group(2) == "True" else "C")
+    return flat.reshape(shape, order=order)
 
 
 #: A zip local file header (``struct``): signature, version, flags, method, time, date, CRC-32, sizes, name length,
 #: extra length (the member's data follows the name and the extra field).
 _LOCAL_HEADER = struct.Struct("<4sHHHHHIIIHH")
 _LOCAL_MAGIC = b"PK\x03\x04"
+#: The zip end-of-central-directory record (no archive comment, as ``np.savez`` writes it) and a central directory
+#: entry (``zipfile.structEndArchive`` / ``structCentralDir``).
+_END_RECORD = struct.Struct("<4s4H2LH")
+_END_MAGIC = b"PK\x05\x06"
+_CENTRAL_ENTRY = struct.Struct("<4s4B4HL2L5H2L")
+_CENTRAL_MAGIC = b"PK\x01\x02"
+_ZIP64_MARK = 0xFFFFFFFF
+
+
+@dataclasses.dataclass(frozen=True)
+class _Member:
+    """One archive member as the central directory lists it (``info``: its ``ZipInfo`` where zipfile parsed it)."""
+
+    crc: int
+    size: int
+    header_offset: int
+    method: int
+    flags: int
+    info: zipfile.ZipInfo | None = None
+
+
+def _stored_members(data: memoryview) -> dict[str, _Member] | None:
+    """The ``.npy`` members of a zip archive in ``data`` by name (without ``.npy``), parsed with ``struct`` from
+    the central directory, or None where the archive is not the plain kind ``np.savez`` writes (an archive
+    comment, zip64 sizes or offsets, a multi-disk archive, a compressed or encrypted member, a directory that does
+    not parse): ``zipfile`` reads those, and reports what is wrong with a damaged one."""
+    if len(data) < _END_RECORD.size:
+        return None
+    magic, disk, cd_disk, _, entries, cd_size, cd_offset, comment = _END_RECORD.unpack_from(data, len(data) - 22)
+    if magic != _END_MAGIC or comment or disk or cd_disk or _ZIP64_MARK in (cd_size, cd_offset) or entries == 0xFFFF:
+        return None
+    if cd_offset + cd_size > len(data) - _END_RECORD.size:
+        return None
+    members: dict[str, _Member] = {}
+    at = cd_offset
+    for _ in range(entries):
+        if at + _CENTRAL_ENTRY.size > cd_offset + cd_size:
+            return None
+        entry = _CENTRAL_ENTRY.unpack_from(data, at)
+        if entry[0] != _CENTRAL_MAGIC:
+            return None
+        flags, method, crc, compressed, size = entry[5], entry[6], entry[9], entry[10], entry[11]
+        name_length, extra_length, comment_length, header_offset = entry[12], entry[13], entry[14], entry[18]
+        if _ZIP64_MARK in (compressed, size, header_offset):
+            return None
+        name = bytes(data[at + _CENTRAL_ENTRY.size : at + _CENTRAL_ENTRY.size + name_length])
+        at += _CENTRAL_ENTRY.size + name_length + extra_length + comment_length
+        text = name.decode("utf-8" if flags & 0x800 else "cp437")
+        if text.endswith(".npy"):
+            if method != zipfile.ZIP_STORED or flags & 0x1:  # compressed or encrypted: zipfile inflates it
+                return None
+            members[text[:-4]] = _Member(crc, size, header_offset, method, flags)
+    return members
 
 
 class _LoadedArrays:
@@ -235,19 +310,20 @@ class _LoadedArrays:
     A stored (uncompressed) member, as ``np.savez`` writes them, is sliced out of ``data`` (the archive's bytes)
     at the offset its local header gives and checked against the central directory's CRC-32, without the
     per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes, the same checks); any other member is
-    read through ``zipfile``."""
+    read through ``archive`` (``zipfile``; given where zipfile parsed the directory)."""
 
-    def __init__(self, archive: zipfile.ZipFile, data: bytearray, file: str) -> None:
-        self._archive, self._data, self._file = archive, memoryview(data), file
-        self._members = {info.filename[:-4]: info for info in archive.infolist() if info.filename.endswith(".npy")}
+    def __init__(
+        self, members: dict[str, _Member], archive: zipfile.ZipFile | None, data: bytearray, file: str
+    ) -> None:
+        self._members, self._archive, self._data, self._file = members, archive, memoryview(data), file
 
     def __contains__(self, key: str) -> bool:
         return key in self._members
 
-    def _member(self, info: zipfile.ZipInfo) -> memoryview | bytes:
-        if info.compress_type != zipfile.ZIP_STORED or info.flag_bits & 0x1:  # compressed or encrypted
-            return self._archive.read(info)
-        offset = info.header_offset
+    def _member(self, key: str, member: _Member) -> memoryview | bytes:
+        if member.method != zipfile.ZIP_STORED or member.flags & 0x1:  # compressed or encrypted: listed by zipfile
+            return self._archive.read(member.info)
+        offset = member.header_offset
         local = self._data[offset : offset + _LOCAL_HEADER.size]
         if len(local) < _LOCAL_HEADER.size:
             raise EOFError("local header truncated")
@@ -255,15 +331,15 @@ class _LoadedArrays:
         if magic != _LOCAL_MAGIC:
             raise zipfile.BadZipFile(f"bad local header magic at offset {offset}")
         start = offset + _LOCAL_HEADER.size + name_length + extra_length
-        body = self._data[start : start + info.file_size]
-        if len(body) != info.file_size:
-            raise EOFError(f"member data truncated: {len(body)} of {info.file_size} bytes")
-        if zlib.crc32(body) != info.CRC:
-            raise zipfile.BadZipFile(f"bad CRC-32 for file '{info.filename}'")
+        body = self._data[start : start + member.size]
+        if len(body) != member.size:
+            raise EOFError(f"member data truncated: {len(body)} of {member.size} bytes")
+        if zlib.crc32(body) != member.crc:
+            raise zipfile.BadZipFile(f"bad CRC-32 for file '{key}.npy'")
         return body
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:
-            return _read_npy(self._member(self._members[key]))
+            return _read_npy(self._member(key, self._members[key]))
         except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
             raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc

@@ -222,3 +222,74 @@ def test_the_fast_member_reader_refuses_object_and_truncated_arrays_and_reads_st
     buffer = io.BytesIO()
     np.save(buffer, structured)
     np.testing.assert_array_equal(_read_npy(buffer.getvalue()), structured)  # numpy's own reader for the rest
+
+
+def test_the_struct_directory_equals_zipfiles_and_other_archives_fall_back(tmp_path):
+    """The central directory parsed with ``struct`` lists what ``zipfile`` lists (names, CRC-32, sizes, offsets); an
+    archive with a comment (or zip64 records) is left to ``zipfile`` and reads the same scene."""
+    from surround_aug.io.scene_cache import _stored_members
+
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    members = _stored_members(memoryview(path.read_bytes()))
+    with zipfile.ZipFile(path) as z:
+        infos = {i.filename[:-4]: i for i in z.infolist()}
+    assert members is not None and members.keys() == infos.keys()
+    for name, member in members.items():
+        info = infos[name]
+        assert (member.crc, member.size, member.header_offset) == (info.CRC, info.file_size, info.header_offset)
+        assert (member.method, member.flags) == (info.compress_type, info.flag_bits)
+    with zipfile.ZipFile(path, "a") as z:
+        z.comment = b"a comment"
+    assert _stored_members(memoryview(path.read_bytes())) is None
+    assert_same_scene(read_scene(path), scene)
+    assert _stored_members(memoryview(b"PK\x05\x06" + bytes(10))) is None  # too short for an end record
+
+
+def test_a_scene_read_without_validation_is_the_validated_one_and_skips_only_the_validation(tmp_path):
+    from surround_aug.datatypes import Scene
+    from surround_aug.errors import SceneValidationError
+
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    assert_same_scene(read_scene(path, validate=False), read_scene(path))
+    with np.load(path) as z:  # the same archive with a NaN where the first agent is observed
+        arrays = {k: z[k] for k in z.files}
+    arrays["tracks.position"][0, 0, 0] = np.nan
+    np.savez(path, **arrays)
+    with pytest.raises(SceneValidationError, match="tracks.position"):
+        read_scene(path)
+    assert np.isnan(read_scene(path, validate=False).tracks.position[0, 0, 0])
+    with pytest.raises(TypeError, match="no field"):
+        Scene.unvalidated(scene_id="x", nonsense=1)
+
+
+def test_a_cached_dataset_validates_at_listing_and_again_only_files_changed_since(tmp_path, monkeypatch):
+    """Listing validates every file once; items read unchanged files without validating them again; a file
+    rewritten after the listing (another size or modification time) is validated on its read and reported with
+    its name."""
+    import os
+
+    from surround_aug.datasets import CachedSceneDataset
+    from surround_aug.datatypes import Scene
+    from surround_aug.errors import SceneValidationError
+
+    paths = [write_scene(rich_scene(f"scene-{i}"), tmp_path / f"s{i}{SUFFIX}") for i in range(3)]
+    calls = []
+    original = Scene.validate
+    monkeypatch.setattr(Scene, "validate", lambda self: (calls.append(self.scene_id), original(self))[1])
+    dataset = CachedSceneDataset(paths, cache_size=1)
+    assert sorted(calls) == ["scene-0", "scene-1", "scene-2"]
+    calls.clear()
+    assert [dataset.scene(i).scene_id for i in (0, 1, 0, 2)] == ["scene-0", "scene-1", "scene-0", "scene-2"]
+    assert calls == []  # four reads from disk (cache of 1), none validated again
+    with np.load(paths[1]) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["tracks.position"][0, 0, 0] = np.nan
+    np.savez(paths[1], **arrays)
+    stat = paths[1].stat()
+    os.utime(paths[1], ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))
+    with pytest.raises(SceneValidationError, match=r"s1\.scene\.npz"):
+        dataset.scene(1)
+    assert calls == ["scene-1"]
+    assert dataset.subset([0]).scene(0).scene_id == "scene-0" and calls == ["scene-1"]

@@ -82,7 +82,7 @@ def _reads_in_order(data: DrivingDataModule, monkeypatch) -> tuple[int, int, int
     train = data.datasets["train"]
     reads = []
     real = datasets.read_scene
-    monkeypatch.setattr(datasets, "read_scene", lambda path: reads.append(path) or real(path))
+    monkeypatch.setattr(datasets, "read_scene", lambda path, **kw: reads.append(path) or real(path, **kw))
     train.base._cache.clear()
     for item in data.train_dataloader().sampler:
         train.base[train.describe(item)[0]]  # the base sample an item reads (features are not needed here)
