@@ -136,9 +136,10 @@ class CachedSceneDataset(Dataset):
     ``cache_size`` most recently used scenes in memory (per process: each DataLoader worker has its own cache).
     :meth:`subset` gives the dataset of some of the files without reading them again.
 
-    Listing validates every scene; an item reads its file again without :meth:`Scene.validate` where the file's
-    size and modification time are still those of the listing (the archive's CRC-32 checks stay on), and with it
-    where the file changed since, so a file rewritten under a running job is reported as any other.
+    Listing validates every scene; an item reads its file again without :meth:`Scene.validate` and the members'
+    CRC-32 checks (both ran when it was listed) where the file's size and modification time are still those of
+    the listing, and with both where the file changed since, so a file rewritten under a running job is reported as
+    any other. (A listing read back from ``listing_cache_dir`` is keyed by the same size and time of every file.)
 
     Attributes:
         scene_ids: ``(F,)`` the scene id in each file.

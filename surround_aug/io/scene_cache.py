@@ -51,6 +51,12 @@ def _nested_types(cls: type) -> dict[str, type]:
     return {f.name: hints[f.name] for f in dataclasses.fields(cls) if dataclasses.is_dataclass(hints[f.name])}
 
 
+@cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    """The field names of a dataclass ``cls``, in order (read once per class, not once per scene read)."""
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
 def _flatten(obj, prefix: str, arrays: dict[str, np.ndarray], scalars: dict[str, object]) -> None:
     nested = _nested_types(type(obj))
     for f in dataclasses.fields(obj):
@@ -79,17 +85,17 @@ def scene_to_arrays(scene: Scene) -> tuple[dict[str, np.ndarray], dict[str, obje
 def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str, validate: bool = True):
     nested = _nested_types(cls)
     kwargs = {}
-    for f in dataclasses.fields(cls):
-        key = f"{prefix}{f.name}"
-        if f.name in nested:
-            kwargs[f.name] = _build(nested[f.name], key + ".", arrays, scalars, file)
+    for name in _field_names(cls):
+        key = f"{prefix}{name}"
+        if name in nested:
+            kwargs[name] = _build(nested[name], key + ".", arrays, scalars, file)
         elif key in scalars:
             value = scalars[key]
-            kwargs[f.name] = tuple(value) if isinstance(value, list) else value
+            kwargs[name] = tuple(value) if isinstance(value, list) else value
         else:
             if key not in arrays:
                 raise DataFormatError(file, key, "array missing from the scene cache (truncated or foreign file?)")
-            kwargs[f.name] = arrays[key]
+            kwargs[name] = arrays[key]
     return cls(**kwargs) if validate or cls is not Scene else Scene.unvalidated(**kwargs)
 
 
@@ -146,9 +152,9 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
 
     Raises :class:`DataFormatError` naming the file and the missing or unreadable
     array (or ``__header__``) for a truncated, corrupt or foreign file. The scene
-    is validated on construction like any other; ``validate=False`` skips that (not the
-    archive's checks: the CRC-32 of every member, the header) for a file validated
-    before and unchanged since (:class:`~surround_aug.datasets.CachedSceneDataset`).
+    is validated on construction like any other. ``validate=False`` skips that and the
+    CRC-32 of every member (not the archive's structure or the header), for a file read
+    and validated before and unchanged since (:class:`~surround_aug.datasets.CachedSceneDataset`).
     """
     path = Path(path)
     file = str(path)
@@ -158,7 +164,7 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
             raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
         members = _stored_members(memoryview(data))
         if members is not None:  # a plain archive as np.savez writes it: no zipfile objects at all
-            return _scene_from_archive(_LoadedArrays(members, None, data, file), file, validate)
+            return _scene_from_archive(_LoadedArrays(members, None, data, file, validate), file, validate)
         try:
             archive = zipfile.ZipFile(fh)  # the directory from the file, not a second copy of its bytes
         except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
@@ -172,7 +178,7 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
                 for info in archive.infolist()
                 if info.filename.endswith(".npy")
             }
-            return _scene_from_archive(_LoadedArrays(members, archive, data, file), file, validate)
+            return _scene_from_archive(_LoadedArrays(members, archive, data, file, validate), file, validate)
 
 
 def _scene_from_archive(arrays: _LoadedArrays, file: str, validate: bool = True) -> Scene:
@@ -258,8 +264,7 @@ _CENTRAL_MAGIC = b"PK\x01\x02"
 _ZIP64_MARK = 0xFFFFFFFF
 
 
-@dataclasses.dataclass(frozen=True)
-class _Member:
+class _Member(typing.NamedTuple):
     """One archive member as the central directory lists it (``info``: its ``ZipInfo`` where zipfile parsed it)."""
 
     crc: int
@@ -308,14 +313,21 @@ class _LoadedArrays:
     """Mapping over the members of an open cache archive that turns read failures into :class:`DataFormatError`.
 
     A stored (uncompressed) member, as ``np.savez`` writes them, is sliced out of ``data`` (the archive's bytes)
-    at the offset its local header gives and checked against the central directory's CRC-32, without the
-    per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes, the same checks); any other member is
-    read through ``archive`` (``zipfile``; given where zipfile parsed the directory)."""
+    at the offset its local header gives and checked against the central directory's CRC-32 (unless
+    ``check_crc`` is False), without the per-member file objects of :meth:`zipfile.ZipFile.read` (the same bytes,
+    the same checks); any other member is read through ``archive`` (``zipfile``; given where zipfile parsed the
+    directory)."""
 
     def __init__(
-        self, members: dict[str, _Member], archive: zipfile.ZipFile | None, data: bytearray, file: str
+        self,
+        members: dict[str, _Member],
+        archive: zipfile.ZipFile | None,
+        data: bytearray,
+        file: str,
+        check_crc: bool = True,
     ) -> None:
         self._members, self._archive, self._data, self._file = members, archive, memoryview(data), file
+        self._check_crc = check_crc
 
     def __contains__(self, key: str) -> bool:
         return key in self._members
@@ -334,7 +346,7 @@ class _LoadedArrays:
         body = self._data[start : start + member.size]
         if len(body) != member.size:
             raise EOFError(f"member data truncated: {len(body)} of {member.size} bytes")
-        if zlib.crc32(body) != member.crc:
+        if self._check_crc and zlib.crc32(body) != member.crc:
             raise zipfile.BadZipFile(f"bad CRC-32 for file '{key}.npy'")
         return body
 

@@ -246,7 +246,7 @@ def test_the_struct_directory_equals_zipfiles_and_other_archives_fall_back(tmp_p
     assert _stored_members(memoryview(b"PK\x05\x06" + bytes(10))) is None  # too short for an end record
 
 
-def test_a_scene_read_without_validation_is_the_validated_one_and_skips_only_the_validation(tmp_path):
+def test_a_scene_read_without_validation_is_the_validated_one_and_skips_the_validation_and_crcs(tmp_path):
     from surround_aug.datatypes import Scene
     from surround_aug.errors import SceneValidationError
 
@@ -262,6 +262,16 @@ def test_a_scene_read_without_validation_is_the_validated_one_and_skips_only_the
     assert np.isnan(read_scene(path, validate=False).tracks.position[0, 0, 0])
     with pytest.raises(TypeError, match="no field"):
         Scene.unvalidated(scene_id="x", nonsense=1)
+    path = write_scene(scene, path)  # a byte of a member's data changed: the CRC-32 check reports it, if it runs
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as z:
+        info = z.getinfo("tracks.heading.npy")
+    npy = data.index(b"\x93NUMPY", info.header_offset)  # the member's .npy: magic, version, header length
+    data[npy + 10 + int.from_bytes(data[npy + 8 : npy + 10], "little")] ^= 0xFF  # its first data byte
+    path.write_bytes(bytes(data))
+    with pytest.raises(DataFormatError, match="bad CRC-32"):
+        read_scene(path)
+    assert not np.array_equal(read_scene(path, validate=False).tracks.heading, scene.tracks.heading)
 
 
 def test_a_cached_dataset_validates_at_listing_and_again_only_files_changed_since(tmp_path, monkeypatch):
