@@ -63,12 +63,12 @@ def decay_groups(net: nn.Module, weight_decay: float) -> list[dict]:
     return [{"params": decay, "weight_decay": weight_decay}, {"params": no_decay, "weight_decay": 0.0}]
 
 
-def adamw(net: nn.Module, lr: float, weight_decay: float, fp16_scaler: bool = False) -> torch.optim.AdamW:
-    """AdamW over :func:`decay_groups`, fused (one kernel for every parameter; on CPU the un-fused per-tensor loop is
-    most of an optimizer step for the ``cpu`` preset's 251 tensors) where every parameter is on a CPU or CUDA
-    device and no fp16 gradient scaler unscales the gradients (Lightning refuses gradient clipping with a fused
-    optimizer under ``16-mixed``)."""
-    fused = not fp16_scaler and all(p.device.type in ("cpu", "cuda") for p in net.parameters())
+def adamw(net: nn.Module, lr: float, weight_decay: float, fused: bool = True) -> torch.optim.AdamW:
+    """AdamW over :func:`decay_groups`; with ``fused``, fused (one kernel for every parameter; on CPU the un-fused
+    per-tensor loop is most of an optimizer step for the ``cpu`` preset's 251 tensors) where every parameter is on a
+    CPU or CUDA device. Lightning's mixed-precision plugin (``16-mixed``, ``bf16-mixed``) refuses gradient clipping
+    with a fused optimizer, so :meth:`PlutoModule.configure_optimizers` passes ``fused=False`` there."""
+    fused = fused and all(p.device.type in ("cpu", "cuda") for p in net.parameters())
     return torch.optim.AdamW(decay_groups(net, weight_decay), lr=lr, fused=fused or None)
 
 
@@ -361,7 +361,8 @@ class PlutoModule(PlannerModule):
     def configure_optimizers(self):
         hp = self.hparams
         precision = str(self._trainer.precision) if self._trainer is not None else "32-true"
-        optimizer = adamw(self.net, hp.lr, hp.weight_decay, fp16_scaler=precision in ("16-mixed", "16"))
+        mixed = "mixed" in precision or precision in ("16", "bf16")  # Lightning's MixedPrecision plugin
+        optimizer = adamw(self.net, hp.lr, hp.weight_decay, fused=not mixed)
         scheduler = torch.optim.lr_scheduler.LambdaLR(
             optimizer,
             lambda epoch: warmup_cosine_factor(epoch, hp.lr, hp.min_lr, hp.warmup_epochs, hp.max_epochs),

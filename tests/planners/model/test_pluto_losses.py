@@ -133,15 +133,15 @@ def test_decay_groups_split() -> None:
 
 
 def test_adamw_fused_on_cpu_matches_the_per_tensor_update() -> None:
-    """The fused AdamW takes the same steps as torch's per-tensor loop (decay groups included); with an fp16 gradient
-    scaler it is not fused."""
+    """The fused AdamW takes the same steps as torch's per-tensor loop (decay groups included); it is not fused when
+    asked not to (under Lightning's mixed precision, which refuses to clip a fused optimizer's gradients)."""
     torch.manual_seed(0)
     nets = [nn.Sequential(nn.Linear(5, 7), nn.LayerNorm(7), nn.Linear(7, 3)) for _ in range(2)]
     nets[1].load_state_dict(nets[0].state_dict())
     start = nets[0][0].weight.detach().clone()
     fused = adamw(nets[0], 1e-2, 0.1)
     plain = torch.optim.AdamW(decay_groups(nets[1], 0.1), lr=1e-2)
-    assert fused.defaults["fused"] and not adamw(nets[0], 1e-2, 0.1, fp16_scaler=True).defaults["fused"]
+    assert fused.defaults["fused"] and not adamw(nets[0], 1e-2, 0.1, fused=False).defaults["fused"]
     for step in range(5):
         x = torch.randn(8, 5, generator=torch.Generator().manual_seed(step))
         for net, optimizer in zip(nets, (fused, plain), strict=True):

@@ -52,6 +52,19 @@ def test_single_batch_overfits() -> None:
     assert after < before / 10, (before, after)
 
 
+@pytest.mark.parametrize("precision", ["32-true", "bf16-mixed"])
+def test_the_optimizer_is_fused_except_under_mixed_precision_and_gradients_clip(precision) -> None:
+    """A fused AdamW where Lightning allows one: under its mixed-precision plugin, which refuses to clip a fused
+    optimizer's gradients, the step runs un-fused and clips (``gradient_clip_val`` as the training configs)."""
+    torch.manual_seed(0)
+    batch = make_batch(b=2, n=2, m=3, s=1, r=2, f=20, seed=4)
+    module = PlutoModule(preset="cpu", future_steps=20, warmup_epochs=0, max_epochs=1, collision_weight=0.0)
+    trainer = L.Trainer(max_steps=2, precision=precision, gradient_clip_val=5.0, **QUIET)
+    trainer.fit(module, _loader(batch, 2))
+    assert trainer.optimizers[0].defaults["fused"] is (True if precision == "32-true" else None)
+    assert trainer.global_step == 2
+
+
 def test_plan_picks_the_best_scored_candidate() -> None:
     torch.manual_seed(0)
     module = PlutoModule(preset="cpu", future_steps=30).eval()
