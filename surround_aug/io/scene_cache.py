@@ -282,7 +282,9 @@ def _stored_members(data: memoryview) -> dict[str, _Member] | None:
     not parse): ``zipfile`` reads those, and reports what is wrong with a damaged one."""
     if len(data) < _END_RECORD.size:
         return None
-    magic, disk, cd_disk, _, entries, cd_size, cd_offset, comment = _END_RECORD.unpack_from(data, len(data) - 22)
+    magic, disk, cd_disk, _, entries, cd_size, cd_offset, comment = _END_RECORD.unpack_from(
+        data, len(data) - _END_RECORD.size
+    )
     if magic != _END_MAGIC or comment or disk or cd_disk or _ZIP64_MARK in (cd_size, cd_offset) or entries == 0xFFFF:
         return None
     if cd_offset + cd_size > len(data) - _END_RECORD.size:
