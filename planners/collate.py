@@ -160,6 +160,14 @@ class ContrastiveBatch:
     negative_valid: torch.Tensor
     joint: PlutoBatch | None = field(default=None, repr=False)
 
+    def __post_init__(self) -> None:
+        if self.joint is None:
+            return
+        b, whole = self.anchor.batch_size, self.joint.ego_state
+        parts = (self.anchor.ego_state, self.positive.ego_state, self.negative.ego_state)
+        if whole.shape[0] != 3 * b or any(p.data_ptr() != whole[i * b :].data_ptr() for i, p in enumerate(parts)):
+            raise ValueError("a ContrastiveBatch's joint batch must hold its three parts (build it with from_joint)")
+
     @staticmethod
     def from_joint(joint: PlutoBatch, negative_valid: torch.Tensor) -> ContrastiveBatch:
         """The batch whose parts are the thirds of ``joint`` (``3B``; its ``num_skipped`` counts the anchors')."""

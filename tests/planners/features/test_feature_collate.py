@@ -122,6 +122,8 @@ def test_a_contrastive_batch_crosses_a_worker_as_its_joint_batch_and_concatenate
         assert torch.equal(value, joint.tensors()[name]), name
     with pytest.raises(ValueError, match="3 x B items"):
         ContrastiveBatch.from_joint(batch.anchor, batch.negative_valid)
+    with pytest.raises(ValueError, match="must hold its three parts"):  # a part replaced, the joint batch stale
+        dataclasses.replace(batch, anchor=batch.positive)
 
 
 @settings(max_examples=25, deadline=None)
