@@ -8,6 +8,7 @@ are real: ``agent_mask (B, N)``, ``map_mask (B, M)``, ``static_mask (B, S)``, ``
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 
@@ -93,6 +94,16 @@ class PlutoBatch:
         pinned = {k: v.pin_memory() for k, v in self.tensors().items()}
         return PlutoBatch(**pinned, scene_id=list(self.scene_id), num_skipped=self.num_skipped)
 
+    def __reduce__(self):
+        """Pickled as one byte buffer holding every tensor field (on CPU): a DataLoader worker then sends one
+        shared-memory tensor per batch, not one per field (each costs the receiving process a file-descriptor round
+        trip); the fields arrive as views of that buffer. Batches on another device pickle field by field."""
+        tensors = self.tensors()
+        rest = (list(self.scene_id), self.num_skipped)
+        if any(t.device.type != "cpu" for t in tensors.values()):
+            return (_batch_from_fields, (tensors, *rest))
+        return (_batch_from_buffer, (*_pack(tensors), *rest))
+
     def slice(self, start: int, stop: int) -> PlutoBatch:
         """Items ``start:stop`` along B (padded sizes unchanged)."""
         parts = {k: v[start:stop] for k, v in self.tensors().items()}
@@ -108,6 +119,37 @@ class PlutoBatch:
             scene_id=[s for b in batches for s in b.scene_id],
             num_skipped=sum(b.num_skipped for b in batches),
         )
+
+
+#: Byte alignment of each field in a packed batch (:meth:`PlutoBatch.__reduce__`): a multiple of every dtype's size.
+_PACK_ALIGN = 64
+
+
+def _pack(tensors: dict[str, torch.Tensor]) -> tuple[torch.Tensor, list[tuple[str, torch.dtype, tuple, int]]]:
+    """Every tensor copied into one ``uint8`` buffer at aligned offsets, and the ``(name, dtype, shape, offset)``
+    that :func:`_unpack` reads them back by."""
+    layout, offset = [], 0
+    for name, t in tensors.items():
+        layout.append((name, t.dtype, tuple(t.shape), offset))
+        offset += -(-t.numel() * t.element_size() // _PACK_ALIGN) * _PACK_ALIGN
+    buffer = torch.empty(offset, dtype=torch.uint8)
+    for (_, dtype, shape, start), t in zip(layout, tensors.values(), strict=True):
+        _field_view(buffer, dtype, shape, start).copy_(t)
+    return buffer, layout
+
+
+def _field_view(buffer: torch.Tensor, dtype: torch.dtype, shape: tuple, start: int) -> torch.Tensor:
+    count = math.prod(shape)
+    return buffer[start : start + count * dtype.itemsize].view(dtype).view(shape)
+
+
+def _batch_from_buffer(buffer: torch.Tensor, layout: list, scene_id: list[str], num_skipped: int) -> PlutoBatch:
+    fields_ = {name: _field_view(buffer, dtype, shape, start) for name, dtype, shape, start in layout}
+    return PlutoBatch(**fields_, scene_id=scene_id, num_skipped=num_skipped)
+
+
+def _batch_from_fields(tensors: dict[str, torch.Tensor], scene_id: list[str], num_skipped: int) -> PlutoBatch:
+    return PlutoBatch(**tensors, scene_id=scene_id, num_skipped=num_skipped)
 
 
 def _pad_stack(arrays: Sequence[np.ndarray]) -> np.ndarray:

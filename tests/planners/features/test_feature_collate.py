@@ -93,6 +93,32 @@ def test_contrastive_parts_share_padded_sizes_and_concatenate_in_order(items):
     np.testing.assert_array_equal(batch.negative.agent_mask.numpy(), [[False] * 3, [False] * 3])
 
 
+@pytest.mark.parametrize("with_cost_map", [False, True])
+def test_a_batch_crosses_a_worker_as_one_shared_buffer(items, with_cost_map):
+    """Pickled as a DataLoader worker sends it, a batch arrives equal field by field (dtype, shape, values; bool,
+    int64 and empty fields included) with every tensor a view of one shared buffer; plain pickling gives the same."""
+    import io
+    import pickle
+    from multiprocessing.reduction import ForkingPickler
+
+    import torch.multiprocessing  # noqa: F401  (registers torch's shared-memory reducers)
+
+    a, b = items
+    if with_cost_map:
+        a = dataclasses.replace(a, cost_map=np.ones((5, 5), np.float32), cost_map_resolution=0.5)
+        b = dataclasses.replace(b, cost_map=np.zeros((5, 5), np.float32), cost_map_resolution=0.5)
+    batch = collate([a, b, None])
+    buffer = io.BytesIO()
+    ForkingPickler(buffer, pickle.HIGHEST_PROTOCOL).dump(batch)
+    for sent in (pickle.loads(buffer.getvalue()), pickle.loads(pickle.dumps(batch))):
+        assert sent.scene_id == batch.scene_id and sent.num_skipped == 1
+        assert sent.tensors().keys() == batch.tensors().keys() and (sent.cost_map is None) is not with_cost_map
+        for name, value in batch.tensors().items():
+            got = getattr(sent, name)
+            assert got.dtype == value.dtype and got.shape == value.shape and torch.equal(got, value), name
+        assert len({t.untyped_storage().data_ptr() for t in sent.tensors().values()}) == 1
+
+
 def test_a_contrastive_batch_crosses_a_worker_as_its_joint_batch_and_concatenates_without_a_copy(items):
     """Pickled as a DataLoader worker sends it (shared-memory tensors), the batch arrives with the same parts, its
     three parts still views of one tensor per field, and ``concatenated`` is that tensor (no copy); a batch built
@@ -173,3 +199,7 @@ def test_pin_memory_and_cuda(items):
     assert batch.agent_history.is_pinned()
     moved = batch.to("cuda")
     assert moved.agent_history.is_cuda and torch.equal(moved.agent_history.cpu(), batch.agent_history)
+    import pickle
+
+    again = pickle.loads(pickle.dumps(moved))  # a batch on the GPU pickles field by field
+    assert again.agent_history.is_cuda and torch.equal(again.agent_history, moved.agent_history)
