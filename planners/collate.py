@@ -127,7 +127,7 @@ _PACK_ALIGN = 64
 
 def _pack(tensors: dict[str, torch.Tensor]) -> tuple[torch.Tensor, list[tuple[str, torch.dtype, tuple, int]]]:
     """Every tensor copied into one ``uint8`` buffer at aligned offsets, and the ``(name, dtype, shape, offset)``
-    that :func:`_unpack` reads them back by."""
+    that :func:`_batch_from_buffer` reads them back by."""
     layout, offset = [], 0
     for name, t in tensors.items():
         layout.append((name, t.dtype, tuple(t.shape), offset))
