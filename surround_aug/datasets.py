@@ -161,7 +161,7 @@ class CachedSceneDataset(Dataset):
         self.window = window
         self.cache_size = int(cache_size)
         self._cache: OrderedDict[int, Scene] = OrderedDict()
-        self._file_stats = [_file_stat(p) for p in self.paths]  # before the listing reads (or is keyed by) them
+        self._file_stats = [_file_stat(p) for p in self.paths]  # once, before the listing reads (or is keyed by) them
         listing = None
         if listing_cache_dir is not None:
             listing_path = Path(listing_cache_dir) / f"scene-listing-{self.fingerprint()}.npz"
@@ -227,9 +227,10 @@ class CachedSceneDataset(Dataset):
         return self.scene_ids[self.scene_index[int(index)]]
 
     def fingerprint(self) -> str:
-        """Stable hash of the files (resolved path, mtime, size) and the window (16 hex digits)."""
+        """Stable hash of the files (resolved path, and the mtime and size recorded when they were listed: the
+        listing and the selection index are keyed by the files as this dataset read them) and the window (16 hex
+        digits)."""
         h = hashlib.sha256(_window_key(self.window).encode())
-        for p in self.paths:
-            st = p.stat()
-            h.update(f"{p.resolve()}|{st.st_mtime_ns}|{st.st_size}\n".encode())
+        for p, (size, mtime_ns) in zip(self.paths, self._file_stats, strict=True):
+            h.update(f"{p.resolve()}|{mtime_ns}|{size}\n".encode())
         return h.hexdigest()[:16]

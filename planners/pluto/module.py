@@ -12,6 +12,7 @@ import math
 from typing import Any, Literal
 
 import torch
+from lightning.pytorch.plugins.precision import MixedPrecision
 from torch import nn
 from torchmetrics import MeanMetric, SumMetric
 
@@ -360,8 +361,8 @@ class PlutoModule(PlannerModule):
 
     def configure_optimizers(self):
         hp = self.hparams
-        precision = str(self._trainer.precision) if self._trainer is not None else "32-true"
-        mixed = "mixed" in precision or precision in ("16", "bf16")  # Lightning's MixedPrecision plugin
+        # the plugin that refuses to clip a fused optimizer's gradients (16-mixed, bf16-mixed), not its name
+        mixed = self._trainer is not None and isinstance(self._trainer.precision_plugin, MixedPrecision)
         optimizer = adamw(self.net, hp.lr, hp.weight_decay, fused=not mixed)
         scheduler = torch.optim.lr_scheduler.LambdaLR(
             optimizer,

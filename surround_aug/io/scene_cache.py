@@ -59,10 +59,10 @@ def _field_names(cls: type) -> tuple[str, ...]:
 
 def _flatten(obj, prefix: str, arrays: dict[str, np.ndarray], scalars: dict[str, object]) -> None:
     nested = _nested_types(type(obj))
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        key = f"{prefix}{f.name}"
-        if f.name in nested:
+    for name in _field_names(type(obj)):
+        value = getattr(obj, name)
+        key = f"{prefix}{name}"
+        if name in nested:
             _flatten(value, key + ".", arrays, scalars)
         elif isinstance(value, np.ndarray):
             arrays[key] = value.astype(str) if value.dtype == object else value
