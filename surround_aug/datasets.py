@@ -20,7 +20,7 @@ from torch.utils.data import Dataset
 from surround_aug.atomic import write_npz_atomic
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
-from surround_aug.io.scene_cache import read_scene
+from surround_aug.io.scene_cache import SharedMaps, read_scene
 from surround_aug.windows import make_sample, sample_steps
 
 #: PLUTO's window: 21 history steps (current included) + 80 future steps.
@@ -140,6 +140,9 @@ class CachedSceneDataset(Dataset):
     CRC-32 checks (both ran when it was listed) where the file's size and modification time are still those of
     the listing, and with both where the file changed since, so a file rewritten under a running job is reported as
     any other. (A listing read back from ``listing_cache_dir`` is keyed by the same size and time of every file.)
+    Scenes whose files store the same map share one map object (:class:`~surround_aug.io.scene_cache.SharedMaps`,
+    the ``map_cache_size`` most recently read maps per process), so its lane index, roadblocks and drivable-area
+    union are computed once per map, not once per read.
 
     Attributes:
         scene_ids: ``(F,)`` the scene id in each file.
@@ -154,6 +157,7 @@ class CachedSceneDataset(Dataset):
         window: SampleWindow = DEFAULT_WINDOW,
         cache_size: int = 8,
         listing_cache_dir: str | os.PathLike | None = None,
+        map_cache_size: int = 16,
     ) -> None:
         if cache_size < 1:
             raise ValueError(f"cache_size must be >= 1, got {cache_size}")
@@ -161,6 +165,7 @@ class CachedSceneDataset(Dataset):
         self.window = window
         self.cache_size = int(cache_size)
         self._cache: OrderedDict[int, Scene] = OrderedDict()
+        self._maps = SharedMaps(map_cache_size)  # ValueError for a size < 1
         self._file_stats = [_file_stat(p) for p in self.paths]  # once, before the listing reads (or is keyed by) them
         listing = None
         if listing_cache_dir is not None:
@@ -169,7 +174,7 @@ class CachedSceneDataset(Dataset):
         if listing is None:
             ids, sources, dts, steps = [], [], [], []
             for i, path in enumerate(self.paths):
-                scene = read_scene(path)
+                scene = read_scene(path, maps=self._maps)
                 ids.append(scene.scene_id)
                 sources.append(scene.source_file)
                 dts.append(float(scene.dt))
@@ -191,6 +196,7 @@ class CachedSceneDataset(Dataset):
         out.paths = [self.paths[i] for i in files]
         out.window, out.cache_size = self.window, self.cache_size
         out._cache = OrderedDict()
+        out._maps = SharedMaps(self._maps.size)
         out._file_stats = [self._file_stats[i] for i in files]
         out.scene_ids = [self.scene_ids[i] for i in files]
         out.source_files = [self.source_files[i] for i in files]
@@ -211,7 +217,8 @@ class CachedSceneDataset(Dataset):
         scene = self._cache.get(i)
         if scene is None:
             path = self.paths[i]
-            scene = read_scene(path, validate=_file_stat(path) != self._file_stats[i])  # validated when listed
+            changed = _file_stat(path) != self._file_stats[i]  # else validated when listed
+            scene = read_scene(path, validate=changed, maps=self._maps)
         self._remember(i, scene)
         return scene
 

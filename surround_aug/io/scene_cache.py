@@ -15,8 +15,10 @@ without touching this module.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import functools
+import hashlib
 import io
 import json
 import math
@@ -32,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from surround_aug.atomic import write_npz_atomic
-from surround_aug.datatypes import Scene
+from surround_aug.datatypes import MapData, Scene
 from surround_aug.errors import DataFormatError, SceneValidationError
 
 #: File suffix of a cached scene.
@@ -82,12 +84,24 @@ def scene_to_arrays(scene: Scene) -> tuple[dict[str, np.ndarray], dict[str, obje
     return arrays, scalars
 
 
-def _build(cls: type, prefix: str, arrays, scalars: dict[str, object], file: str, validate: bool = True):
+def _build(
+    cls: type,
+    prefix: str,
+    arrays,
+    scalars: dict[str, object],
+    file: str,
+    validate: bool = True,
+    given: dict[str, object] | None = None,
+):
+    """The ``cls`` of ``arrays`` and ``scalars`` under ``prefix``; ``given``: field values taken as they are (a
+    shared map) instead of built."""
     nested = _nested_types(cls)
     kwargs = {}
     for name in _field_names(cls):
         key = f"{prefix}{name}"
-        if name in nested:
+        if given is not None and name in given:
+            kwargs[name] = given[name]
+        elif name in nested:
             kwargs[name] = _build(nested[name], key + ".", arrays, scalars, file)
         elif key in scalars:
             value = scalars[key]
@@ -147,7 +161,7 @@ def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:
     return paths
 
 
-def read_scene(path: str | Path, validate: bool = True) -> Scene:
+def read_scene(path: str | Path, validate: bool = True, maps: SharedMaps | None = None) -> Scene:
     """Read a scene written by :func:`write_scene`.
 
     Raises :class:`DataFormatError` naming the file and the missing or unreadable
@@ -155,6 +169,8 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
     is validated on construction like any other. ``validate=False`` skips that and the
     CRC-32 of every member (not the archive's structure or the header), for a file read
     and validated before and unchanged since (:class:`~surround_aug.datasets.CachedSceneDataset`).
+    ``maps``: a scene whose stored map equals, byte for byte, one in the table gets that map object
+    (:class:`SharedMaps`); its map is added to the table otherwise.
     """
     path = Path(path)
     file = str(path)
@@ -164,7 +180,7 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
             raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
         members = _stored_members(memoryview(data))
         if members is not None:  # a plain archive as np.savez writes it: no zipfile objects at all
-            return _scene_from_archive(_LoadedArrays(members, None, data, file, validate), file, validate)
+            return _scene_from_archive(_LoadedArrays(members, None, data, file, validate), file, validate, maps)
         try:
             archive = zipfile.ZipFile(fh)  # the directory from the file, not a second copy of its bytes
         except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
@@ -178,11 +194,14 @@ def read_scene(path: str | Path, validate: bool = True) -> Scene:
                 for info in archive.infolist()
                 if info.filename.endswith(".npy")
             }
-            return _scene_from_archive(_LoadedArrays(members, archive, data, file, validate), file, validate)
+            return _scene_from_archive(_LoadedArrays(members, archive, data, file, validate), file, validate, maps)
 
 
-def _scene_from_archive(arrays: _LoadedArrays, file: str, validate: bool = True) -> Scene:
-    """The scene of an open cache archive's arrays (header checked, the scene validated)."""
+def _scene_from_archive(
+    arrays: _LoadedArrays, file: str, validate: bool = True, maps: SharedMaps | None = None
+) -> Scene:
+    """The scene of an open cache archive's arrays (header checked, the scene validated; ``maps``: the map shared
+    by content)."""
     if _HEADER not in arrays:
         raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
     header_bytes = arrays[_HEADER]
@@ -195,7 +214,15 @@ def _scene_from_archive(arrays: _LoadedArrays, file: str, validate: bool = True)
         raise DataFormatError(file, _HEADER, msg)
     scalars = dict(header.get("scalars", {}))
     try:
-        return scene_from_arrays(arrays, scalars, file, validate)
+        if maps is None:
+            return scene_from_arrays(arrays, scalars, file, validate)
+        key = arrays.digest(_MAP_PREFIX)
+        shared = maps.get(key)
+        if shared is not None:
+            return _build(Scene, "", arrays, scalars, file, validate, given={"map": shared})
+        scene = scene_from_arrays(arrays, scalars, file, validate)
+        maps.put(key, scene.map)
+        return scene
     except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
         if exc.file == file:
             raise
@@ -203,6 +230,46 @@ def _scene_from_archive(arrays: _LoadedArrays, file: str, validate: bool = True)
         raise SceneValidationError(exc.scene_id, exc.field, exc.message + origin, file) from exc
     except TypeError as exc:
         raise DataFormatError(file, _HEADER, f"fields do not match the scene format: {exc}") from exc
+
+
+_MAP_PREFIX = "map."
+
+
+class SharedMaps:
+    """Maps read from scene cache files, shared by content: a bounded table, least recently used out first.
+
+    Scenes of one map (the layouts of procedural scenes, the scenarios of one nuPlan map crop) store the same map
+    arrays in every file. Given to :func:`read_scene`, a scene whose stored map members are byte for byte those of a
+    map read before gets that :class:`~surround_aug.datatypes.MapData` object instead of a new one, and with it
+    what the map computes on first use (lane index, roadblocks, centreline arc lengths, the drivable-area union):
+    the read skips both. The key is a BLAKE2b digest (128 bit) of the names and stored bytes (``.npy`` header and
+    data) of the ``map.*`` members, as the drivable-area union is keyed (:mod:`surround_aug.datatypes.map`).
+    A map object is immutable (a frozen dataclass, its arrays never written), as the procedural generator's scenes
+    already share one per layout in memory.
+    """
+
+    def __init__(self, size: int = 16) -> None:
+        if size < 1:
+            raise ValueError(f"SharedMaps size must be >= 1, got {size}")
+        self.size = int(size)
+        self._maps: collections.OrderedDict[bytes, MapData] = collections.OrderedDict()
+
+    def __len__(self) -> int:
+        return len(self._maps)
+
+    def get(self, key: bytes) -> MapData | None:
+        """The map stored under ``key`` (marked most recently used), or None."""
+        found = self._maps.get(key)
+        if found is not None:
+            self._maps.move_to_end(key)
+        return found
+
+    def put(self, key: bytes, map_data: MapData) -> None:
+        """Store ``map_data`` under ``key``, dropping the least recently used map beyond :attr:`size`."""
+        self._maps[key] = map_data
+        self._maps.move_to_end(key)
+        while len(self._maps) > self.size:
+            self._maps.popitem(last=False)
 
 
 _NPY_MAGIC = b"\x93NUMPY"
@@ -351,6 +418,20 @@ class _LoadedArrays:
         if self._check_crc and zlib.crc32(body) != member.crc:
             raise zipfile.BadZipFile(f"bad CRC-32 for file '{key}.npy'")
         return body
+
+    def digest(self, prefix: str) -> bytes:
+        """BLAKE2b digest (16 bytes) of the names and bytes of the members whose name starts with ``prefix``, in
+        name order (each CRC-checked as a read of it would be)."""
+        h = hashlib.blake2b(digest_size=16)
+        for key in sorted(k for k in self._members if k.startswith(prefix)):
+            try:
+                body = self._member(key, self._members[key])
+            except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+                raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc
+            h.update(key.encode())
+            h.update(len(body).to_bytes(8, "little"))
+            h.update(body)
+        return h.digest()
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:

@@ -303,3 +303,67 @@ def test_a_cached_dataset_validates_at_listing_and_again_only_files_changed_sinc
         dataset.scene(1)
     assert calls == ["scene-1"]
     assert dataset.subset([0]).scene(0).scene_id == "scene-0" and calls == ["scene-1"]
+
+
+def test_scenes_of_one_map_share_the_map_object_read_with_a_table(tmp_path):
+    """Read with a :class:`SharedMaps`, scenes whose files store the same map get one map object (its derived caches
+    computed once), scenes of another map their own; each scene equals the one read without the table; the table
+    keeps its ``size`` most recently used maps."""
+    from surround_aug.datatypes.builders import straight_road
+    from surround_aug.io.scene_cache import SharedMaps
+
+    one = [write_scene(rich_scene(f"one-{i}"), tmp_path / f"one{i}{SUFFIX}") for i in range(3)]
+    base = rich_scene("other")
+    lights = np.concatenate([base.traffic_lights, base.traffic_lights[:1]])  # one row per lane of the 3-lane road
+    other_scene = dataclasses.replace(base, map=straight_road(3), traffic_lights=lights, route_lanes=np.array([0]))
+    other = write_scene(other_scene, tmp_path / f"other{SUFFIX}")
+    table = SharedMaps(size=2)
+    first = read_scene(one[0], maps=table)
+    roadblocks = first.map.roadblocks  # computed once, kept by the shared object
+    for path in one[1:]:
+        got = read_scene(path, validate=False, maps=table)
+        assert got.map is first.map and got.map.__dict__["roadblocks"] is roadblocks
+        assert_same_scene(got, read_scene(path))
+    assert read_scene(one[2], maps=table).map is first.map  # validated read: shared too
+    separate = read_scene(other, maps=table)
+    assert separate.map is not first.map and separate.map.num_lanes == 3 and len(table) == 2
+    assert_same_scene(separate, read_scene(other))
+    table_of_one = SharedMaps(size=1)
+    a = read_scene(one[0], maps=table_of_one)
+    read_scene(other, maps=table_of_one)  # evicts the first map
+    assert read_scene(one[1], maps=table_of_one).map is not a.map and len(table_of_one) == 1
+    with pytest.raises(ValueError, match="size must be >= 1"):
+        SharedMaps(size=0)
+
+
+def test_a_shared_map_does_not_hide_a_corrupt_map_member(tmp_path):
+    """The key is the map members' bytes: a file whose map member differs from the table's (here by a flipped data
+    byte) gets no shared map; read with validation, its CRC-32 check names the member."""
+    from surround_aug.io.scene_cache import SharedMaps
+
+    paths = [write_scene(rich_scene(f"s{i}"), tmp_path / f"s{i}{SUFFIX}") for i in range(2)]
+    table = SharedMaps()
+    shared = read_scene(paths[0], maps=table).map
+    data = bytearray(paths[1].read_bytes())
+    with zipfile.ZipFile(paths[1]) as z:
+        info = z.getinfo("map.centerlines.points.npy")
+    npy = data.index(b"\x93NUMPY", info.header_offset)
+    data[npy + 10 + int.from_bytes(data[npy + 8 : npy + 10], "little")] ^= 0xFF
+    paths[1].write_bytes(bytes(data))
+    with pytest.raises(DataFormatError, match=r"map\.centerlines\.points.*bad CRC-32"):
+        read_scene(paths[1], maps=table)
+    unchecked = read_scene(paths[1], validate=False, maps=table)
+    assert unchecked.map is not shared
+    assert not np.array_equal(unchecked.map.centerlines.points, shared.centerlines.points)
+
+
+def test_a_cached_dataset_shares_the_map_of_scenes_read_again(tmp_path):
+    from surround_aug.datasets import CachedSceneDataset
+
+    paths = [write_scene(rich_scene(f"scene-{i}"), tmp_path / f"s{i}{SUFFIX}") for i in range(3)]
+    dataset = CachedSceneDataset(paths, cache_size=1)
+    maps = [dataset.scene(i).map for i in (0, 1, 2, 0)]  # each read from disk (a scene cache of 1)
+    assert all(m is maps[0] for m in maps)
+    assert dataset.subset([1, 2]).scene(0).map is not maps[0]  # a subset's table is its own
+    with pytest.raises(ValueError, match="size must be >= 1"):
+        CachedSceneDataset(paths, map_cache_size=0)
