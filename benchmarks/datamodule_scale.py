@@ -9,11 +9,16 @@
    selection index built), its peak RSS (the process and its loader worker).
 3. Another fresh process does the same with the listing and the index cached: the seconds to the first batch and
    the peak RSS (the issue's goals: <= 60 s, <= 2 GiB).
-4. Loader throughput on the first ``--compare-scenes`` scenes, side by side in interleaved rounds: lazy (the scene
-   cache) against in memory (``source="procedural"``, the same scenes), items/s of ``--batches`` shuffled batches
-   after the first; the ratio lazy / memory (goal >= 0.95). ``--shuffle-scene-window K`` trains every side in
-   the DataModule's scene-window order (runs of K scenes, each scene read once per epoch where K <= the scene
-   cache's 8).
+4. Loader throughput on the first ``--compare-scenes`` scenes: lazy (the scene cache) against in memory
+   (``source="procedural"``, the same scenes, the same items in the same order). **The ratio (goal >= 0.95)**: one
+   fresh process holds both loaders without workers (so the time of a batch is its loading, which no prefetch
+   hides) and draws ``--batches`` batches from each in alternating chunks of ``--chunk`` batches (the order swapped
+   every chunk), so both sides see the same load of a shared machine; median items/s of the chunks, lazy / memory
+   (and the median of the ratios of the chunks taken in pairs). Then ``--rounds`` rounds of separate fresh processes
+   with the training configs' one worker per side, ``--batches`` batches after the first, as a training run loads
+   them (their spread on a shared host is wide: a check that the worker adds nothing to the gap, not the goal's
+   figure). ``--shuffle-scene-window K`` orders every side by the DataModule's scene window (runs of K scenes, each
+   scene read once per epoch where K <= the scene cache's 8).
 
 Writes JSON to ``--out`` (default ``benchmarks/results/datamodule_scale.json``); medians over ``--rounds``.
 """
@@ -25,12 +30,15 @@ import gc
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 #: the planner grid's data settings (examples/experiments/planner.yaml), CIL and the per-scene augmentation on
@@ -42,14 +50,22 @@ DATA = dict(
 
 
 def write_cache(folder: Path, scenes: int) -> float:
-    """Seconds to generate and write ``scenes`` procedural scenes (0 where the cache already holds them)."""
+    """Seconds to generate and write ``scenes`` procedural scenes (0 where the cache already holds them; a cache of
+    an older format version is rewritten in place: the same scenes, read and written again)."""
     from surround_aug.io.procedural.generator import generate_scenes
-    from surround_aug.io.scene_cache import SUFFIX, write_scenes
+    from surround_aug.io.scene_cache import FORMAT_VERSION, SUFFIX, read_scene, write_scene, write_scenes
 
-    if len(list(folder.glob(f"*{SUFFIX}"))) == scenes:
-        return 0.0
-    folder.mkdir(parents=True, exist_ok=True)
+    files = sorted(folder.glob(f"*{SUFFIX}"))
     start = time.perf_counter()
+    if len(files) == scenes:
+        with np.load(files[0]) as archive:
+            version = json.loads(bytes(archive["__header__"]).decode("utf-8"))["version"]
+        if version == FORMAT_VERSION:
+            return 0.0
+        for path in files:
+            write_scene(read_scene(path), path)
+        return time.perf_counter() - start
+    folder.mkdir(parents=True, exist_ok=True)
     write_scenes(generate_scenes(scenes, 0), folder)  # scenes are generated and written one at a time
     return time.perf_counter() - start
 
@@ -100,6 +116,49 @@ def run_once(source: str, where: str, batches: int, index_dir: str, scene_window
     }
 
 
+def interleaved(subset: str, scenes: int, index_dir: str, batches: int, chunk: int, scene_window: int) -> dict:
+    """In this process: the lazy (``subset``, a scene cache) and the in-memory (``scenes`` procedural scenes) training
+    loaders, without workers, ``batches`` batches each after a first one, in alternating chunks of ``chunk``
+    batches: items/s of every chunk per side."""
+    import torch
+
+    from planners.datamodule import DrivingDataModule
+
+    torch.set_num_threads(1)
+    settings = {**DATA, "num_workers": 0, "shuffle_scene_window": scene_window}
+    modules = {
+        "cache": DrivingDataModule(source="cache", paths=[subset], index_cache_dir=index_dir, **settings),
+        "memory": DrivingDataModule(source="procedural", num_scenes=scenes, index_cache=False, **settings),
+    }
+    loaders = {}
+    for side, data in modules.items():
+        data.setup("fit")
+        loaders[side] = data.train_dataloader()
+    lengths = {side: len(data.datasets["train"]) for side, data in modules.items()}
+    if lengths["cache"] != lengths["memory"]:
+        raise RuntimeError(f"the two sides hold different items: {lengths}")
+    iterators = {side: iter(loader) for side, loader in loaders.items()}
+
+    def draw(side: str) -> int:
+        batch = next(iterators[side], None)
+        if batch is None:  # the end of an epoch: the next one
+            iterators[side] = iter(loaders[side])
+            batch = next(iterators[side])
+        return batch.batch_size
+
+    for side in loaders:
+        draw(side)  # first batches (the scene caches' and featurizer's first use) are not timed
+    rates: dict[str, list[float]] = {side: [] for side in loaders}
+    sides = list(loaders)
+    for c in range(max(1, batches // chunk)):
+        for side in sides if c % 2 == 0 else sides[::-1]:
+            start, items = time.perf_counter(), 0
+            for _ in range(chunk):
+                items += draw(side)
+            rates[side].append(items / (time.perf_counter() - start))
+    return {"items_per_s": rates, "train_items": lengths["cache"]}
+
+
 def _subprocess(source: str, where: str, batches: int, index_dir: str, scene_window: int = 0) -> dict:
     out = Path(tempfile.mkstemp(suffix=".json")[1])
     argv = [sys.executable, __file__, "--child", source, where, str(batches), index_dir, str(out), str(scene_window)]
@@ -111,6 +170,11 @@ def _subprocess(source: str, where: str, batches: int, index_dir: str, scene_win
 
 
 def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--child-interleaved":
+        subset, scenes, index_dir, batches, chunk, scene_window, out = sys.argv[2:9]
+        result = interleaved(subset, int(scenes), index_dir, int(batches), int(chunk), int(scene_window))
+        Path(out).write_text(json.dumps(result))
+        return
     if len(sys.argv) > 1 and sys.argv[1] == "--child":
         source, where, batches, index_dir, out, scene_window = sys.argv[2:8]
         Path(out).write_text(json.dumps(run_once(source, where, int(batches), index_dir, int(scene_window))))
@@ -120,7 +184,8 @@ def main() -> None:
     parser.add_argument("--cache", type=Path, default=ROOT / "runs" / "scale_cache")
     parser.add_argument("--compare-scenes", type=int, default=1000)
     parser.add_argument("--batches", type=int, default=50)
-    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--chunk", type=int, default=2, help="batches per chunk of the interleaved comparison")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of separate one-worker processes (0: none)")
     parser.add_argument(
         "--shuffle-scene-window",
         type=int,
@@ -147,6 +212,17 @@ def main() -> None:
         (subset / path.name).symlink_to(path.resolve())
     sub_index = tempfile.mkdtemp(prefix="scale-subindex-")
     _subprocess("cache", str(subset), 1, sub_index)  # build the subset's listing and index once
+    out = Path(tempfile.mkstemp(suffix=".json")[1])
+    argv = [sys.executable, __file__, "--child-interleaved", str(subset), str(args.compare_scenes), sub_index]
+    argv += [str(args.batches), str(args.chunk), str(window), str(out)]
+    subprocess.run(argv, check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    chunks = json.loads(out.read_text())["items_per_s"]
+    out.unlink()
+    ratio = statistics.median(chunks["cache"]) / statistics.median(chunks["memory"])
+    paired = statistics.median(a / b for a, b in zip(chunks["cache"], chunks["memory"], strict=True))
+    print(f"loader on {args.compare_scenes} scenes, interleaved in one process: lazy "
+          f"{statistics.median(chunks['cache']):.1f} items/s, in memory {statistics.median(chunks['memory']):.1f}, "
+          f"ratio {ratio:.3f} (paired chunks {paired:.3f}; goal >= 0.95)")  # fmt: skip
     lazy, memory = [], []
     for r in range(args.rounds):
         for side in ("cache", "memory") if r % 2 == 0 else ("memory", "cache"):
@@ -156,9 +232,10 @@ def main() -> None:
                 memory.append(
                     _subprocess("procedural", str(args.compare_scenes), args.batches, "", window)["items_per_s"]
                 )
-    ratio = statistics.median(lazy) / statistics.median(memory)
-    print(f"loader on {args.compare_scenes} scenes: lazy {statistics.median(lazy):.1f} items/s, in memory "
-          f"{statistics.median(memory):.1f} items/s, ratio {ratio:.3f}")  # fmt: skip
+    rounds_ratio = statistics.median(lazy) / statistics.median(memory) if args.rounds else None
+    if args.rounds:
+        print(f"separate one-worker processes, {args.rounds} rounds: lazy {statistics.median(lazy):.1f} items/s, in "
+              f"memory {statistics.median(memory):.1f} items/s, ratio {rounds_ratio:.3f}")  # fmt: skip
     payload = {
         "command": "python benchmarks/datamodule_scale.py " + " ".join(sys.argv[1:]),
         "scenes": args.scenes,
@@ -167,11 +244,18 @@ def main() -> None:
         "cold": cold,
         "warm": warm,
         "compare_scenes": args.compare_scenes,
-        "lazy_items_per_s": lazy,
-        "memory_items_per_s": memory,
+        "chunk_batches": args.chunk,
+        "interleaved_lazy_items_per_s": chunks["cache"],
+        "interleaved_memory_items_per_s": chunks["memory"],
         "ratio_lazy_over_memory": ratio,
+        "ratio_paired_chunks": paired,
+        "rounds_lazy_items_per_s": lazy,
+        "rounds_memory_items_per_s": memory,
+        "rounds_ratio_lazy_over_memory": rounds_ratio,
         "goals": {"peak_rss_gib": 2.0, "warm_first_batch_s": 60.0, "ratio": 0.95},
     }
+    for folder in (index_dir, subset, sub_index):  # the temporary listings, indexes and links
+        shutil.rmtree(folder, ignore_errors=True)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(payload, indent=2))
     print(f"wrote {args.out}")

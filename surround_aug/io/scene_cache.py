@@ -1,12 +1,20 @@
 """Scene cache: one ``.scene.npz`` file per :class:`~surround_aug.datatypes.Scene`.
 
-A cache file is an uncompressed numpy ``savez`` archive: every array of the
-scene under its dotted field path (``tracks.position``, ``map.centerlines.points``,
-...) plus ``__header__``, a UTF-8 JSON document (as a ``uint8`` array) with the
+A cache file is an uncompressed zip archive of ``.npy`` members, as numpy's ``savez`` writes
+(``np.load`` opens it): every array of the scene under its dotted field path (``tracks.position``,
+``map.centerlines.points``, ...) plus ``__header__``, a UTF-8 JSON document (as a ``uint8`` array) with the
 scalar fields (scene id, source, dt, expert index, source file, tags), the
 format version and the list of arrays. Strings (track and lane ids) are stored
 as fixed-width unicode arrays, so reading never unpickles anything
 (``allow_pickle=False``): a cache file from elsewhere is safe to open.
+
+Version 2 (written since) puts ``__header__`` first, pads each member's local header (a zip extra field, as
+Android's ``zipalign`` does) so that every array's data starts at a multiple of 64 bytes of the file, and records
+in the header where each array's data lies (``layout``: ``[data offset, .npy header length, dtype, shape,
+Fortran order]``) and the file's size. A read that trusts the file (``read_scene(..., validate=False)``, for a
+file validated before and unchanged since) then takes every array as an aligned view of the file's bytes at its
+recorded offset, without parsing the zip directory or the ``.npy`` headers; a validated read checks that the
+layout is the archive's. Version 1 files (no layout) are read as before.
 
 The layout follows the dataclasses themselves (fields are walked with
 :func:`dataclasses.fields`), so a field added to the scene format is cached
@@ -33,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from surround_aug.atomic import write_npz_atomic
+from surround_aug.atomic import write_bytes_atomic
 from surround_aug.datatypes import MapData, Scene
 from surround_aug.errors import DataFormatError, SceneValidationError
 
@@ -41,9 +49,16 @@ from surround_aug.errors import DataFormatError, SceneValidationError
 SUFFIX = ".scene.npz"
 #: A scene folder's generator manifest (``surround_aug.io.procedural.manifest``): a companion, not a scene.
 MANIFEST = "generator.json"
-#: Bumped when the layout changes incompatibly.
-FORMAT_VERSION = 1
+#: The version :func:`write_scene` writes; bumped when the layout changes.
+FORMAT_VERSION = 2
+#: The versions :func:`read_scene` reads (1: no ``layout`` in the header).
+READABLE_VERSIONS = (1, 2)
+#: Every array's data starts at a multiple of this many bytes of a version-2 file.
+_ALIGN = 64
+#: Zip extra-field id of the padding record (Android ``zipalign``'s; zip readers skip ids they do not know).
+_PADDING_ID = 0xD935
 _HEADER = "__header__"
+_HEADER_NAME = b"__header__.npy"
 
 
 @cache
@@ -134,11 +149,94 @@ def write_scene(scene: Scene, path: str | Path) -> Path:
     if not path.name.endswith(SUFFIX):
         raise ValueError(f"scene cache path '{path}' must end with '{SUFFIX}'")
     arrays, scalars = scene_to_arrays(scene)
-    header = {"format": "surround-aug scene", "version": FORMAT_VERSION, "scalars": scalars, "arrays": sorted(arrays)}
     if _HEADER in arrays:  # pragma: no cover - a field named like the header would shadow it
         raise ValueError(f"a scene field is named '{_HEADER}'")
-    payload = {_HEADER: np.frombuffer(json.dumps(header).encode("utf-8"), np.uint8), **arrays}
-    return write_npz_atomic(path, payload)
+    header = {"format": "surround-aug scene", "version": FORMAT_VERSION, "scalars": scalars, "arrays": sorted(arrays)}
+    return write_bytes_atomic(path, archive_bytes(arrays, header))
+
+
+def _npy_bytes(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.lib.format.write_array(buffer, np.asanyarray(array), allow_pickle=False)
+    return buffer.getvalue()
+
+
+def _padding(length: int) -> bytes:
+    """A zip extra field of ``length`` bytes (0, or at least 4: id, size, zeros)."""
+    if length == 0:
+        return b""
+    return struct.pack("<HH", _PADDING_ID, length - 4) + bytes(length - 4)
+
+
+def archive_bytes(arrays: dict[str, np.ndarray], header: dict) -> bytes:
+    """A version-2 cache archive of ``arrays`` (name -> array) with ``header`` (JSON-able; ``layout`` and
+    ``file_size`` are added): ``__header__`` first, then each array as a stored ``.npy`` member whose data starts at
+    a multiple of :data:`_ALIGN` bytes of the file. The bytes depend only on the arrays and the header (every
+    member dated 1980-01-01), so the same scene always gives the same file."""
+    members = [(f"{name}.npy", _npy_bytes(array), array.nbytes) for name, array in arrays.items()]
+    header_name = f"{_HEADER}.npy"
+
+    def place(header_size: int) -> tuple[dict[str, list], list[bytes], int]:
+        """Where each array's data lies once the header member has ``header_size`` bytes, the extra fields that
+        put it there and the file's size."""
+        offset = _LOCAL_HEADER.size + len(header_name) + header_size  # after the header member
+        directory = _CENTRAL_ENTRY.size + len(header_name)
+        layout, extras = {}, []
+        for name, npy, nbytes in members:
+            npy_header = len(npy) - nbytes
+            base = offset + _LOCAL_HEADER.size + len(name) + npy_header
+            pad = 0 if base % _ALIGN == 0 else 4 + (-(base + 4)) % _ALIGN
+            extras.append(_padding(pad))
+            layout[name[:-4]] = [base + pad, npy_header]
+            offset = base + pad + nbytes
+            directory += _CENTRAL_ENTRY.size + len(name) + pad
+        return layout, extras, offset + directory + _END_RECORD.size
+
+    def header_member(layout: dict[str, list], size: int) -> bytes:
+        entries = {
+            name: [*layout[name], array.dtype.str, list(array.shape), bool(np.isfortran(array) and array.ndim > 1)]
+            for name, array in arrays.items()
+        }
+        text = json.dumps({**header, "layout": entries, "file_size": size}).encode("utf-8")
+        return _npy_bytes(np.frombuffer(text, np.uint8))
+
+    header_size = len(header_member(*place(0)[::2]))
+    for _ in range(8):  # the header's length moves the offsets it records, which move its length: a fixed point
+        layout, extras, size = place(header_size)
+        head = header_member(layout, size)
+        if len(head) == header_size:
+            break
+        header_size = len(head)
+    else:  # pragma: no cover - the offsets' digits grow by one at most per round
+        raise RuntimeError("the scene cache header's length did not settle")
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as archive:
+        for (name, npy, _), extra in zip([(header_name, head, 0), *members], [b"", *extras], strict=True):
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_STORED
+            info.extra = extra
+            archive.writestr(info, npy)
+    data = buffer.getvalue()
+    _check_layout(memoryview(data), layout, size, "<new archive>")  # zipfile wrote what was planned
+    return data
+
+
+def _check_layout(data: memoryview, layout: dict[str, list], size: int, file: str) -> None:
+    """Raise :class:`DataFormatError` unless the archive in ``data`` is ``size`` bytes and each array member's data
+    starts where ``layout`` says (the checks a trusted layout read relies on)."""
+    members = _stored_members(data)
+    if len(data) != size or members is None:
+        msg = f"the layout does not match the archive ({len(data)} bytes, {size} recorded)"
+        raise DataFormatError(file, _HEADER, msg)
+    for name, entry in layout.items():
+        member = members.get(name)
+        if member is None:
+            raise DataFormatError(file, name, "in the header's layout but not in the archive")
+        name_length, extra_length = _LOCAL_LENGTHS.unpack_from(data, member.header_offset + 26)
+        start = member.header_offset + _LOCAL_HEADER.size + name_length + extra_length
+        if start + entry[1] != entry[0]:
+            msg = f"the header's layout puts the data at byte {entry[0]}, the archive at {start + entry[1]}"
+            raise DataFormatError(file, name, msg)
 
 
 def write_scenes(scenes: Iterable[Scene], folder: str | Path) -> list[Path]:
@@ -178,9 +276,14 @@ def read_scene(path: str | Path, validate: bool = True, maps: SharedMaps | None 
         data = bytearray(fh.read())  # writable: aligned arrays are views of it
         if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
             raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
+        if not validate:
+            scene = _read_by_layout(data, file, maps)
+            if scene is not None:
+                return scene
         members = _stored_members(memoryview(data))
         if members is not None:  # a plain archive as np.savez writes it: no zipfile objects at all
-            return _scene_from_archive(_LoadedArrays(members, None, data, file, validate), file, validate, maps)
+            loaded = _LoadedArrays(members, None, data, file, validate)
+            return _scene_from_archive(loaded, file, validate, maps, len(data))
         try:
             archive = zipfile.ZipFile(fh)  # the directory from the file, not a second copy of its bytes
         except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
@@ -194,14 +297,37 @@ def read_scene(path: str | Path, validate: bool = True, maps: SharedMaps | None 
                 for info in archive.infolist()
                 if info.filename.endswith(".npy")
             }
-            return _scene_from_archive(_LoadedArrays(members, archive, data, file, validate), file, validate, maps)
+            loaded = _LoadedArrays(members, archive, data, file, validate)
+            return _scene_from_archive(loaded, file, validate, maps, len(data))
+
+
+def _read_by_layout(data: bytearray, file: str, maps: SharedMaps | None) -> Scene | None:
+    """The scene of a version-2 file by its header's layout (every array a view at its recorded offset), or None
+    where the file does not have one that fits: a version-1 file, another archive of the same header (a re-zip, an
+    ``np.savez`` of its arrays), another size than recorded. A trusted read: nothing is validated beyond that."""
+    view = memoryview(data)
+    if len(view) < _LOCAL_HEADER.size or view[:4] != _LOCAL_MAGIC:
+        return None
+    name_length, extra_length = _LOCAL_LENGTHS.unpack_from(view, 26)
+    if view[_LOCAL_HEADER.size : _LOCAL_HEADER.size + name_length] != _HEADER_NAME:
+        return None
+    try:
+        header = json.loads(bytes(_read_npy(view, _LOCAL_HEADER.size + name_length + extra_length)).decode("utf-8"))
+    except (ValueError, EOFError):
+        return None
+    if not isinstance(header, dict) or header.get("version") != 2 or header.get("file_size") != len(view):
+        return None
+    layout = header.get("layout")
+    if not isinstance(layout, dict):
+        return None
+    return _scene_of(_LayoutArrays(view, layout, file), header, file, False, maps)
 
 
 def _scene_from_archive(
-    arrays: _LoadedArrays, file: str, validate: bool = True, maps: SharedMaps | None = None
+    arrays: _LoadedArrays, file: str, validate: bool = True, maps: SharedMaps | None = None, size: int = 0
 ) -> Scene:
-    """The scene of an open cache archive's arrays (header checked, the scene validated; ``maps``: the map shared
-    by content)."""
+    """The scene of an open cache archive of ``size`` bytes (header checked, a version-2 layout that fits the size
+    checked against the archive where ``validate``, the scene validated; ``maps``: the map shared by content)."""
     if _HEADER not in arrays:
         raise DataFormatError(file, _HEADER, "missing: not a surround-aug scene cache (or truncated)")
     header_bytes = arrays[_HEADER]
@@ -209,9 +335,21 @@ def _scene_from_archive(
         header = json.loads(bytes(header_bytes).decode("utf-8"))
     except ValueError as exc:
         raise DataFormatError(file, _HEADER, f"unreadable ({type(exc).__name__}: {exc})") from exc
-    if header.get("version") != FORMAT_VERSION:
-        msg = f"cache format version {header.get('version')}, expected {FORMAT_VERSION}"
+    if not isinstance(header, dict) or header.get("version") not in READABLE_VERSIONS:
+        version = header.get("version") if isinstance(header, dict) else None
+        msg = f"cache format version {version}, expected one of {READABLE_VERSIONS}"
         raise DataFormatError(file, _HEADER, msg)
+    if validate and header.get("version") == 2 and header.get("file_size") == size:
+        # a trusted read would take the arrays where the layout says: it must be the archive's
+        layout = header.get("layout")
+        if not isinstance(layout, dict):
+            raise DataFormatError(file, _HEADER, "a version-2 header without its layout")
+        _check_layout(arrays.view, layout, size, file)
+    return _scene_of(arrays, header, file, validate, maps)
+
+
+def _scene_of(arrays, header: dict, file: str, validate: bool, maps: SharedMaps | None) -> Scene:
+    """The scene of ``arrays`` (a mapping with ``digest(prefix)``) and the scalars of ``header``."""
     scalars = dict(header.get("scalars", {}))
     try:
         if maps is None:
@@ -290,38 +428,107 @@ def _npy_layout(header: bytes) -> tuple[np.dtype, tuple[int, ...], str] | None:
     return np.dtype(m.group(1)), shape, "F" if m.group(2) == "True" else "C"
 
 
-def _read_npy(member: bytes | bytearray | memoryview) -> np.ndarray:
-    """An array from the bytes of one ``.npy`` member, without numpy's per-array header ``literal_eval``: a plain
-    dtype and shape parsed by :data:`_NPY_HEADER`; the data is a view of ``member`` where that is writable (a
-    ``bytearray`` or a view of one) and aligned for its dtype, else an aligned, writable copy. Any other header
-    (structured dtypes) goes through ``numpy.lib.format`` as ``np.load`` reads it; object arrays are refused as
-    ``allow_pickle=False`` refuses them."""
+def _read_npy(member: bytes | bytearray | memoryview, start: int = 0, size: int | None = None) -> np.ndarray:
+    """An array from the bytes of one ``.npy`` member (``member[start : start + size]``; to the end of ``member``
+    where ``size`` is None), without numpy's per-array header ``literal_eval``: a plain dtype and shape parsed by
+    :data:`_NPY_HEADER`; the data is a view of ``member`` where that is writable (a ``bytearray`` or a view of one)
+    and aligned for its dtype, else an aligned, writable copy. Any other header (structured dtypes) goes through
+    ``numpy.lib.format`` as ``np.load`` reads it; object arrays are refused as ``allow_pickle=False`` refuses
+    them."""
     member = memoryview(member)
-    if member[:6] != _NPY_MAGIC:
+    end = len(member) if size is None else min(start + size, len(member))
+    if member[start : start + 6] != _NPY_MAGIC or end - start < 10:
         raise ValueError("not a .npy member (bad magic)")
-    size_bytes = 2 if member[6] == 1 else 4
-    start = 8 + size_bytes
-    length = int.from_bytes(member[8:start], "little")
-    layout = _npy_layout(bytes(member[start : start + length]))
+    if member[start + 6] == 1:  # version 1: a 2-byte header length, else 4 bytes
+        length, header_start = _NPY_LENGTH_V1.unpack_from(member, start + 8)[0], start + 10
+    else:
+        length, header_start = _NPY_LENGTH_V2.unpack_from(member, start + 8)[0], start + 12
+    layout = _npy_layout(bytes(member[header_start : header_start + length]))
     if layout is None:
-        return np.lib.format.read_array(io.BytesIO(member), allow_pickle=False)
+        return np.lib.format.read_array(io.BytesIO(member[start:end]), allow_pickle=False)
     dtype, shape, order = layout
     if dtype.hasobject:
         raise ValueError("object arrays cannot be read without pickle")
+    offset = header_start + length
+    return _array_at(member, offset, end, dtype, shape, order)
+
+
+def _array_at(buffer: memoryview, offset: int, end: int, dtype: np.dtype, shape: tuple, order: str) -> np.ndarray:
+    """The array of ``dtype`` and ``shape`` whose data starts at byte ``offset`` of ``buffer`` (and must end by
+    ``end``): a view where ``buffer`` is writable and the data aligned, else an aligned, writable copy."""
     count = math.prod(shape)
-    offset = start + length
-    if len(member) - offset < count * dtype.itemsize:
-        raise EOFError(f"array data truncated: {len(member) - offset} of {count * dtype.itemsize} bytes")
-    flat = np.frombuffer(member[offset : offset + count * dtype.itemsize], dtype=dtype, count=count)
-    if member.readonly or not flat.flags.aligned:  # a member at an odd offset of the file: an aligned copy
+    if offset < 0 or end - offset < count * dtype.itemsize:
+        raise EOFError(f"array data truncated: {max(end - offset, 0)} of {count * dtype.itemsize} bytes")
+    flat = np.frombuffer(buffer, dtype=dtype, count=count, offset=offset)
+    if buffer.readonly or not flat.flags.aligned:  # a member at an odd offset of the file: an aligned copy
         flat = flat.copy()
     return flat.reshape(shape, order=order)
+
+
+_NPY_LENGTH_V1 = struct.Struct("<H")
+_NPY_LENGTH_V2 = struct.Struct("<I")
+
+
+@functools.lru_cache(maxsize=1024)
+def _dtype(text: str) -> np.dtype:
+    return np.dtype(text)
+
+
+class _LayoutArrays:
+    """Mapping over the arrays of a version-2 file by its header's layout (:func:`_read_by_layout`)."""
+
+    def __init__(self, view: memoryview, layout: dict[str, list], file: str) -> None:
+        self._view, self._layout, self._file = view, layout, file
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._layout
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        try:
+            offset, _, dtype, shape, fortran = self._layout[key]
+            dtype = _dtype(dtype)
+            if dtype.hasobject:
+                raise ValueError("object arrays cannot be read without pickle")
+            return _array_at(self._view, offset, len(self._view), dtype, tuple(shape), "F" if fortran else "C")
+        except (ValueError, TypeError, EOFError, KeyError) as exc:
+            raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc
+
+    def digest(self, prefix: str) -> bytes:
+        """:func:`_members_digest` of the members whose name starts with ``prefix`` (the key
+        :meth:`_LoadedArrays.digest` gives the same file)."""
+        spans, others = [], []
+        for key, (offset, npy_header, dtype, shape, _) in self._layout.items():
+            if key.startswith(prefix):
+                spans.append((offset - npy_header, offset + _dtype(dtype).itemsize * math.prod(shape), key))
+            else:
+                others.append(offset - npy_header)
+        return _members_digest(self._view, spans, others)
+
+
+def _members_digest(view: memoryview, spans: list[tuple[int, int, str]], others: list[int]) -> bytes:
+    """BLAKE2b digest (16 bytes) of some members of an archive in ``view``: their names, their lengths and their
+    bytes (``.npy`` header and data), given as ``(start, end, name)`` spans; ``others``: where the other members
+    start. Members that lie together in the file (as a scene's map members do: the fields of one dataclass are
+    written in a row) are hashed as the one range of bytes from the first's start to the last's end, the local
+    headers between them included (the same for the same members: names, sizes, CRC-32, fixed date, padding to
+    the next alignment); otherwise member by member."""
+    spans = sorted(spans)
+    h = hashlib.blake2b(digest_size=16)
+    h.update("\0".join(f"{name}:{end - start}" for start, end, name in spans).encode())
+    if spans and not any(spans[0][0] < start < spans[-1][1] for start in others):
+        h.update(view[spans[0][0] : spans[-1][1]])
+    else:
+        for start, end, _ in spans:
+            h.update(view[start:end])
+    return h.digest()
 
 
 #: A zip local file header (``struct``): signature, version, flags, method, time, date, CRC-32, sizes, name length,
 #: extra length (the member's data follows the name and the extra field).
 _LOCAL_HEADER = struct.Struct("<4sHHHHHIIIHH")
 _LOCAL_MAGIC = b"PK\x03\x04"
+#: The name and extra-field lengths of a local header (its last two fields, at byte 26).
+_LOCAL_LENGTHS = struct.Struct("<HH")
 #: The zip end-of-central-directory record (no archive comment, as ``np.savez`` writes it) and a central directory
 #: entry (``zipfile.structEndArchive`` / ``structCentralDir``).
 _END_RECORD = struct.Struct("<4s4H2LH")
@@ -401,40 +608,57 @@ class _LoadedArrays:
     def __contains__(self, key: str) -> bool:
         return key in self._members
 
-    def _member(self, key: str, member: _Member) -> memoryview | bytes:
+    @property
+    def view(self) -> memoryview:
+        """The archive's bytes."""
+        return self._data
+
+    def _member(self, key: str, member: _Member) -> tuple[memoryview | bytes, int]:
+        """``(buffer, start)``: the member's bytes are ``buffer[start : start + member.size]`` (CRC-checked where
+        ``check_crc``)."""
         if member.method != zipfile.ZIP_STORED or member.flags & 0x1:  # compressed or encrypted: listed by zipfile
-            return self._archive.read(member.info)
+            return self._archive.read(member.info), 0
         offset = member.header_offset
-        local = self._data[offset : offset + _LOCAL_HEADER.size]
-        if len(local) < _LOCAL_HEADER.size:
+        if offset + _LOCAL_HEADER.size > len(self._data):
             raise EOFError("local header truncated")
-        magic, *_, name_length, extra_length = _LOCAL_HEADER.unpack(local)
-        if magic != _LOCAL_MAGIC:
+        if self._data[offset : offset + 4] != _LOCAL_MAGIC:
             raise zipfile.BadZipFile(f"bad local header magic at offset {offset}")
+        name_length, extra_length = _LOCAL_LENGTHS.unpack_from(self._data, offset + 26)
         start = offset + _LOCAL_HEADER.size + name_length + extra_length
-        body = self._data[start : start + member.size]
-        if len(body) != member.size:
-            raise EOFError(f"member data truncated: {len(body)} of {member.size} bytes")
-        if self._check_crc and zlib.crc32(body) != member.crc:
+        if start + member.size > len(self._data):
+            raise EOFError(f"member data truncated: {max(len(self._data) - start, 0)} of {member.size} bytes")
+        if self._check_crc and zlib.crc32(self._data[start : start + member.size]) != member.crc:
             raise zipfile.BadZipFile(f"bad CRC-32 for file '{key}.npy'")
-        return body
+        return self._data, start
 
     def digest(self, prefix: str) -> bytes:
-        """BLAKE2b digest (16 bytes) of the names and bytes of the members whose name starts with ``prefix``, in
-        name order (each CRC-checked as a read of it would be)."""
-        h = hashlib.blake2b(digest_size=16)
-        for key in sorted(k for k in self._members if k.startswith(prefix)):
+        """:func:`_members_digest` of the members whose name starts with ``prefix``, each CRC-checked as a read of it
+        would be. A member read through ``zipfile`` (compressed) is hashed from its inflated bytes."""
+        spans, others, inflated = [], [], []
+        for key, member in self._members.items():
             try:
-                body = self._member(key, self._members[key])
+                buffer, start = self._member(key, member) if key.startswith(prefix) else (None, 0)
             except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
                 raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc
-            h.update(key.encode())
-            h.update(len(body).to_bytes(8, "little"))
+            if buffer is None:
+                others.append(member.header_offset)
+            elif buffer is self._data:
+                spans.append((start, start + member.size, key))
+            else:
+                inflated.append((key, buffer))
+        if not inflated:
+            return _members_digest(self._data, spans, others)
+        bodies = [(key, self._data[start:end]) for start, end, key in spans] + inflated
+        h = hashlib.blake2b(digest_size=16)  # an archive zipfile reads: member by member
+        for key, body in sorted(bodies, key=lambda item: item[0]):
+            h.update(f"{key}:{len(body)}".encode())
             h.update(body)
         return h.digest()
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:
-            return _read_npy(self._member(key, self._members[key]))
+            member = self._members[key]
+            buffer, start = self._member(key, member)
+            return _read_npy(buffer, start, member.size)
         except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
             raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc

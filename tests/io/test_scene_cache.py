@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import zipfile
+import zlib
 
 import numpy as np
 import pytest
@@ -367,3 +368,98 @@ def test_a_cached_dataset_shares_the_map_of_scenes_read_again(tmp_path):
     assert dataset.subset([1, 2]).scene(0).map is not maps[0]  # a subset's table is its own
     with pytest.raises(ValueError, match="size must be >= 1"):
         CachedSceneDataset(paths, map_cache_size=0)
+
+
+def _header(path):
+    import json
+
+    with np.load(path) as z:
+        return json.loads(bytes(z["__header__"]).decode("utf-8"))
+
+
+def test_version_2_files_align_every_array_record_where_it_lies_and_np_load_reads_them(tmp_path):
+    """The header comes first and its layout gives each array's data offset, which is a multiple of 64 bytes and is
+    where ``zipfile`` finds the member; ``np.load`` reads the same arrays; the same scene gives the same bytes."""
+    from surround_aug.io.scene_cache import FORMAT_VERSION
+
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    header = _header(path)
+    assert header["version"] == FORMAT_VERSION == 2 and header["file_size"] == path.stat().st_size
+    arrays, _ = scene_to_arrays(scene)
+    data = path.read_bytes()
+    with zipfile.ZipFile(path) as z, np.load(path) as loaded:
+        assert z.infolist()[0].filename == "__header__.npy"
+        for name, array in arrays.items():
+            offset, npy_header, dtype, shape, fortran = header["layout"][name]
+            info = z.getinfo(f"{name}.npy")
+            local_extra = int.from_bytes(data[info.header_offset + 28 : info.header_offset + 30], "little")
+            assert offset == info.header_offset + 30 + len(info.filename) + local_extra + npy_header
+            assert offset % 64 == 0 and data[offset - npy_header : offset - npy_header + 6] == b"\x93NUMPY"
+            assert (dtype, tuple(shape)) == (array.dtype.str, array.shape) and not fortran
+            np.testing.assert_array_equal(loaded[name], array)
+    assert write_scene(scene, tmp_path / f"again{SUFFIX}").read_bytes() == data
+
+
+def test_a_trusted_read_of_a_version_2_file_takes_views_at_the_recorded_offsets(tmp_path, monkeypatch):
+    import surround_aug.io.scene_cache as scene_cache
+
+    scene = rich_scene()
+    path = write_scene(scene, tmp_path / f"s{SUFFIX}")
+    monkeypatch.setattr(scene_cache, "_stored_members", lambda data: pytest.fail("the directory was parsed"))
+    trusted = read_scene(path, validate=False)
+    monkeypatch.undo()
+    assert_same_scene(trusted, scene)
+    for array in (trusted.tracks.position, trusted.map.centerlines.points, trusted.tracks.valid):
+        assert array.flags.aligned and array.flags.writeable and not array.flags.owndata  # a view of the file's bytes
+
+
+def test_version_1_files_still_read(tmp_path):
+    """A file as version 1 wrote it (``np.savez``, no layout) reads the same scene, trusted or validated."""
+    import json
+
+    scene = rich_scene()
+    arrays, scalars = scene_to_arrays(scene)
+    header = {"format": "surround-aug scene", "version": 1, "scalars": scalars, "arrays": sorted(arrays)}
+    path = tmp_path / f"v1{SUFFIX}"
+    with open(path, "wb") as fh:
+        np.savez(fh, __header__=np.frombuffer(json.dumps(header).encode(), np.uint8), **arrays)
+    assert_same_scene(read_scene(path), scene)
+    assert_same_scene(read_scene(path, validate=False), scene)
+
+
+def test_a_layout_that_does_not_match_its_archive_is_refused_by_a_validated_read(tmp_path):
+    """A header whose layout moved one array (the file's size unchanged) would mislead a trusted read: the
+    validated read, which every file gets before it is trusted, names the array. Another format version is refused
+    with the versions that are read."""
+    import json
+
+    path = write_scene(rich_scene(), tmp_path / f"s{SUFFIX}")
+    data = bytearray(path.read_bytes())
+    layout = _header(path)["layout"]
+    offset = layout["tracks.heading"][0]
+    old, new = f'"tracks.heading": [{offset},', f'"tracks.heading": [{offset + 64},'
+    assert len(old) == len(new)
+    at = data.index(old.encode())
+    data[at : at + len(old)] = new.encode()
+    with zipfile.ZipFile(path) as z:  # the header member's CRC-32, in its local header and its directory entry
+        info = z.getinfo("__header__.npy")
+    body = info.header_offset + 30 + len(info.filename)
+    crc = zlib.crc32(data[body : body + info.file_size]).to_bytes(4, "little")
+    data[info.header_offset + 14 : info.header_offset + 18] = crc
+    name = info.filename.encode()
+    entry = next(
+        i for i in range(len(data)) if data[i : i + 4] == b"PK\x01\x02" and data[i + 46 : i + 46 + len(name)] == name
+    )
+    data[entry + 16 : entry + 20] = crc
+    path.write_bytes(bytes(data))
+    with pytest.raises(DataFormatError, match=r"element 'tracks\.heading'.*layout puts the data at byte"):
+        read_scene(path)
+    path = write_scene(rich_scene(), path)
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    header = json.loads(bytes(arrays.pop("__header__")).decode())
+    header["version"] = 3
+    np.savez(path, __header__=np.frombuffer(json.dumps(header).encode(), np.uint8), **arrays)
+    with pytest.raises(DataFormatError, match=r"version 3, expected one of \(1, 2\)"):
+        read_scene(path)
