@@ -30,6 +30,7 @@ import hashlib
 import io
 import json
 import math
+import os
 import re
 import struct
 import typing
@@ -152,6 +153,7 @@ def write_scene(scene: Scene, path: str | Path) -> Path:
     if _HEADER in arrays:  # pragma: no cover - a field named like the header would shadow it
         raise ValueError(f"a scene field is named '{_HEADER}'")
     header = {"format": "surround-aug scene", "version": FORMAT_VERSION, "scalars": scalars, "arrays": sorted(arrays)}
+    header["map_digest"] = map_digest(arrays, [name for name in arrays if name.startswith(_MAP_PREFIX)])
     return write_bytes_atomic(path, archive_bytes(arrays, header))
 
 
@@ -273,7 +275,9 @@ def read_scene(path: str | Path, validate: bool = True, maps: SharedMaps | None 
     path = Path(path)
     file = str(path)
     with open(path, "rb") as fh:  # FileNotFoundError as it is
-        data = bytearray(fh.read())  # writable: aligned arrays are views of it
+        data = bytearray(os.fstat(fh.fileno()).st_size)  # writable: aligned arrays are views of it
+        del data[fh.readinto(data) :]  # one copy from the file (not a bytes object copied again)
+        data += fh.read()  # whatever a file that grew since the stat has beyond it
         if data[:6] == _NPY_MAGIC:  # a single .npy renamed .scene.npz
             raise DataFormatError(file, "npz", "a single .npy array, not a scene cache archive")
         if not validate:
@@ -349,12 +353,22 @@ def _scene_from_archive(
 
 
 def _scene_of(arrays, header: dict, file: str, validate: bool, maps: SharedMaps | None) -> Scene:
-    """The scene of ``arrays`` (a mapping with ``digest(prefix)``) and the scalars of ``header``."""
+    """The scene of ``arrays`` (a mapping of the archive's arrays) and the scalars of ``header``; ``maps``: its map
+    the table's where the map digest is one the table holds (the header's ``map_digest`` in a trusted read, else
+    :func:`map_digest` of the arrays, which a validated read also checks against the header's)."""
     scalars = dict(header.get("scalars", {}))
     try:
+        recorded = header.get("map_digest")
+        if maps is None and not (validate and recorded is not None):
+            return scene_from_arrays(arrays, scalars, file, validate)
+        if validate or not isinstance(recorded, str):
+            key = map_digest(arrays, [name for name in header.get("arrays", ()) if name.startswith(_MAP_PREFIX)])
+            if recorded is not None and recorded != key:
+                raise DataFormatError(file, _HEADER, f"map_digest {recorded} is not that of the map's arrays ({key})")
+        else:
+            key = recorded
         if maps is None:
             return scene_from_arrays(arrays, scalars, file, validate)
-        key = arrays.digest(_MAP_PREFIX)
         shared = maps.get(key)
         if shared is not None:
             return _build(Scene, "", arrays, scalars, file, validate, given={"map": shared})
@@ -373,6 +387,18 @@ def _scene_of(arrays, header: dict, file: str, validate: bool, maps: SharedMaps 
 _MAP_PREFIX = "map."
 
 
+def map_digest(arrays, names: Iterable[str]) -> str:
+    """BLAKE2b digest (32 hex digits) of the arrays ``names`` of ``arrays`` (a mapping): each name, dtype, shape
+    and C-order bytes, in name order. Of a scene's ``map.*`` arrays it keys :class:`SharedMaps`, and a version-2
+    header records it (``map_digest``) so that a trusted read needs not hash the map."""
+    h = hashlib.blake2b(digest_size=16)
+    for name in sorted(names):
+        array = arrays[name]
+        h.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
+        h.update(np.ascontiguousarray(array).data)
+    return h.hexdigest()
+
+
 class SharedMaps:
     """Maps read from scene cache files, shared by content: a bounded table, least recently used out first.
 
@@ -380,8 +406,9 @@ class SharedMaps:
     arrays in every file. Given to :func:`read_scene`, a scene whose stored map members are byte for byte those of a
     map read before gets that :class:`~surround_aug.datatypes.MapData` object instead of a new one, and with it
     what the map computes on first use (lane index, roadblocks, centreline arc lengths, the drivable-area union):
-    the read skips both. The key is a BLAKE2b digest (128 bit) of the names and stored bytes (``.npy`` header and
-    data) of the ``map.*`` members, as the drivable-area union is keyed (:mod:`surround_aug.datatypes.map`).
+    the read skips both. The key is :func:`map_digest` of the ``map.*`` arrays (BLAKE2b, 128 bit), as the
+    drivable-area union is keyed by content (:mod:`surround_aug.datatypes.map`); a version-2 file records it in its
+    header, so a trusted read of one whose map the table holds touches none of the map's arrays.
     A map object is immutable (a frozen dataclass, its arrays never written), as the procedural generator's scenes
     already share one per layout in memory.
     """
@@ -390,19 +417,19 @@ class SharedMaps:
         if size < 1:
             raise ValueError(f"SharedMaps size must be >= 1, got {size}")
         self.size = int(size)
-        self._maps: collections.OrderedDict[bytes, MapData] = collections.OrderedDict()
+        self._maps: collections.OrderedDict[str, MapData] = collections.OrderedDict()
 
     def __len__(self) -> int:
         return len(self._maps)
 
-    def get(self, key: bytes) -> MapData | None:
+    def get(self, key: str) -> MapData | None:
         """The map stored under ``key`` (marked most recently used), or None."""
         found = self._maps.get(key)
         if found is not None:
             self._maps.move_to_end(key)
         return found
 
-    def put(self, key: bytes, map_data: MapData) -> None:
+    def put(self, key: str, map_data: MapData) -> None:
         """Store ``map_data`` under ``key``, dropping the least recently used map beyond :attr:`size`."""
         self._maps[key] = map_data
         self._maps.move_to_end(key)
@@ -492,35 +519,6 @@ class _LayoutArrays:
             return _array_at(self._view, offset, len(self._view), dtype, tuple(shape), "F" if fortran else "C")
         except (ValueError, TypeError, EOFError, KeyError) as exc:
             raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc
-
-    def digest(self, prefix: str) -> bytes:
-        """:func:`_members_digest` of the members whose name starts with ``prefix`` (the key
-        :meth:`_LoadedArrays.digest` gives the same file)."""
-        spans, others = [], []
-        for key, (offset, npy_header, dtype, shape, _) in self._layout.items():
-            if key.startswith(prefix):
-                spans.append((offset - npy_header, offset + _dtype(dtype).itemsize * math.prod(shape), key))
-            else:
-                others.append(offset - npy_header)
-        return _members_digest(self._view, spans, others)
-
-
-def _members_digest(view: memoryview, spans: list[tuple[int, int, str]], others: list[int]) -> bytes:
-    """BLAKE2b digest (16 bytes) of some members of an archive in ``view``: their names, their lengths and their
-    bytes (``.npy`` header and data), given as ``(start, end, name)`` spans; ``others``: where the other members
-    start. Members that lie together in the file (as a scene's map members do: the fields of one dataclass are
-    written in a row) are hashed as the one range of bytes from the first's start to the last's end, the local
-    headers between them included (the same for the same members: names, sizes, CRC-32, fixed date, padding to
-    the next alignment); otherwise member by member."""
-    spans = sorted(spans)
-    h = hashlib.blake2b(digest_size=16)
-    h.update("\0".join(f"{name}:{end - start}" for start, end, name in spans).encode())
-    if spans and not any(spans[0][0] < start < spans[-1][1] for start in others):
-        h.update(view[spans[0][0] : spans[-1][1]])
-    else:
-        for start, end, _ in spans:
-            h.update(view[start:end])
-    return h.digest()
 
 
 #: A zip local file header (``struct``): signature, version, flags, method, time, date, CRC-32, sizes, name length,
@@ -630,30 +628,6 @@ class _LoadedArrays:
         if self._check_crc and zlib.crc32(self._data[start : start + member.size]) != member.crc:
             raise zipfile.BadZipFile(f"bad CRC-32 for file '{key}.npy'")
         return self._data, start
-
-    def digest(self, prefix: str) -> bytes:
-        """:func:`_members_digest` of the members whose name starts with ``prefix``, each CRC-checked as a read of it
-        would be. A member read through ``zipfile`` (compressed) is hashed from its inflated bytes."""
-        spans, others, inflated = [], [], []
-        for key, member in self._members.items():
-            try:
-                buffer, start = self._member(key, member) if key.startswith(prefix) else (None, 0)
-            except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
-                raise DataFormatError(self._file, key, f"cannot read the array ({type(exc).__name__}: {exc})") from exc
-            if buffer is None:
-                others.append(member.header_offset)
-            elif buffer is self._data:
-                spans.append((start, start + member.size, key))
-            else:
-                inflated.append((key, buffer))
-        if not inflated:
-            return _members_digest(self._data, spans, others)
-        bodies = [(key, self._data[start:end]) for start, end, key in spans] + inflated
-        h = hashlib.blake2b(digest_size=16)  # an archive zipfile reads: member by member
-        for key, body in sorted(bodies, key=lambda item: item[0]):
-            h.update(f"{key}:{len(body)}".encode())
-            h.update(body)
-        return h.digest()
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:

@@ -337,9 +337,12 @@ def test_scenes_of_one_map_share_the_map_object_read_with_a_table(tmp_path):
         SharedMaps(size=0)
 
 
-def test_a_shared_map_does_not_hide_a_corrupt_map_member(tmp_path):
-    """The key is the map members' bytes: a file whose map member differs from the table's (here by a flipped data
-    byte) gets no shared map; read with validation, its CRC-32 check names the member."""
+def test_a_map_is_shared_by_its_digest_which_a_validated_read_checks(tmp_path):
+    """A validated read hashes the map's arrays (a corrupt map member is named by its CRC-32 check first) and
+    refuses a header whose ``map_digest`` is not theirs; a trusted read takes the recorded digest (its file was
+    validated before), so a table hit touches none of the map's arrays."""
+    import json
+
     from surround_aug.io.scene_cache import SharedMaps
 
     paths = [write_scene(rich_scene(f"s{i}"), tmp_path / f"s{i}{SUFFIX}") for i in range(2)]
@@ -353,9 +356,15 @@ def test_a_shared_map_does_not_hide_a_corrupt_map_member(tmp_path):
     paths[1].write_bytes(bytes(data))
     with pytest.raises(DataFormatError, match=r"map\.centerlines\.points.*bad CRC-32"):
         read_scene(paths[1], maps=table)
-    unchecked = read_scene(paths[1], validate=False, maps=table)
-    assert unchecked.map is not shared
-    assert not np.array_equal(unchecked.map.centerlines.points, shared.centerlines.points)
+    assert read_scene(paths[1], validate=False, maps=table).map is shared
+    with np.load(paths[0]) as z:
+        arrays = {k: z[k] for k in z.files}
+    header = json.loads(bytes(arrays.pop("__header__")).decode())
+    header["map_digest"] = "0" * 32
+    np.savez(paths[1], __header__=np.frombuffer(json.dumps(header).encode(), np.uint8), **arrays)
+    for maps in (None, SharedMaps()):
+        with pytest.raises(DataFormatError, match="map_digest 0{32} is not that of the map's arrays"):
+            read_scene(paths[1], maps=maps)
 
 
 def test_a_cached_dataset_shares_the_map_of_scenes_read_again(tmp_path):
