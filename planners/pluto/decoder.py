@@ -151,33 +151,55 @@ class DecoderLayer(nn.Module):
     def forward(
         self,
         query: torch.Tensor,
-        line_padding: torch.Tensor,
+        lines: PackedLines,
         mode_embedding: torch.Tensor,
         memory: torch.Tensor,
         memory_padding: torch.Tensor,
     ) -> torch.Tensor:
-        """``query (B, R, K, dim)``, ``line_padding (B, R)``, ``mode_embedding (K, dim)``,
-        ``memory (B, L, dim)``, ``memory_padding (B, L)`` (True = padded) -> ``(B, R, K, dim)``."""
-        b, r, k, d = query.shape
-        # (a) across lines, one sequence per (sample, mode)
-        x = query.transpose(1, 2).reshape(b * k, r, d)
+        """``query (P, K, dim)``: the queries of the ``P`` real reference lines (:class:`PackedLines`),
+        ``mode_embedding (K, dim)``, ``memory (B, L, dim)``, ``memory_padding (B, L)`` (True = padded) ->
+        ``(P, K, dim)``."""
+        p, k, d = query.shape
+        b, r = lines.padding.shape
+        # (a) across lines, one sequence per (sample, mode): the padded lines are keys no query attends to
+        x = lines.unpack(query).transpose(1, 2).reshape(b * k, r, d)
         h = self.norm_r(x)
-        pad = safe_key_padding(line_padding).repeat_interleave(k, dim=0)
-        x = x + self.dropout(self.attn_r(h, h, h, key_padding_mask=pad, need_weights=False)[0])
-        x = x.reshape(b, k, r, d).transpose(1, 2)
-        # (b) across modes, one sequence per (sample, line)
-        x = x.reshape(b * r, k, d)
+        pad = safe_key_padding(lines.padding).repeat_interleave(k, dim=0)
+        across = self.attn_r(h, h, h, key_padding_mask=pad, need_weights=False)[0]
+        x = query + self.dropout(lines.pack(across.reshape(b, k, r, d).transpose(1, 2)))
+        # (b) across modes, one sequence per line
         h = self.norm_m(x)
         qk = h + mode_embedding
         x = x + self.dropout(self.attn_m(qk, qk, h, need_weights=False)[0])
-        # (c) cross-attention to the scene
-        x = x.reshape(b, r * k, d)
-        h = self.norm_c(x)
+        # (c) cross-attention to the scene, the queries of each sample's lines together
+        h = lines.unpack(self.norm_c(x)).reshape(b, r * k, d)
         mem_pad = safe_key_padding(memory_padding)
-        x = x + self.dropout(self.attn_c(h, memory, memory, key_padding_mask=mem_pad, need_weights=False)[0])
+        cross = self.attn_c(h, memory, memory, key_padding_mask=mem_pad, need_weights=False)[0]
+        x = x + self.dropout(lines.pack(cross.reshape(b, r, k, d)))
         # (d) FFN
-        x = x + self.dropout(self.ffn(self.norm_f(x)))
-        return x.reshape(b, r, k, d)
+        return x + self.dropout(self.ffn(self.norm_f(x)))
+
+
+class PackedLines:
+    """The real reference lines of a batch: ``padding (B, R)`` bool (True = a padded line) and the flat index
+    ``(P,)`` of each of the ``P`` real ones in ``B * R``. The planning decoder runs its per-line work (the layers'
+    mode attention and FFN, the heads) on the ``P`` lines only: a batch pads every sample to its most lines, and
+    the padded lines' outputs are discarded (scored -1e6)."""
+
+    def __init__(self, padding: torch.Tensor) -> None:
+        self.padding = padding
+        self.index = (~padding).flatten().nonzero().squeeze(1)
+        self.sample = self.index // padding.shape[1]
+
+    def pack(self, dense: torch.Tensor) -> torch.Tensor:
+        """``(B, R, ...)`` -> ``(P, ...)``, the real lines'."""
+        return dense.flatten(0, 1).index_select(0, self.index)
+
+    def unpack(self, packed: torch.Tensor, fill: float = 0.0) -> torch.Tensor:
+        """``(P, ...)`` -> ``(B, R, ...)``, ``fill`` on the padded lines."""
+        b, r = self.padding.shape
+        dense = packed.new_full((b * r, *packed.shape[1:]), fill)
+        return dense.index_copy(0, self.index, packed).view(b, r, *packed.shape[1:])
 
 
 class PlanningDecoder(nn.Module):
@@ -242,26 +264,23 @@ class PlanningDecoder(nn.Module):
             dim=-1,
         )
         point_valid = reference_valid & reference_mask.unsqueeze(-1)
-        lateral = self.line_encoder(feats, point_valid)  # (B, R, dim)
+        lines = PackedLines(~reference_mask)
         first_pose = torch.cat([reference_position[:, :, 0], reference_orientation[:, :, :1]], dim=-1)
-        lateral = lateral + self.line_pose(first_pose)
-        k, d = self.num_modes, lateral.shape[-1]
-        query = torch.cat(
-            [lateral.unsqueeze(2).expand(b, r, k, d), self.mode_queries.weight.expand(b, r, k, d)], dim=-1
-        )
-        query = self.query_proj(query)
-        line_padding = ~reference_mask
+        lateral = self.line_encoder(lines.pack(feats), lines.pack(point_valid)) + self.line_pose(lines.pack(first_pose))
+        p, k, d = lateral.shape[0], self.num_modes, lateral.shape[-1]
+        query = torch.cat([lateral.unsqueeze(1).expand(p, k, d), self.mode_queries.weight.expand(p, k, d)], dim=-1)
+        query = self.query_proj(query)  # (P, K, dim)
         for layer in self.layers:
-            query = layer(query, line_padding, self.mode_position.weight, memory, memory_padding)
+            query = layer(query, lines, self.mode_position.weight, memory, memory_padding)
         query = self.norm(query)
-        query = self.cat_x(torch.cat([query, ego_token[:, None, None].expand_as(query)], dim=-1))
-        prior = None if step_prior is None else step_prior[:, None, None]
-        trajectory = self.trajectory_head(query, prior)  # (B, R, K, F, 6)
+        query = self.cat_x(torch.cat([query, ego_token[lines.sample, None].expand_as(query)], dim=-1))
+        prior = None if step_prior is None else step_prior[lines.sample, None]
+        trajectory = self.trajectory_head(query, prior)  # (P, K, F, 6)
         if self.along_reference_lines:
-            trajectory = along_reference(trajectory, reference_position, point_valid)
-        score = self.score_head(query).squeeze(-1)
-        score = score.masked_fill(line_padding.unsqueeze(-1), -1e6)
-        return trajectory, score
+            line_points = lines.pack(reference_position).unsqueeze(1), lines.pack(point_valid).unsqueeze(1)
+            trajectory = along_reference(trajectory.unsqueeze(1), *line_points).squeeze(1)
+        score = self.score_head(query).squeeze(-1)  # (P, K)
+        return lines.unpack(trajectory), lines.unpack(score, fill=-1e6)
 
 
 class AgentPredictionHead(nn.Module):

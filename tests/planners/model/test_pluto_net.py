@@ -105,3 +105,30 @@ def test_presets() -> None:
         preset_config("huge")
     with pytest.raises(ValueError, match="divisible"):
         PlutoConfig(dim=30, num_heads=4)
+
+
+def test_a_sample_s_plan_does_not_depend_on_how_many_lines_the_others_have(net: PlutoNet) -> None:
+    """The decoder runs on the real lines only (PackedLines): in a batch whose samples have 1, 3 and 2 real lines,
+    each sample's candidates equal those of the sample alone with only its real lines; the padded lines score
+    -1e6 and plan zeros."""
+    batch = make_batch(b=3, n=4, m=5, s=2, r=3, seed=2)
+    mask = torch.tensor([[True, False, False], [True, True, True], [False, True, True]])
+    mixed = dataclasses.replace(batch, reference_mask=mask)
+    with torch.no_grad():
+        out = net(mixed)
+        for i in range(3):
+            lines = mask[i].nonzero().squeeze(1)
+            alone = dataclasses.replace(
+                batch.slice(i, i + 1),
+                reference_position=batch.reference_position[i : i + 1, lines],
+                reference_vector=batch.reference_vector[i : i + 1, lines],
+                reference_orientation=batch.reference_orientation[i : i + 1, lines],
+                reference_valid=batch.reference_valid[i : i + 1, lines],
+                reference_mask=mask[i : i + 1, lines],
+                reference_future_projection=batch.reference_future_projection[i : i + 1, lines],
+            )
+            ref = net(alone)
+            torch.testing.assert_close(out.trajectory[i, lines], ref.trajectory[0], atol=2e-5, rtol=1e-4)
+            torch.testing.assert_close(out.score[i, lines], ref.score[0], atol=2e-5, rtol=1e-4)
+    assert (out.score[~mask] == -1e6).all() and (out.trajectory[~mask] == 0).all()
+
