@@ -131,4 +131,3 @@ def test_a_sample_s_plan_does_not_depend_on_how_many_lines_the_others_have(net: 
             torch.testing.assert_close(out.trajectory[i, lines], ref.trajectory[0], atol=2e-5, rtol=1e-4)
             torch.testing.assert_close(out.score[i, lines], ref.score[0], atol=2e-5, rtol=1e-4)
     assert (out.score[~mask] == -1e6).all() and (out.trajectory[~mask] == 0).all()
-
