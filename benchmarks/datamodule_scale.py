@@ -10,15 +10,15 @@
 3. Another fresh process does the same with the listing and the index cached: the seconds to the first batch and
    the peak RSS (the issue's goals: <= 60 s, <= 2 GiB).
 4. Loader throughput on the first ``--compare-scenes`` scenes: lazy (the scene cache) against in memory
-   (``source="procedural"``, the same scenes, the same items in the same order). **The ratio (goal >= 0.95)**: one
-   fresh process holds both loaders without workers (so the time of a batch is its loading, which no prefetch
-   hides) and draws ``--batches`` batches from each in alternating chunks of ``--chunk`` batches (the order swapped
-   every chunk), so both sides see the same load of a shared machine; median items/s of the chunks, lazy / memory
-   (and the median of the ratios of the chunks taken in pairs). Then ``--rounds`` rounds of separate fresh processes
-   with the training configs' one worker per side, ``--batches`` batches after the first, as a training run loads
-   them (their spread on a shared host is wide: a check that the worker adds nothing to the gap, not the goal's
-   figure). ``--shuffle-scene-window K`` orders every side by the DataModule's scene window (runs of K scenes, each
-   scene read once per epoch where K <= the scene cache's 8).
+   (``source="procedural"``, the same scenes and items, in an epoch order of the same seed). **The ratio (goal
+   >= 0.95)**: one fresh process holds both loaders without workers (so the time of a batch is its loading, which
+   no prefetch hides) and draws ``--batches`` batches from each in alternating chunks of ``--chunk`` batches (the
+   order swapped every chunk), so both sides see the same load of a shared machine; median items/s of the chunks,
+   lazy / memory (and the median of the ratios of the chunks taken in pairs). Then ``--rounds`` rounds of separate
+   fresh processes with the training configs' one worker per side, ``--batches`` batches after the first, as a
+   training run loads them (their spread on a shared host is wide: a check that the worker adds nothing to the
+   gap, not the goal's figure). ``--shuffle-scene-window K`` orders every side by the DataModule's scene window
+   (runs of K scenes, each scene read once per epoch where K <= the scene cache's 8).
 
 Writes JSON to ``--out`` (default ``benchmarks/results/datamodule_scale.json``); medians over ``--rounds``.
 """

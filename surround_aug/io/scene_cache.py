@@ -196,7 +196,7 @@ def archive_bytes(arrays: dict[str, np.ndarray], header: dict) -> bytes:
 
     def header_member(layout: dict[str, list], size: int) -> bytes:
         entries = {
-            name: [*layout[name], array.dtype.str, list(array.shape), bool(np.isfortran(array) and array.ndim > 1)]
+            name: [*layout[name], array.dtype.str, list(array.shape), bool(np.isfortran(array))]  # as write_array
             for name, array in arrays.items()
         }
         text = json.dumps({**header, "layout": entries, "file_size": size}).encode("utf-8")
@@ -269,8 +269,9 @@ def read_scene(path: str | Path, validate: bool = True, maps: SharedMaps | None 
     is validated on construction like any other. ``validate=False`` skips that and the
     CRC-32 of every member (not the archive's structure or the header), for a file read
     and validated before and unchanged since (:class:`~surround_aug.datasets.CachedSceneDataset`).
-    ``maps``: a scene whose stored map equals, byte for byte, one in the table gets that map object
-    (:class:`SharedMaps`); its map is added to the table otherwise.
+    A trusted read of a version-2 file takes every array where the header's layout puts it (no zip directory or
+    ``.npy`` header parsed). ``maps``: a scene whose map arrays are those of a map in the table (their
+    :func:`map_digest`) gets that map object (:class:`SharedMaps`); its map is added to the table otherwise.
     """
     path = Path(path)
     file = str(path)
@@ -362,7 +363,10 @@ def _scene_of(arrays, header: dict, file: str, validate: bool, maps: SharedMaps 
         if maps is None and not (validate and recorded is not None):
             return scene_from_arrays(arrays, scalars, file, validate)
         if validate or not isinstance(recorded, str):
-            key = map_digest(arrays, [name for name in header.get("arrays", ()) if name.startswith(_MAP_PREFIX)])
+            names = [name for name in arrays.keys() if name.startswith(_MAP_PREFIX)]  # the archive's, not the header's
+            if not names:
+                raise DataFormatError(file, _MAP_PREFIX, "no map array in the scene cache")
+            key = map_digest(arrays, names)
             if recorded is not None and recorded != key:
                 raise DataFormatError(file, _HEADER, f"map_digest {recorded} is not that of the map's arrays ({key})")
         else:
@@ -510,6 +514,9 @@ class _LayoutArrays:
     def __contains__(self, key: str) -> bool:
         return key in self._layout
 
+    def keys(self):
+        return self._layout.keys()
+
     def __getitem__(self, key: str) -> np.ndarray:
         try:
             offset, _, dtype, shape, fortran = self._layout[key]
@@ -605,6 +612,9 @@ class _LoadedArrays:
 
     def __contains__(self, key: str) -> bool:
         return key in self._members
+
+    def keys(self):
+        return self._members.keys()
 
     @property
     def view(self) -> memoryview:
