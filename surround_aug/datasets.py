@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import os
 import warnings
-from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from surround_aug.atomic import write_npz_atomic
 from surround_aug.datatypes.sample import Sample, SampleWindow
 from surround_aug.datatypes.scene import Scene
 from surround_aug.io.scene_cache import SharedMaps, read_scene
+from surround_aug.lru import LRUCache
 from surround_aug.windows import make_sample, sample_steps
 
 #: PLUTO's window: 21 history steps (current included) + 80 future steps.
@@ -164,7 +164,7 @@ class CachedSceneDataset(Dataset):
         self.paths = [Path(p) for p in paths]
         self.window = window
         self.cache_size = int(cache_size)
-        self._cache: OrderedDict[int, Scene] = OrderedDict()
+        self._cache: LRUCache[int, Scene] = LRUCache(self.cache_size, "cache")
         self._maps = SharedMaps(map_cache_size)  # ValueError for a size < 1
         self._file_stats = [_file_stat(p) for p in self.paths]  # once, before the listing reads (or is keyed by) them
         listing = None
@@ -179,7 +179,7 @@ class CachedSceneDataset(Dataset):
                 sources.append(scene.source_file)
                 dts.append(float(scene.dt))
                 steps.append(sample_steps(scene, window))
-                self._remember(i, scene)
+                self._cache.put(i, scene)
             listing = (ids, sources, dts, steps)
             if listing_cache_dir is not None:
                 _write_listing(listing_path, *listing)
@@ -195,7 +195,7 @@ class CachedSceneDataset(Dataset):
         out = CachedSceneDataset.__new__(CachedSceneDataset)
         out.paths = [self.paths[i] for i in files]
         out.window, out.cache_size = self.window, self.cache_size
-        out._cache = OrderedDict()
+        out._cache = LRUCache(self.cache_size, "cache")
         out._maps = SharedMaps(self._maps.size)
         out._file_stats = [self._file_stats[i] for i in files]
         out.scene_ids = [self.scene_ids[i] for i in files]
@@ -206,12 +206,6 @@ class CachedSceneDataset(Dataset):
         out.scenes_without_samples = int(sum(len(s) == 0 for s in out._steps))
         return out
 
-    def _remember(self, i: int, scene: Scene) -> None:
-        self._cache[i] = scene
-        self._cache.move_to_end(i)
-        while len(self._cache) > self.cache_size:
-            self._cache.popitem(last=False)
-
     def scene(self, i: int) -> Scene:
         """Scene of file ``i`` (from the LRU cache or read from disk)."""
         scene = self._cache.get(i)
@@ -219,7 +213,7 @@ class CachedSceneDataset(Dataset):
             path = self.paths[i]
             changed = _file_stat(path) != self._file_stats[i]  # else validated when listed
             scene = read_scene(path, validate=changed, maps=self._maps)
-        self._remember(i, scene)
+            self._cache.put(i, scene)
         return scene
 
     def __len__(self) -> int:

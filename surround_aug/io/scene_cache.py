@@ -23,7 +23,6 @@ without touching this module.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import functools
 import hashlib
@@ -45,6 +44,7 @@ import numpy as np
 from surround_aug.atomic import write_bytes_atomic
 from surround_aug.datatypes import MapData, Scene
 from surround_aug.errors import DataFormatError, SceneValidationError
+from surround_aug.lru import LRUCache
 
 #: File suffix of a cached scene.
 SUFFIX = ".scene.npz"
@@ -403,12 +403,12 @@ def map_digest(arrays, names: Iterable[str]) -> str:
     return h.hexdigest()
 
 
-class SharedMaps:
+class SharedMaps(LRUCache[str, MapData]):
     """Maps read from scene cache files, shared by content: a bounded table, least recently used out first.
 
     Scenes of one map (the layouts of procedural scenes, the scenarios of one nuPlan map crop) store the same map
-    arrays in every file. Given to :func:`read_scene`, a scene whose stored map members are byte for byte those of a
-    map read before gets that :class:`~surround_aug.datatypes.MapData` object instead of a new one, and with it
+    arrays in every file. Given to :func:`read_scene`, a scene whose map arrays are those of a map read before gets
+    that :class:`~surround_aug.datatypes.MapData` object instead of a new one, and with it
     what the map computes on first use (lane index, roadblocks, centreline arc lengths, the drivable-area union):
     the read skips both. The key is :func:`map_digest` of the ``map.*`` arrays (BLAKE2b, 128 bit), as the
     drivable-area union is keyed by content (:mod:`surround_aug.datatypes.map`); a version-2 file records it in its
@@ -418,27 +418,7 @@ class SharedMaps:
     """
 
     def __init__(self, size: int = 16) -> None:
-        if size < 1:
-            raise ValueError(f"SharedMaps size must be >= 1, got {size}")
-        self.size = int(size)
-        self._maps: collections.OrderedDict[str, MapData] = collections.OrderedDict()
-
-    def __len__(self) -> int:
-        return len(self._maps)
-
-    def get(self, key: str) -> MapData | None:
-        """The map stored under ``key`` (marked most recently used), or None."""
-        found = self._maps.get(key)
-        if found is not None:
-            self._maps.move_to_end(key)
-        return found
-
-    def put(self, key: str, map_data: MapData) -> None:
-        """Store ``map_data`` under ``key``, dropping the least recently used map beyond :attr:`size`."""
-        self._maps[key] = map_data
-        self._maps.move_to_end(key)
-        while len(self._maps) > self.size:
-            self._maps.popitem(last=False)
+        super().__init__(size, "SharedMaps")
 
 
 _NPY_MAGIC = b"\x93NUMPY"
