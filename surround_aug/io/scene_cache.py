@@ -202,7 +202,7 @@ def archive_bytes(arrays: dict[str, np.ndarray], header: dict) -> bytes:
         text = json.dumps({**header, "layout": entries, "file_size": size}).encode("utf-8")
         return _npy_bytes(np.frombuffer(text, np.uint8))
 
-    header_size = len(header_member(*place(0)[::2]))
+    header_size = 0
     for _ in range(8):  # the header's length moves the offsets it records, which move its length: a fixed point
         layout, extras, size = place(header_size)
         head = header_member(layout, size)
@@ -360,24 +360,20 @@ def _scene_of(arrays, header: dict, file: str, validate: bool, maps: SharedMaps 
     scalars = dict(header.get("scalars", {}))
     try:
         recorded = header.get("map_digest")
-        if maps is None and not (validate and recorded is not None):
-            return scene_from_arrays(arrays, scalars, file, validate)
-        if validate or not isinstance(recorded, str):
+        key = recorded if isinstance(recorded, str) and not validate else None
+        if key is None and (maps is not None or (validate and recorded is not None)):
             names = [name for name in arrays.keys() if name.startswith(_MAP_PREFIX)]  # the archive's, not the header's
             if not names:
                 raise DataFormatError(file, _MAP_PREFIX, "no map array in the scene cache")
             key = map_digest(arrays, names)
             if recorded is not None and recorded != key:
                 raise DataFormatError(file, _HEADER, f"map_digest {recorded} is not that of the map's arrays ({key})")
-        else:
-            key = recorded
-        if maps is None:
-            return scene_from_arrays(arrays, scalars, file, validate)
-        shared = maps.get(key)
+        shared = maps.get(key) if maps is not None else None
         if shared is not None:
             return _build(Scene, "", arrays, scalars, file, validate, given={"map": shared})
         scene = scene_from_arrays(arrays, scalars, file, validate)
-        maps.put(key, scene.map)
+        if maps is not None:
+            maps.put(key, scene.map)
         return scene
     except SceneValidationError as exc:  # name the cache file (the scene records the file it came from)
         if exc.file == file:
